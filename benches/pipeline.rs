@@ -1,0 +1,54 @@
+//! Read + RDP + bend set on a 1,000,000-point noisy helix (issue 2's budget: < 300 ms).
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::io::Write;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+use wirebend::bend::{BendParams, build_bend_set};
+use wirebend::geom::simplify;
+use wirebend::shape::read_curve;
+
+fn main() {
+    divan::main();
+}
+
+/// Writes the noisy helix once: radius 25 mm, pitch 10 mm, 10 turns, ±0.02 mm noise.
+fn helix_file() -> &'static PathBuf {
+    static FILE: OnceLock<PathBuf> = OnceLock::new();
+    FILE.get_or_init(|| {
+        let path = std::env::temp_dir().join("wirebend-bench-helix-1m.csv");
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+        let mut out = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        writeln!(out, "x,y,z").unwrap();
+        let n = 1_000_000;
+        for i in 0..n {
+            let t = i as f64 / n as f64 * 10.0 * std::f64::consts::TAU;
+            let mut noise = || rng.random_range(-0.02..0.02);
+            let (x, y, z) = (
+                25.0 * t.cos() + noise(),
+                25.0 * t.sin() + noise(),
+                10.0 * t / std::f64::consts::TAU + noise(),
+            );
+            writeln!(out, "{x:.5},{y:.5},{z:.5}").unwrap();
+        }
+        path
+    })
+}
+
+#[divan::bench(sample_count = 10)]
+fn read_rdp_bendset_1m_helix(bencher: divan::Bencher) {
+    let path = helix_file();
+    bencher.bench(|| {
+        let curve = read_curve(path, None).unwrap();
+        let simple = simplify(&curve.points, 1e-3);
+        let poly: Vec<_> = simple.indices.iter().map(|&i| curve.points[i]).collect();
+        let params = BendParams {
+            wire_diameter: 1.6e-3,
+            bend_radius: 10.8e-3,
+            grip_allowance: 0.1,
+            min_flange: 15e-3,
+            merge_short: false,
+        };
+        build_bend_set(&poly, &params, None).unwrap()
+    });
+}

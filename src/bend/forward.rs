@@ -1,0 +1,71 @@
+use super::BendSet;
+use crate::geom::{Chain, Frame, Piece, Screw, Vec3, rotation};
+use std::f64::consts::PI;
+
+/// The frame in which bend `i` is made, from the wire's material frame at the bend's
+/// start and the bend's cumulative rotation: y is the tangent, z the bend axis, and
+/// the arc turns the tangent toward −x. A negative angle is the same bend with its
+/// plane turned by π.
+pub fn twisted_frame(material: &Frame, cumulative_rotation: f64, angle: f64) -> Frame {
+    let twist = cumulative_rotation + if angle < 0.0 { PI } else { 0.0 };
+    Frame::new(material.rot * rotation(Vec3::Y, twist), material.pos)
+}
+
+/// The screw that wraps a bend of angle `|θ|`, radius `r` and lift `β` made in the
+/// twisted frame `w`: the wire is tilted by β about w's x axis and wound around an
+/// axis parallel to w's z, at distance `r` on w's −x side.
+fn bend_screw(w: &Frame, r: f64, lift: f64) -> Screw {
+    // Machine frame m with w = m ∘ T(r,0,0) ∘ Rx(β): the axis is m's z through m's origin.
+    let m = w.then(&Frame::new(rotation(Vec3::X, -lift), Vec3::ZERO)).then(
+        &Frame::from_translation(Vec3::new(-r, 0.0, 0.0)),
+    );
+    Screw {
+        axis_point: m.pos,
+        axis: m.z(),
+        rate: lift.cos() / r,
+        advance: lift.sin(),
+    }
+}
+
+/// The exact shape of a bend set: straights and circular (helical when lifted) arcs,
+/// starting at the held end in `start_frame`. It does not depend on the order in
+/// which the bends are made, since arcs do not overlap.
+pub fn forward_chain(set: &BendSet) -> Chain {
+    let mut pieces = Vec::with_capacity(2 * set.bends.len() + 1);
+    let mut frame = set.start_frame;
+    let mut s = 0.0;
+    let cumulative = set.cumulative_rotations();
+    for (i, b) in set.bends.iter().enumerate() {
+        let straight = b.s - s;
+        if straight > 0.0 {
+            let p = Piece {
+                s0: s,
+                length: straight,
+                start: frame,
+                screw: None,
+            };
+            frame = p.end_frame();
+            pieces.push(p);
+        }
+        let w = twisted_frame(&frame, cumulative[i], b.angle);
+        let arc = Piece {
+            s0: b.s,
+            length: set.arc_length(i),
+            start: frame,
+            screw: Some(bend_screw(&w, set.bend_radius, b.lift)),
+        };
+        frame = arc.end_frame();
+        s = b.s + arc.length;
+        pieces.push(arc);
+    }
+    if set.stock_length > s {
+        pieces.push(Piece {
+            s0: s,
+            length: set.stock_length - s,
+            start: frame,
+            screw: None,
+        });
+    }
+    Chain { pieces }
+}
+

@@ -1,0 +1,98 @@
+//! Reading desired curves: text point lists (CSV, TXT, XYZ) and JSON, with units and
+//! validation. Every problem names the file and line; nothing is silently fixed.
+
+mod json;
+mod text;
+mod units;
+
+pub use units::Units;
+
+use crate::geom::Vec3;
+use crate::{Error, Result};
+use std::path::Path;
+
+/// Consecutive points closer than this (m) are one point.
+pub const DUPLICATE_DISTANCE: f64 = 1e-9;
+
+/// A desired curve as dense points in metres, in the order the file lists them.
+#[derive(Clone, Debug)]
+pub struct Curve {
+    pub points: Vec<Vec3>,
+    /// 1-based source line (or JSON point index + 1) of each point.
+    pub lines: Vec<usize>,
+    /// File name used in messages.
+    pub source: String,
+    pub units: Units,
+    /// Consecutive duplicates that were dropped (reported to the user).
+    pub duplicates_removed: usize,
+    /// True when the file had two columns (a planar curve, z = 0).
+    pub planar: bool,
+}
+
+impl Curve {
+    pub fn length(&self) -> f64 {
+        crate::geom::polyline_length(&self.points)
+    }
+}
+
+/// Reads a curve file; `.json` is JSON, anything else a delimited text point list.
+/// `units` overrides the default (mm) for text files; JSON files carry their own.
+pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
+    let source = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+        path: source.clone(),
+        source: e,
+    })?;
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if is_json {
+        json::parse(&text, &source, units)
+    } else {
+        text::parse(&text, &source, units.unwrap_or_default())
+    }
+}
+
+/// Scales raw rows to metres, drops consecutive duplicates and checks that a curve remains.
+fn finish(
+    raw: Vec<[f64; 3]>,
+    lines: Vec<usize>,
+    source: &str,
+    units: Units,
+    planar: bool,
+) -> Result<Curve> {
+    let scale = units.to_metres();
+    let mut points: Vec<Vec3> = Vec::with_capacity(raw.len());
+    let mut kept_lines = Vec::with_capacity(raw.len());
+    let mut duplicates_removed = 0;
+    for (r, line) in raw.into_iter().zip(lines) {
+        let p = Vec3::from_array(r) * scale;
+        if points
+            .last()
+            .is_some_and(|q: &Vec3| q.distance(p) < DUPLICATE_DISTANCE)
+        {
+            duplicates_removed += 1;
+            continue;
+        }
+        points.push(p);
+        kept_lines.push(line);
+    }
+    if points.len() < 2 {
+        return Err(Error::Input {
+            file: source.to_string(),
+            message: format!(
+                "has {} distinct point{}; a curve needs at least two (its length would be zero)",
+                points.len(),
+                if points.len() == 1 { "" } else { "s" }
+            ),
+        });
+    }
+    Ok(Curve {
+        points,
+        lines: kept_lines,
+        source: source.to_string(),
+        units,
+        duplicates_removed,
+        planar,
+    })
+}
