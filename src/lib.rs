@@ -5,9 +5,9 @@
 //! module may use the earlier ones only. Units inside are SI (m, rad, s).
 
 pub mod bend;
-pub mod machine;
 pub mod error;
 pub mod geom;
+pub mod machine;
 pub mod shape;
 
 pub use error::{Error, Result};

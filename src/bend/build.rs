@@ -116,7 +116,9 @@ pub fn build_bend_set(
         ));
     }
     if polyline.len() < 2 {
-        return Err(Error::Invalid("a polyline needs at least two points".into()));
+        return Err(Error::Invalid(
+            "a polyline needs at least two points".into(),
+        ));
     }
     let mut pts: Vec<Vec3> = polyline.to_vec();
     let mut source_index: Vec<usize> = (0..pts.len()).collect();
@@ -176,11 +178,20 @@ pub fn build_bend_set(
                 "; loosen --tolerance or move the curve's end point"
             };
             let (index, what) = if e == 0 {
-                (0, "the straight from the curve's start to this bend".to_string())
+                (
+                    0,
+                    "the straight from the curve's start to this bend".to_string(),
+                )
             } else if e + 1 == m {
-                (m - 2, "the straight from this bend to the curve's end".to_string())
+                (
+                    m - 2,
+                    "the straight from this bend to the curve's end".to_string(),
+                )
             } else {
-                (e - 1, format!("the straight between this bend and bend {}", e + 1))
+                (
+                    e - 1,
+                    format!("the straight between this bend and bend {}", e + 1),
+                )
             };
             return Err(Error::Bend {
                 index,
@@ -218,7 +229,10 @@ pub fn build_bend_set(
     let axes: Vec<Vec3> = (1..m)
         .map(|j| g.dirs[j - 1].cross(g.dirs[j]).normalize())
         .collect();
-    let z0 = axes.first().copied().unwrap_or_else(|| u0.any_orthonormal_vector());
+    let z0 = axes
+        .first()
+        .copied()
+        .unwrap_or_else(|| u0.any_orthonormal_vector());
     let start_frame = Frame::new(
         Mat3::from_cols(u0.cross(z0), u0, z0),
         pts[0] - u0 * params.grip_allowance,
@@ -291,7 +305,11 @@ pub fn bend_set_from_curve(
         )));
     }
     let simplified = crate::geom::simplify(&curve.points, tolerance);
-    let poly: Vec<Vec3> = simplified.indices.iter().map(|&i| curve.points[i]).collect();
+    let poly: Vec<Vec3> = simplified
+        .indices
+        .iter()
+        .map(|&i| curve.points[i])
+        .collect();
     let lines: Vec<usize> = simplified.indices.iter().map(|&i| curve.lines[i]).collect();
     let built = build_bend_set(&poly, params, Some(&lines))?;
     Ok(FromCurve { simplified, built })

@@ -16,9 +16,9 @@ pub fn twisted_frame(material: &Frame, cumulative_rotation: f64, angle: f64) -> 
 /// axis parallel to w's z, at distance `r` on w's −x side.
 fn bend_screw(w: &Frame, r: f64, lift: f64) -> Screw {
     // Machine frame m with w = m ∘ T(r,0,0) ∘ Rx(β): the axis is m's z through m's origin.
-    let m = w.then(&Frame::new(rotation(Vec3::X, -lift), Vec3::ZERO)).then(
-        &Frame::from_translation(Vec3::new(-r, 0.0, 0.0)),
-    );
+    let m = w
+        .then(&Frame::new(rotation(Vec3::X, -lift), Vec3::ZERO))
+        .then(&Frame::from_translation(Vec3::new(-r, 0.0, 0.0)));
     Screw {
         axis_point: m.pos,
         axis: m.z(),
@@ -68,4 +68,3 @@ pub fn forward_chain(set: &BendSet) -> Chain {
     }
     Chain { pieces }
 }
-

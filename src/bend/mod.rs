@@ -145,9 +145,17 @@ impl BendSet {
             ));
         }
         for (i, b) in self.bends.iter().enumerate() {
-            let bad = |m: String| Error::Bend { index: i, message: m };
-            if ![b.s, b.angle, b.rotation, b.lift].iter().all(|v| v.is_finite()) {
-                return Err(bad("s, angle, rotation and lift must be finite numbers".into()));
+            let bad = |m: String| Error::Bend {
+                index: i,
+                message: m,
+            };
+            if ![b.s, b.angle, b.rotation, b.lift]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                return Err(bad(
+                    "s, angle, rotation and lift must be finite numbers".into()
+                ));
             }
             if b.angle == 0.0 || b.angle.abs() >= PI {
                 return Err(bad(format!(
@@ -194,7 +202,10 @@ pub fn wrap_angle(a: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+mod tests;
+
+#[cfg(test)]
+mod unit_tests {
     use super::*;
 
     #[test]

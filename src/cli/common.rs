@@ -103,7 +103,11 @@ pub fn print_curve(curve: &Curve, path: &Path) {
         println!(
             "note: removed {} consecutive duplicate point{}",
             curve.duplicates_removed,
-            if curve.duplicates_removed == 1 { "" } else { "s" }
+            if curve.duplicates_removed == 1 {
+                ""
+            } else {
+                "s"
+            }
         );
     }
 }

@@ -137,7 +137,10 @@ impl Chain {
     }
 
     pub fn sample_points(&self, chord_error: f64) -> Vec<Vec3> {
-        self.sample(chord_error).into_iter().map(|(_, p)| p).collect()
+        self.sample(chord_error)
+            .into_iter()
+            .map(|(_, p)| p)
+            .collect()
     }
 }
 

@@ -20,9 +20,8 @@ mod tests {
 
     #[test]
     fn min_flange_matches_reference() {
-        let f = |d: f64| {
-            min_flange(CENTRE_ROLLER_RADIUS, SIDE_ROLLER_RADIUS, ROLLER_DISTANCE, d) * 1e3
-        };
+        let f =
+            |d: f64| min_flange(CENTRE_ROLLER_RADIUS, SIDE_ROLLER_RADIUS, ROLLER_DISTANCE, d) * 1e3;
         assert!((f(1.6e-3) - 15.0).abs() < 0.05, "{}", f(1.6e-3));
         assert!((f(2.0e-3) - 14.5).abs() < 0.05, "{}", f(2.0e-3));
         assert!((f(2.6e-3) - 13.7).abs() < 0.05, "{}", f(2.6e-3));

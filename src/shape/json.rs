@@ -78,7 +78,12 @@ mod tests {
 
     #[test]
     fn reads_units_and_points() {
-        let c = parse(r#"{"units":"m","points":[[0,0,0],[1,0,0]]}"#, "c.json", None).unwrap();
+        let c = parse(
+            r#"{"units":"m","points":[[0,0,0],[1,0,0]]}"#,
+            "c.json",
+            None,
+        )
+        .unwrap();
         assert_eq!(c.points[1].x, 1.0);
         let c = parse(r#"{"points":[[0,0],[3,4]]}"#, "c.json", Some(Units::In)).unwrap();
         assert!((c.length() - 5.0 * 0.0254).abs() < 1e-15);
@@ -90,16 +95,25 @@ mod tests {
         let e = parse(r#"{"units":"mm","points":[[0,0,0],[1,0]]}"#, "c.json", None)
             .unwrap_err()
             .to_string();
-        assert_eq!(e, "c.json: point 2 (index 1): has 2 coordinates but point 1 has 3");
-        let e = parse(r#"{"units":"mm","points":[[0,0,0]]}"#, "c.json", Some(Units::M))
-            .unwrap_err()
-            .to_string();
+        assert_eq!(
+            e,
+            "c.json: point 2 (index 1): has 2 coordinates but point 1 has 3"
+        );
+        let e = parse(
+            r#"{"units":"mm","points":[[0,0,0]]}"#,
+            "c.json",
+            Some(Units::M),
+        )
+        .unwrap_err()
+        .to_string();
         assert!(e.contains("--units m"));
         let e = parse("{\"points\": [[0,0,0],\n [1,\"a\",0]]}", "c.json", None)
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("c.json:2: invalid curve JSON"), "{e}");
-        let e = parse(r#"{"units":"ft","points":[]}"#, "c.json", None).unwrap_err().to_string();
+        let e = parse(r#"{"units":"ft","points":[]}"#, "c.json", None)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("unknown unit \"ft\""));
     }
 }

@@ -199,9 +199,18 @@ mod tests {
 
     #[test]
     fn bad_inputs_name_the_line() {
-        assert_eq!(fail("0,0,0\n1,abc,0\n"), "t.csv:2: field 2 \"abc\" is not a number");
-        assert_eq!(fail("0,0,0\n1,nan,0\n"), "t.csv:2: field 2 \"nan\" is not a finite number");
-        assert_eq!(fail("0,0,0\n1,inf,0\n"), "t.csv:2: field 2 \"inf\" is not a finite number");
+        assert_eq!(
+            fail("0,0,0\n1,abc,0\n"),
+            "t.csv:2: field 2 \"abc\" is not a number"
+        );
+        assert_eq!(
+            fail("0,0,0\n1,nan,0\n"),
+            "t.csv:2: field 2 \"nan\" is not a finite number"
+        );
+        assert_eq!(
+            fail("0,0,0\n1,inf,0\n"),
+            "t.csv:2: field 2 \"inf\" is not a finite number"
+        );
         assert_eq!(
             fail("0,0,0\n1,0\n"),
             "t.csv:2: row has 2 fields, but the first data row (line 1) has 3"

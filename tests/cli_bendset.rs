@@ -1,0 +1,183 @@
+//! The `bendset` command as a user runs it: output on good input, exit code 1 and a
+//! message naming file and line on bad input.
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn wirebend(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_wirebend"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the binary runs")
+}
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("wirebend-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn square_prints_three_right_angle_bends() {
+    let out = wirebend(&["bendset", "examples/square.csv"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(text.contains("3 bends:"), "{text}");
+    let bend_rows: Vec<&str> = text
+        .lines()
+        .filter(|l| l.trim_start().starts_with(['1', '2', '3']) && l.contains("90.000"))
+        .collect();
+    assert_eq!(bend_rows.len(), 3, "{text}");
+    // The rounded corners sit R·(sec 45° − 1) = 4.4735 mm inside the sharp ones.
+    assert!(
+        text.contains("final shape vs input: max 4.4735 mm"),
+        "{text}"
+    );
+}
+
+#[test]
+fn every_bundled_example_makes_a_bend_set() {
+    for ex in [
+        "square.csv",
+        "pentagon.csv",
+        "polygon3d.csv",
+        "helix.xyz",
+        "arch.json",
+    ] {
+        let path = format!("examples/{ex}");
+        let out = wirebend(&["bendset", &path]);
+        assert!(out.status.success(), "{ex}: {}", stderr(&out));
+    }
+}
+
+#[test]
+fn json_and_csv_outputs_are_written() {
+    let json = temp_file("out.json", "");
+    let csv = temp_file("out.csv", "");
+    let out = wirebend(&[
+        "bendset",
+        "examples/polygon3d.csv",
+        "--json",
+        json.to_str().unwrap(),
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let set: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(set["format"], 1);
+    assert_eq!(set["bends"].as_array().unwrap().len(), 5);
+    let table = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(table.lines().count(), 7);
+    assert!(
+        table
+            .lines()
+            .nth(2)
+            .unwrap()
+            .starts_with("2,28.4000,90.0000,")
+    );
+}
+
+fn fails_with(name: &str, text: &str, extra: &[&str], message: &str) {
+    let path = temp_file(name, text);
+    let mut args = vec!["bendset", path.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let out = wirebend(&args);
+    assert_eq!(out.status.code(), Some(1), "{name}: {}", stdout(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains(message),
+        "{name}: expected {message:?} in {err:?}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn bad_inputs_exit_1_with_a_specific_message() {
+    fails_with(
+        "text.csv",
+        "0,0,0\n1,x,0\n",
+        &[],
+        "text.csv:2: field 2 \"x\" is not a number",
+    );
+    fails_with(
+        "nan.csv",
+        "0,0,0\n1,NaN,0\n",
+        &[],
+        "nan.csv:2: field 2 \"NaN\" is not a finite number",
+    );
+    fails_with(
+        "inf.csv",
+        "0 0 0\n1 0 inf\n",
+        &[],
+        "inf.csv:2: field 3 \"inf\" is not a finite number",
+    );
+    fails_with(
+        "ragged.csv",
+        "x,y,z\n0,0,0\n1,0\n",
+        &[],
+        "ragged.csv:3: row has 2 fields, but the first data row (line 2) has 3",
+    );
+    fails_with(
+        "one.csv",
+        "5,5,5\n5,5,5\n",
+        &[],
+        "one.csv: has 1 distinct point; a curve needs at least two",
+    );
+    fails_with(
+        "empty.csv",
+        "# nothing here\n",
+        &[],
+        "empty.csv: contains no points",
+    );
+    fails_with(
+        "units.csv",
+        "0,0\n1,0\n",
+        &["--units", "ft"],
+        "unknown unit \"ft\"",
+    );
+    fails_with(
+        "conflict.json",
+        r#"{"units":"m","points":[[0,0,0],[1,0,0]]}"#,
+        &["--units", "mm"],
+        "the file says its units are m but --units mm was given",
+    );
+    fails_with(
+        "short.csv",
+        "0,0\n50,0\n50,15\n0,15\n",
+        &[],
+        "bend 1: the straight between this bend and bend 2 is 15.000 mm long but the setbacks R·tan(θ/2) need 21.600 mm (6.600 mm missing) (the vertex from input line 2)",
+    );
+    fails_with(
+        "tol.csv",
+        "0,0\n1,0\n",
+        &["--tolerance", "0"],
+        "tolerance must be positive",
+    );
+    let out = wirebend(&["bendset", "does-not-exist.csv"]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("cannot read does-not-exist.csv"));
+}
+
+#[test]
+fn duplicates_are_reported_and_merges_are_listed() {
+    let path = temp_file("dups.csv", "0,0\n0,0\n50,0\n52,4\n52,50\n52,50\n");
+    let out = wirebend(&["bendset", path.to_str().unwrap(), "--merge-short"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let text = stdout(&out);
+    assert!(
+        text.contains("removed 2 consecutive duplicate points"),
+        "{text}"
+    );
+    assert!(text.contains("merged: bends 1 and 2"), "{text}");
+    assert!(text.contains("1 bends:"), "{text}");
+}
