@@ -52,3 +52,15 @@ fn read_rdp_bendset_1m_helix(bencher: divan::Bencher) {
         build_bend_set(&poly, &params, None).unwrap()
     });
 }
+
+#[divan::bench(sample_count = 10)]
+fn read_only_1m_helix(bencher: divan::Bencher) {
+    let path = helix_file();
+    bencher.bench(|| read_curve(path, None).unwrap());
+}
+
+#[divan::bench(sample_count = 10)]
+fn rdp_only_1m_helix(bencher: divan::Bencher) {
+    let curve = read_curve(helix_file(), None).unwrap();
+    bencher.bench(|| simplify(&curve.points, 1e-3));
+}

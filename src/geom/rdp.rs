@@ -1,4 +1,59 @@
-use super::{Vec3, point_segment_distance};
+use super::Vec3;
+use rayon::prelude::*;
+
+/// Ranges longer than this are scanned in parallel.
+const PARALLEL_SCAN: usize = 1 << 15;
+
+/// Squared distances to one segment, with its constants hoisted out of the scan.
+struct SegmentScan {
+    a: Vec3,
+    ab: Vec3,
+    inv_len2: f64,
+}
+
+impl SegmentScan {
+    fn new(a: Vec3, b: Vec3) -> Self {
+        let ab = b - a;
+        let len2 = ab.length_squared();
+        SegmentScan {
+            a,
+            ab,
+            inv_len2: if len2 > 0.0 { 1.0 / len2 } else { 0.0 },
+        }
+    }
+
+    #[inline]
+    fn distance2(&self, p: Vec3) -> f64 {
+        let ap = p - self.a;
+        let t = (ap.dot(self.ab) * self.inv_len2).clamp(0.0, 1.0);
+        (ap - self.ab * t).length_squared()
+    }
+
+    /// Largest squared distance in `points` and its index (first of equals).
+    fn farthest(&self, points: &[Vec3]) -> (f64, usize) {
+        let scan = |(best, at): (f64, usize), (i, &p): (usize, &Vec3)| {
+            let d = self.distance2(p);
+            if d > best { (d, i) } else { (best, at) }
+        };
+        if points.len() < PARALLEL_SCAN {
+            return points.iter().enumerate().fold((0.0, 0), scan);
+        }
+        points
+            .par_iter()
+            .enumerate()
+            .fold(|| (0.0, usize::MAX), scan)
+            .reduce(
+                || (0.0, usize::MAX),
+                |x, y| {
+                    if y.0 > x.0 || (y.0 == x.0 && y.1 < x.1) {
+                        y
+                    } else {
+                        x
+                    }
+                },
+            )
+    }
+}
 
 /// Result of a Ramer–Douglas–Peucker simplification.
 #[derive(Clone, Debug, PartialEq)]
@@ -32,16 +87,10 @@ pub fn simplify(points: &[Vec3], epsilon: f64) -> Simplified {
         if last <= first + 1 {
             continue;
         }
-        let (a, b) = (points[first], points[last]);
-        let mut worst = 0.0;
-        let mut worst_at = first;
-        for (k, &p) in points[first + 1..last].iter().enumerate() {
-            let d = point_segment_distance(p, a, b);
-            if d > worst {
-                worst = d;
-                worst_at = first + 1 + k;
-            }
-        }
+        let scan = SegmentScan::new(points[first], points[last]);
+        let (worst2, k) = scan.farthest(&points[first + 1..last]);
+        let worst = worst2.sqrt();
+        let worst_at = first + 1 + k.min(last - first - 2);
         if worst > epsilon {
             keep[worst_at] = true;
             stack.push((worst_at, last));
@@ -59,6 +108,7 @@ pub fn simplify(points: &[Vec3], epsilon: f64) -> Simplified {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::point_segment_distance;
     use proptest::prelude::*;
 
     #[test]
@@ -100,6 +150,22 @@ mod tests {
             .collect();
         let s = simplify(&pts, 0.1);
         assert_eq!(s.indices.len(), pts.len());
+    }
+
+    #[test]
+    fn parallel_scan_agrees_with_serial() {
+        let pts: Vec<Vec3> = (0..200_000)
+            .map(|i| {
+                let t = i as f64 * 1e-4;
+                Vec3::new(t.cos(), t.sin(), 0.01 * (37.0 * t).sin())
+            })
+            .collect();
+        let scan = SegmentScan::new(pts[0], pts[pts.len() - 1]);
+        let serial = pts.iter().enumerate().fold((0.0, 0), |(b, a), (i, p)| {
+            let d = scan.distance2(*p);
+            if d > b { (d, i) } else { (b, a) }
+        });
+        assert_eq!(scan.farthest(&pts), serial);
     }
 
     proptest! {

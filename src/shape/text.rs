@@ -1,5 +1,6 @@
 use super::{Units, finish};
 use crate::{Error, Result};
+use rayon::prelude::*;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Separator {
@@ -55,106 +56,259 @@ fn parse_field(field: &str, sep: Separator) -> Field {
     }
 }
 
+/// A row's fields, parsed: up to three values and how many fields there were.
+struct Row {
+    values: [f64; 3],
+    fields: usize,
+}
+
+/// Why a row is not a point; `field` is 0-based.
+struct RowError {
+    field: usize,
+    text: String,
+    what: &'static str,
+}
+
+impl RowError {
+    fn describe(&self) -> String {
+        let shown = if self.text.is_empty() {
+            String::new()
+        } else {
+            format!(" \"{}\"", self.text)
+        };
+        format!("field {}{shown} {}", self.field + 1, self.what)
+    }
+}
+
+/// The line without its `#` comment and surrounding blanks.
+fn strip(raw: &str) -> &str {
+    match raw.find('#') {
+        Some(i) => &raw[..i],
+        None => raw,
+    }
+    .trim()
+}
+
+fn parse_fields<'a>(
+    fields: impl Iterator<Item = &'a str>,
+    sep: Separator,
+) -> std::result::Result<Row, RowError> {
+    let mut values = [0.0f64; 3];
+    let mut count = 0;
+    for (k, f) in fields.enumerate() {
+        count = k + 1;
+        let what = match parse_field(f, sep) {
+            Field::Number(v) => {
+                if k < 3 {
+                    values[k] = v;
+                }
+                continue;
+            }
+            Field::NotANumber => "is not a number",
+            Field::NotFinite => "is not a finite number",
+            Field::Empty => "is empty",
+        };
+        return Err(RowError {
+            field: k,
+            text: f.to_string(),
+            what,
+        });
+    }
+    Ok(Row {
+        values,
+        fields: count,
+    })
+}
+
+/// Fields between ASCII separator bytes, trimmed. Byte positions of an ASCII
+/// separator are always char boundaries, so slicing the `str` there is sound.
+fn split_ascii(content: &str, sep: u8) -> impl Iterator<Item = &str> {
+    let bytes = content.as_bytes();
+    let mut start = 0;
+    let mut done = false;
+    std::iter::from_fn(move || {
+        if done {
+            return None;
+        }
+        let end = bytes[start..]
+            .iter()
+            .position(|&b| b == sep)
+            .map_or(bytes.len(), |i| start + i);
+        let field = &content[start..end];
+        if end == bytes.len() {
+            done = true;
+        } else {
+            start = end + 1;
+        }
+        let needs_trim = field
+            .as_bytes()
+            .first()
+            .zip(field.as_bytes().last())
+            .is_some_and(|(a, b)| a.is_ascii_whitespace() || b.is_ascii_whitespace());
+        Some(if needs_trim { field.trim() } else { field })
+    })
+}
+
+fn parse_row(content: &str, sep: Separator) -> std::result::Result<Row, RowError> {
+    match sep {
+        Separator::Comma => parse_fields(split_ascii(content, b','), sep),
+        Separator::Semicolon => parse_fields(split_ascii(content, b';'), sep),
+        Separator::Whitespace => parse_fields(content.split_ascii_whitespace(), sep),
+    }
+}
+
+fn is_header(content: &str, sep: Separator) -> bool {
+    let mut names = Vec::new();
+    sep.split(content, &mut names);
+    names
+        .iter()
+        .all(|f| !f.is_empty() && matches!(parse_field(f, sep), Field::NotANumber))
+}
+
+/// Rows of one chunk of the file, with line numbers counted from the chunk's start.
+struct Chunk {
+    rows: Vec<[f64; 3]>,
+    lines: Vec<usize>,
+    line_count: usize,
+}
+
+/// What every row must look like: fixed by the first data row.
+#[derive(Clone, Copy)]
+struct Layout {
+    sep: Separator,
+    columns: usize,
+    first_line: usize,
+}
+
+fn parse_chunk(text: &str, layout: Layout) -> std::result::Result<Chunk, (usize, String)> {
+    let mut rows = Vec::with_capacity(text.len() / 24);
+    let mut lines = Vec::with_capacity(text.len() / 24);
+    let mut line_count = 0;
+    // Most point files have no comments past the header: skip the per-line search then.
+    let comments = text.contains('#');
+    for (index, raw) in text.lines().enumerate() {
+        line_count = index + 1;
+        let content = if comments { strip(raw) } else { raw.trim() };
+        if content.is_empty() {
+            continue;
+        }
+        let row = parse_row(content, layout.sep).map_err(|e| (index, e.describe()))?;
+        if row.fields != layout.columns {
+            return Err((
+                index,
+                format!(
+                    "row has {} fields, but the first data row (line {}) has {}",
+                    row.fields, layout.first_line, layout.columns
+                ),
+            ));
+        }
+        rows.push(row.values);
+        lines.push(index);
+    }
+    Ok(Chunk {
+        rows,
+        lines,
+        line_count,
+    })
+}
+
+/// Splits `text` into about `n` pieces that end at line breaks.
+fn line_chunks(text: &str, n: usize) -> Vec<&str> {
+    let target = text.len().div_ceil(n.max(1)).max(1);
+    let mut out = Vec::with_capacity(n + 1);
+    let mut rest = text;
+    while !rest.is_empty() {
+        let cut = if rest.len() <= target {
+            rest.len()
+        } else {
+            rest[target..]
+                .find('\n')
+                .map_or(rest.len(), |i| target + i + 1)
+        };
+        out.push(&rest[..cut]);
+        rest = &rest[cut..];
+    }
+    out
+}
+
+/// Files smaller than this are parsed on one thread.
+const PARALLEL_BYTES: usize = 1 << 20;
+
 /// Parses a delimited point list: 2 or 3 numeric columns separated by commas,
 /// semicolons (decimal commas allowed) or whitespace; `#` starts a comment; the first
-/// data row may be a header of non-numeric names.
+/// data row may be a header of non-numeric names. Large files are parsed in parallel
+/// chunks; the first error in file order is the one reported.
 pub(super) fn parse(text: &str, source: &str, units: Units) -> Result<super::Curve> {
-    let mut rows: Vec<[f64; 3]> = Vec::new();
-    let mut lines: Vec<usize> = Vec::new();
-    let mut sep: Option<Separator> = None;
-    let mut columns: Option<(usize, usize)> = None; // (count, line where it was set)
-    let mut header_checked = false;
-    let mut fields: Vec<&str> = Vec::with_capacity(4);
     let err = |line: usize, message: String| Error::Parse {
         file: source.to_string(),
         line,
         message,
     };
-
-    for (index, raw) in text.lines().enumerate() {
-        let line_no = index + 1;
-        let content = match raw.find('#') {
-            Some(i) => &raw[..i],
-            None => raw,
-        };
-        let content = content.trim();
+    // Find the first data row (and skip a header) to fix the layout.
+    let mut offset = 0;
+    let mut line_no = 0;
+    let mut sep = None;
+    let mut layout = None;
+    let mut header_checked = false;
+    for raw in text.split_inclusive('\n') {
+        line_no += 1;
+        let content = strip(raw);
         if content.is_empty() {
+            offset += raw.len();
             continue;
         }
-        let sep = *sep.get_or_insert_with(|| Separator::detect(content));
-        sep.split(content, &mut fields);
-
-        let mut values = [0.0f64; 3];
-        let mut bad: Option<(usize, &str, &'static str)> = None;
-        let mut numeric = 0usize;
-        for (k, f) in fields.iter().enumerate() {
-            match parse_field(f, sep) {
-                Field::Number(v) => {
-                    if k < 3 {
-                        values[k] = v;
-                    }
-                    numeric += 1;
-                }
-                Field::NotANumber => {
-                    bad.get_or_insert((k, f, "is not a number"));
-                }
-                Field::NotFinite => {
-                    bad.get_or_insert((k, f, "is not a finite number"));
-                }
-                Field::Empty => {
-                    bad.get_or_insert((k, f, "is empty"));
-                }
-            }
-        }
+        let s = *sep.get_or_insert_with(|| Separator::detect(content));
         if !header_checked {
             header_checked = true;
-            if numeric == 0 && fields.iter().all(|f| !f.is_empty()) {
-                continue; // a header row such as `x,y,z`
+            if is_header(content, s) {
+                offset += raw.len();
+                continue;
             }
         }
-        if let Some((k, f, what)) = bad {
-            let shown = if f.is_empty() {
-                String::new()
-            } else {
-                format!(" \"{f}\"")
-            };
-            return Err(err(line_no, format!("field {}{shown} {what}", k + 1)));
+        let row = parse_row(content, s).map_err(|e| err(line_no, e.describe()))?;
+        if !(2..=3).contains(&row.fields) {
+            return Err(err(
+                line_no,
+                format!(
+                    "row has {} fields; a point needs 2 (x y, planar) or 3 (x y z)",
+                    row.fields
+                ),
+            ));
         }
-        match columns {
-            None => {
-                if !(2..=3).contains(&fields.len()) {
-                    return Err(err(
-                        line_no,
-                        format!(
-                            "row has {} fields; a point needs 2 (x y, planar) or 3 (x y z)",
-                            fields.len()
-                        ),
-                    ));
-                }
-                columns = Some((fields.len(), line_no));
-            }
-            Some((count, first_line)) if count != fields.len() => {
-                return Err(err(
-                    line_no,
-                    format!(
-                        "row has {} fields, but the first data row (line {first_line}) has {count}",
-                        fields.len()
-                    ),
-                ));
-            }
-            Some(_) => {}
-        }
-        rows.push(values);
-        lines.push(line_no);
+        layout = Some(Layout {
+            sep: s,
+            columns: row.fields,
+            first_line: line_no,
+        });
+        break;
     }
-    if rows.is_empty() {
+    let Some(layout) = layout else {
         return Err(Error::Input {
             file: source.to_string(),
             message: "contains no points".into(),
         });
+    };
+    let body = &text[offset..];
+    let pieces = if body.len() < PARALLEL_BYTES {
+        vec![body]
+    } else {
+        line_chunks(body, 4 * rayon::current_num_threads())
+    };
+    let chunks: Vec<_> = pieces.par_iter().map(|t| parse_chunk(t, layout)).collect();
+    let mut rows = Vec::with_capacity(body.len() / 24);
+    let mut lines = Vec::with_capacity(body.len() / 24);
+    let mut line = layout.first_line;
+    for c in chunks {
+        match c {
+            Ok(c) => {
+                rows.extend_from_slice(&c.rows);
+                lines.extend(c.lines.iter().map(|l| l + line));
+                line += c.line_count;
+            }
+            Err((local, message)) => return Err(err(line + local, message)),
+        }
     }
-    let planar = columns.is_some_and(|(c, _)| c == 2);
-    finish(rows, lines, source, units, planar)
+    finish(rows, lines, source, units, layout.columns == 2)
 }
 
 #[cfg(test)]
@@ -181,6 +335,33 @@ mod tests {
         let c = ok("x;y;z\n0,5;1,25;0\n2;3;4\n");
         assert!((c.points[0].x - 0.0005).abs() < 1e-15);
         assert!((c.points[0].y - 0.00125).abs() < 1e-15);
+    }
+
+    #[test]
+    fn large_files_parse_in_chunks_with_exact_line_numbers() {
+        let mut text = String::from("# big\nx y z\n");
+        for i in 0..120_000 {
+            text.push_str(&format!("{} {} {}\n", i, i % 7, (i % 3) as f64 * 0.5));
+            if i % 1000 == 0 {
+                text.push_str("# comment\n\n");
+            }
+        }
+        assert!(text.len() > PARALLEL_BYTES);
+        let c = ok(&text);
+        assert_eq!(c.points.len(), 120_000);
+        // Line of point i: 2 header lines, then 3 extra lines after every 1000th point.
+        for i in [0usize, 1, 999, 1000, 1001, 65_432, 119_999] {
+            let extra = 2 * (i / 1000 + 1) - if i % 1000 == 0 { 2 } else { 0 };
+            assert_eq!(c.lines[i], 3 + i + extra, "point {i}");
+            assert!((c.points[i].x - i as f64 * 1e-3).abs() < 1e-12);
+        }
+        let bad = text.replacen("100000 ", "100000x ", 1);
+        let e = fail(&bad);
+        let line = c.lines[100_000];
+        assert_eq!(
+            e,
+            format!("t.csv:{line}: field 1 \"100000x\" is not a number")
+        );
     }
 
     #[test]
