@@ -1,9 +1,11 @@
 //! The rotary bending machine as data: roller geometry, punch range, drive, body.
-//! Defaults are the paper's machine (REFERENCE.md §1).
+//! Defaults are the paper's machine (REFERENCE.md §1); a TOML file can replace any part.
 
 mod derived;
+mod file;
 
 pub use derived::{min_flange, punch_home_angle};
+pub use file::{Drive, Machine, Part, PartShape, Punch};
 
 /// Default machine constants (m), from the paper and the authors' code.
 pub mod defaults {

@@ -1,0 +1,346 @@
+use super::defaults::*;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The bending machine. Lengths in the TOML file are millimetres and angles degrees
+/// (the keys say so); in memory everything is SI.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Machine {
+    pub name: String,
+    pub rollers: Rollers,
+    pub punch: Punch,
+    pub drive: Drive,
+    /// The body below the rollers, in the bender frame (origin on the centre-roller
+    /// axis in the bending plane, z up, die roller on +x).
+    #[serde(rename = "part")]
+    pub body: Vec<Part>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Rollers {
+    pub centre_radius_mm: f64,
+    /// Die and punch rollers share this radius.
+    pub side_radius_mm: f64,
+    /// Centre axis to die axis, and centre axis to punch axis.
+    pub centre_distance_mm: f64,
+    /// Roller length, centred on the bending plane.
+    pub height_mm: f64,
+    /// Bending plane above the machine's base (the table).
+    pub plane_height_mm: f64,
+    /// Rollers are tested this much thinner so a wire resting on them is not a collision.
+    pub collision_shrink_mm: f64,
+}
+
+/// The punch turns on the centre-distance circle; angles from +x (the die), positive
+/// counter-clockwise seen from +z.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Punch {
+    /// The calibrated zero (optical sensor) where the punch waits.
+    pub zero_deg: f64,
+    /// Travel limits; the punch cannot pass the die, so min > 0 and max < 360.
+    pub min_deg: f64,
+    pub max_deg: f64,
+    /// Angle the punch backs off from the wire before and after a bend.
+    pub clearance_deg: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Drive {
+    pub steps_per_revolution: u32,
+    pub microsteps: u32,
+    /// Motor turns per punch turn (the paper's 1:80 gearbox).
+    pub gear_ratio: f64,
+    /// Punch speed while bending.
+    pub punch_speed_deg_per_s: f64,
+}
+
+/// A named solid of the machine's body.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Part {
+    pub name: String,
+    pub shape: PartShape,
+}
+
+/// In TOML: `shape = { box = { min_mm = [...], max_mm = [...] } }` or
+/// `shape = { cylinder = { centre_mm = [x, y], radius_mm, z_min_mm, z_max_mm } }`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum PartShape {
+    /// Axis-aligned box from `min_mm` to `max_mm`.
+    Box { min_mm: [f64; 3], max_mm: [f64; 3] },
+    /// Vertical cylinder: axis through `centre_mm` (x, y), from `z_min_mm` to `z_max_mm`.
+    Cylinder {
+        centre_mm: [f64; 2],
+        radius_mm: f64,
+        z_min_mm: f64,
+        z_max_mm: f64,
+    },
+}
+
+impl Default for Machine {
+    fn default() -> Self {
+        let mm = 1e3;
+        let plane = BENDING_PLANE_HEIGHT * mm;
+        let half = ROLLER_HEIGHT * mm / 2.0;
+        Machine {
+            name: "Liu et al. 2022 rotary bender (1:80 stepper drive)".into(),
+            rollers: Rollers {
+                centre_radius_mm: CENTRE_ROLLER_RADIUS * mm,
+                side_radius_mm: SIDE_ROLLER_RADIUS * mm,
+                centre_distance_mm: ROLLER_DISTANCE * mm,
+                height_mm: ROLLER_HEIGHT * mm,
+                plane_height_mm: plane,
+                collision_shrink_mm: 0.5,
+            },
+            punch: Punch {
+                zero_deg: 180.0,
+                min_deg: 35.0,
+                max_deg: 325.0,
+                clearance_deg: 3.0,
+            },
+            drive: Drive {
+                steps_per_revolution: 200,
+                microsteps: 16,
+                gear_ratio: 80.0,
+                punch_speed_deg_per_s: 30.0,
+            },
+            // Plausible sizes around the published figures: the CAD body is not public.
+            body: vec![
+                Part {
+                    name: "top plate".into(),
+                    shape: PartShape::Box {
+                        min_mm: [-60.0, -60.0, -half - 10.0],
+                        max_mm: [60.0, 60.0, -half],
+                    },
+                },
+                Part {
+                    name: "punch disc".into(),
+                    shape: PartShape::Cylinder {
+                        centre_mm: [0.0, 0.0],
+                        radius_mm: 35.0,
+                        z_min_mm: -half - 6.0,
+                        z_max_mm: -half - 1.0,
+                    },
+                },
+                Part {
+                    name: "gearbox housing".into(),
+                    shape: PartShape::Box {
+                        min_mm: [-45.0, -45.0, -plane + 20.0],
+                        max_mm: [45.0, 45.0, -half - 10.0],
+                    },
+                },
+                Part {
+                    name: "stepper motor".into(),
+                    shape: PartShape::Box {
+                        min_mm: [-30.0, 45.0, -plane + 20.0],
+                        max_mm: [30.0, 110.0, -plane + 80.0],
+                    },
+                },
+                Part {
+                    name: "base plate".into(),
+                    shape: PartShape::Box {
+                        min_mm: [-90.0, -90.0, -plane],
+                        max_mm: [90.0, 120.0, -plane + 20.0],
+                    },
+                },
+            ],
+        }
+    }
+}
+
+impl Machine {
+    /// Reads a machine TOML file; every problem names the key.
+    pub fn from_toml(text: &str, source: &str) -> Result<Machine> {
+        let m: Machine = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+                .unwrap_or(0);
+            Error::Parse {
+                file: source.to_string(),
+                line,
+                message: e.message().to_string(),
+            }
+        })?;
+        m.validate().map_err(|message| Error::Input {
+            file: source.to_string(),
+            message,
+        })?;
+        Ok(m)
+    }
+
+    pub fn to_toml(&self) -> String {
+        let body = toml::to_string_pretty(self).expect("the machine is always serialisable");
+        format!(
+            "# wirebend machine description. Lengths in mm, angles in degrees.\n\
+             # Frame: origin on the centre-roller axis in the bending plane, z up, die on +x.\n\n{body}"
+        )
+    }
+
+    fn validate(&self) -> std::result::Result<(), String> {
+        let r = &self.rollers;
+        let positive = [
+            ("rollers.centre_radius_mm", r.centre_radius_mm),
+            ("rollers.side_radius_mm", r.side_radius_mm),
+            ("rollers.centre_distance_mm", r.centre_distance_mm),
+            ("rollers.height_mm", r.height_mm),
+            ("rollers.plane_height_mm", r.plane_height_mm),
+            ("drive.gear_ratio", self.drive.gear_ratio),
+            ("drive.punch_speed_deg_per_s", self.drive.punch_speed_deg_per_s),
+        ];
+        for (key, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("{key} must be a positive number, got {v}"));
+            }
+        }
+        if !(r.collision_shrink_mm.is_finite() && r.collision_shrink_mm >= 0.0) {
+            return Err("rollers.collision_shrink_mm must be zero or positive".into());
+        }
+        if r.centre_distance_mm <= r.centre_radius_mm + r.side_radius_mm {
+            return Err(format!(
+                "rollers.centre_distance_mm ({}) must exceed centre_radius_mm + side_radius_mm ({}) to leave room for the wire",
+                r.centre_distance_mm,
+                r.centre_radius_mm + r.side_radius_mm
+            ));
+        }
+        if self.drive.steps_per_revolution == 0 || self.drive.microsteps == 0 {
+            return Err("drive.steps_per_revolution and drive.microsteps must be at least 1".into());
+        }
+        let p = &self.punch;
+        let clear = self.die_clearance_angle().to_degrees();
+        if !(p.min_deg.is_finite() && p.max_deg.is_finite() && p.zero_deg.is_finite()) {
+            return Err("punch angles must be finite".into());
+        }
+        if p.min_deg < clear || p.max_deg > 360.0 - clear || p.min_deg >= p.max_deg {
+            return Err(format!(
+                "punch.min_deg ({}) and punch.max_deg ({}) must satisfy {clear:.1} ≤ min < max ≤ {:.1}: the punch cannot pass the die",
+                p.min_deg,
+                p.max_deg,
+                360.0 - clear
+            ));
+        }
+        if p.zero_deg < p.min_deg || p.zero_deg > p.max_deg {
+            return Err(format!(
+                "punch.zero_deg ({}) must lie within punch.min_deg..punch.max_deg",
+                p.zero_deg
+            ));
+        }
+        if !(p.clearance_deg.is_finite() && p.clearance_deg >= 0.0) {
+            return Err("punch.clearance_deg must be zero or positive".into());
+        }
+        for (i, part) in self.body.iter().enumerate() {
+            let ok = match &part.shape {
+                PartShape::Box { min_mm, max_mm } => {
+                    (0..3).all(|k| min_mm[k].is_finite() && max_mm[k].is_finite() && min_mm[k] < max_mm[k])
+                }
+                PartShape::Cylinder {
+                    centre_mm,
+                    radius_mm,
+                    z_min_mm,
+                    z_max_mm,
+                } => {
+                    centre_mm.iter().all(|v| v.is_finite())
+                        && *radius_mm > 0.0
+                        && z_min_mm < z_max_mm
+                }
+            };
+            if !ok {
+                return Err(format!(
+                    "part[{i}] (\"{}\"): a box needs min_mm < max_mm on every axis, a cylinder a positive radius_mm and z_min_mm < z_max_mm",
+                    part.name
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn centre_radius(&self) -> f64 {
+        self.rollers.centre_radius_mm * 1e-3
+    }
+    pub fn side_radius(&self) -> f64 {
+        self.rollers.side_radius_mm * 1e-3
+    }
+    pub fn centre_distance(&self) -> f64 {
+        self.rollers.centre_distance_mm * 1e-3
+    }
+    pub fn roller_half_height(&self) -> f64 {
+        self.rollers.height_mm * 0.5e-3
+    }
+    pub fn plane_height(&self) -> f64 {
+        self.rollers.plane_height_mm * 1e-3
+    }
+    pub fn collision_shrink(&self) -> f64 {
+        self.rollers.collision_shrink_mm * 1e-3
+    }
+    pub fn bend_radius(&self, wire_diameter: f64) -> f64 {
+        super::bend_radius(self.centre_radius(), wire_diameter)
+    }
+    pub fn min_flange(&self, wire_diameter: f64) -> f64 {
+        super::min_flange(
+            self.centre_radius(),
+            self.side_radius(),
+            self.centre_distance(),
+            wire_diameter,
+        )
+    }
+    /// Plate angle of a straight wire (and the punch's first-contact offset from it).
+    pub fn punch_home_angle(&self, wire_diameter: f64) -> f64 {
+        super::punch_home_angle(
+            self.centre_radius(),
+            self.side_radius(),
+            self.centre_distance(),
+            wire_diameter,
+        )
+    }
+    /// Smallest angle between the punch and the die: their rollers touch there.
+    pub fn die_clearance_angle(&self) -> f64 {
+        2.0 * (self.rollers.side_radius_mm / self.rollers.centre_distance_mm)
+            .min(1.0)
+            .asin()
+    }
+    /// Motor microsteps per radian of punch rotation.
+    pub fn steps_per_radian(&self) -> f64 {
+        self.drive.steps_per_revolution as f64 * self.drive.microsteps as f64 * self.drive.gear_ratio
+            / (2.0 * PI)
+    }
+    pub fn punch_limits(&self) -> (f64, f64) {
+        (self.punch.min_deg.to_radians(), self.punch.max_deg.to_radians())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_round_trips_through_toml() {
+        let m = Machine::default();
+        let text = m.to_toml();
+        let back = Machine::from_toml(&text, "m.toml").unwrap();
+        assert_eq!(back, m);
+        assert!((m.bend_radius(1.6e-3) - 10.8e-3).abs() < 1e-15);
+        assert!((m.min_flange(1.6e-3) * 1e3 - 14.988).abs() < 1e-3);
+        // 200 steps × 16 microsteps × 80 per punch turn.
+        assert!((m.steps_per_radian() * 2.0 * PI - 256_000.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let text = Machine::default().to_toml().replace("side_radius_mm = 6.5", "side_radius_mm = -1.0");
+        let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
+        assert!(e.contains("rollers.side_radius_mm must be a positive number"), "{e}");
+        let text = Machine::default().to_toml().replace("microsteps = 16", "microstep = 16");
+        let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
+        assert!(e.contains("microstep"), "{e}");
+        assert!(e.starts_with("m.toml:"), "{e}");
+        let text = Machine::default().to_toml().replace("max_deg = 325.0", "max_deg = 359.0");
+        let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
+        assert!(e.contains("cannot pass the die"), "{e}");
+    }
+}
