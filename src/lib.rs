@@ -5,6 +5,9 @@
 //! module may use the earlier ones only. Units inside are SI (m, rad, s).
 
 pub mod bend;
+pub mod collide;
+pub mod sim;
+pub mod wire;
 pub mod error;
 pub mod geom;
 pub mod machine;

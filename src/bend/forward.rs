@@ -14,7 +14,7 @@ pub fn twisted_frame(material: &Frame, cumulative_rotation: f64, angle: f64) -> 
 /// The screw that wraps a bend of angle `|θ|`, radius `r` and lift `β` made in the
 /// twisted frame `w`: the wire is tilted by β about w's x axis and wound around an
 /// axis parallel to w's z, at distance `r` on w's −x side.
-fn bend_screw(w: &Frame, r: f64, lift: f64) -> Screw {
+pub fn bend_screw(w: &Frame, r: f64, lift: f64) -> Screw {
     // Machine frame m with w = m ∘ T(r,0,0) ∘ Rx(β): the axis is m's z through m's origin.
     let m = w
         .then(&Frame::new(rotation(Vec3::X, -lift), Vec3::ZERO))
@@ -24,6 +24,25 @@ fn bend_screw(w: &Frame, r: f64, lift: f64) -> Screw {
         axis: m.z(),
         rate: lift.cos() / r,
         advance: lift.sin(),
+    }
+}
+
+/// The arc (helix) piece of a bend starting at arc length `s` on a wire whose
+/// material frame there is `material`.
+pub fn arc_piece(
+    material: &Frame,
+    s: f64,
+    cumulative_rotation: f64,
+    angle: f64,
+    lift: f64,
+    bend_radius: f64,
+) -> Piece {
+    let w = twisted_frame(material, cumulative_rotation, angle);
+    Piece {
+        s0: s,
+        length: angle.abs() * bend_radius / lift.cos(),
+        start: *material,
+        screw: Some(bend_screw(&w, bend_radius, lift)),
     }
 }
 
@@ -47,13 +66,7 @@ pub fn forward_chain(set: &BendSet) -> Chain {
             frame = p.end_frame();
             pieces.push(p);
         }
-        let w = twisted_frame(&frame, cumulative[i], b.angle);
-        let arc = Piece {
-            s0: b.s,
-            length: set.arc_length(i),
-            start: frame,
-            screw: Some(bend_screw(&w, set.bend_radius, b.lift)),
-        };
+        let arc = arc_piece(&frame, b.s, cumulative[i], b.angle, b.lift, set.bend_radius);
         frame = arc.end_frame();
         s = b.s + arc.length;
         pieces.push(arc);

@@ -12,7 +12,7 @@ mod forward;
 mod lra;
 
 pub use build::{BendParams, Built, FromCurve, Merge, bend_set_from_curve, build_bend_set};
-pub use forward::{forward_chain, twisted_frame};
+pub use forward::{arc_piece, bend_screw, forward_chain, twisted_frame};
 pub use lra::{LraRow, lra_csv, lra_rows, lra_table};
 
 use crate::geom::{Frame, Vec3};

@@ -59,6 +59,18 @@ impl Piece {
         self.frame_at(self.length)
     }
 
+    /// The part of this piece between arc lengths `lo` and `hi` (chain coordinates).
+    pub fn clipped(&self, lo: f64, hi: f64) -> Option<Piece> {
+        let s0 = self.s0.max(lo);
+        let s1 = (self.s0 + self.length).min(hi);
+        (s1 > s0).then(|| Piece {
+            s0,
+            length: s1 - s0,
+            start: self.frame_at(s0 - self.s0),
+            screw: self.screw,
+        })
+    }
+
     pub fn transformed(&self, f: &Frame) -> Piece {
         Piece {
             s0: self.s0,

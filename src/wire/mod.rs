@@ -1,0 +1,165 @@
+//! The wire's state during bending: the exact chain of straights and arcs in the
+//! wire's own coordinates (the held end stays where it is), and its sampling into
+//! capsules for collision tests.
+
+use crate::bend::{BendSet, arc_piece};
+use crate::geom::{Chain, Frame, Piece, Vec3};
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct WireState {
+    pub chain: Chain,
+    pub diameter: f64,
+}
+
+/// A straight piece of the sampled centre line covering arc lengths `s0..s1`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    pub a: Vec3,
+    pub b: Vec3,
+    pub s0: f64,
+    pub s1: f64,
+}
+
+impl WireState {
+    /// The straight stock of a bend set, held end in the set's start frame.
+    pub fn straight(set: &BendSet) -> Self {
+        WireState {
+            chain: Chain {
+                pieces: vec![Piece {
+                    s0: 0.0,
+                    length: set.stock_length,
+                    start: set.start_frame,
+                    screw: None,
+                }],
+            },
+            diameter: set.wire_diameter,
+        }
+    }
+
+    pub fn length(&self) -> f64 {
+        self.chain.length()
+    }
+
+    pub fn frame_at(&self, s: f64) -> Frame {
+        self.chain.frame_at(s)
+    }
+
+    /// The wire after winding an arc at `s`: the part before `s` does not move, the
+    /// arc replaces whatever lay in its window (an older arc included), and the rest
+    /// follows the arc's end rigidly.
+    pub fn with_bend(
+        &self,
+        s: f64,
+        cumulative_rotation: f64,
+        angle: f64,
+        lift: f64,
+        bend_radius: f64,
+    ) -> WireState {
+        let material = self.frame_at(s);
+        let arc = arc_piece(&material, s, cumulative_rotation, angle, lift, bend_radius);
+        let end = s + arc.length;
+        let total = self.length();
+        let follow = arc.end_frame().then(&self.frame_at(end).inverse());
+        let mut pieces: Vec<Piece> = self
+            .chain
+            .pieces
+            .iter()
+            .filter_map(|p| p.clipped(0.0, s))
+            .collect();
+        pieces.push(arc);
+        pieces.extend(
+            self.chain
+                .pieces
+                .iter()
+                .filter_map(|p| p.clipped(end, total))
+                .map(|p| p.transformed(&follow)),
+        );
+        WireState {
+            chain: Chain { pieces },
+            diameter: self.diameter,
+        }
+    }
+
+    /// The centre line as straight segments no farther than `chord_error` from it,
+    /// placed by `pose`.
+    pub fn segments(&self, chord_error: f64, pose: &Frame) -> Vec<Segment> {
+        let pts = self.chain.sample(chord_error);
+        pts.windows(2)
+            .filter(|w| w[1].0 > w[0].0)
+            .map(|w| Segment {
+                a: pose.point(w[0].1),
+                b: pose.point(w[1].1),
+                s0: w[0].0,
+                s1: w[1].0,
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bend::{BENDSET_FORMAT, Bend, forward_chain};
+    use std::f64::consts::FRAC_PI_2;
+
+    fn set() -> BendSet {
+        BendSet {
+            format: BENDSET_FORMAT,
+            wire_diameter: 1.6e-3,
+            bend_radius: 10.8e-3,
+            grip_allowance: 0.1,
+            trim_allowance: 0.0,
+            stock_length: 0.3,
+            start_frame: Frame::IDENTITY,
+            bends: vec![
+                Bend { s: 0.12, angle: FRAC_PI_2, rotation: 0.0, lift: 0.0 },
+                Bend { s: 0.18, angle: 1.0, rotation: 0.7, lift: 0.1 },
+                Bend { s: 0.24, angle: -0.8, rotation: -2.0, lift: 0.0 },
+            ],
+        }
+    }
+
+    #[test]
+    fn any_order_reaches_the_forward_model() {
+        let set = set();
+        let cum = set.cumulative_rotations();
+        let exact = forward_chain(&set);
+        for order in [[0, 1, 2], [2, 1, 0], [1, 0, 2], [2, 0, 1]] {
+            let mut w = WireState::straight(&set);
+            for &i in &order {
+                let b = set.bends[i];
+                w = w.with_bend(b.s, cum[i], b.angle, b.lift, set.bend_radius);
+            }
+            assert!((w.length() - set.stock_length).abs() < 1e-12);
+            for k in 0..=300 {
+                let s = k as f64 * 1e-3;
+                let d = w.frame_at(s).pos.distance(exact.point_at(s));
+                assert!(d < 1e-9, "order {order:?} at s = {s}: {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn newer_arc_replaces_an_overlapping_one() {
+        let set = set();
+        let w = WireState::straight(&set).with_bend(0.12, 0.0, FRAC_PI_2, 0.0, set.bend_radius);
+        // A second bend starting inside the first arc.
+        let w2 = w.with_bend(0.125, 0.0, 0.5, 0.0, set.bend_radius);
+        assert!((w2.length() - set.stock_length).abs() < 1e-12);
+        // The old arc keeps what lies outside the new window: before 0.125 and after
+        // its end at 0.125 + 0.5·R.
+        let arcs: Vec<(f64, f64)> = w2
+            .chain
+            .pieces
+            .iter()
+            .filter(|p| p.screw.is_some())
+            .map(|p| (p.s0, p.s0 + p.length))
+            .collect();
+        assert_eq!(arcs.len(), 3);
+        assert!((arcs[0].1 - 0.125).abs() < 1e-15);
+        assert!((arcs[1].1 - (0.125 + 0.5 * set.bend_radius)).abs() < 1e-15);
+        assert!((arcs[2].1 - (0.12 + FRAC_PI_2 * set.bend_radius)).abs() < 1e-15);
+        // The held part before 0.12 never moved.
+        assert!(w2.frame_at(0.1).pos.distance(Vec3::new(0.0, 0.1, 0.0)) < 1e-15);
+    }
+}
