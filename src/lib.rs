@@ -6,11 +6,11 @@
 
 pub mod bend;
 pub mod collide;
-pub mod sim;
-pub mod wire;
 pub mod error;
 pub mod geom;
 pub mod machine;
 pub mod shape;
+pub mod sim;
+pub mod wire;
 
 pub use error::{Error, Result};

@@ -1,5 +1,7 @@
 mod bendset;
 mod common;
+mod machine;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -19,6 +21,10 @@ struct Cli {
 enum Command {
     /// Simplify a curve and print its bend set (LRA table) and fit errors.
     Bendset(bendset::Args),
+    /// Print the bending machine's parameters and derived quantities, or dump its TOML.
+    Machine(machine::Args),
+    /// Simulate the bends of a curve or bend set in an order, printing machine angles.
+    Simulate(simulate::Args),
 }
 
 pub fn run() -> ExitCode {
@@ -33,6 +39,8 @@ pub fn run() -> ExitCode {
     };
     let result = match cli.command {
         Command::Bendset(args) => bendset::run(args),
+        Command::Machine(args) => machine::run(args),
+        Command::Simulate(args) => simulate::run(args),
     };
     match result {
         Ok(code) => code,

@@ -55,6 +55,11 @@ impl Obstacle {
         }
     }
 
+    /// Whether this solid's bounding box meets the box `lo..hi`.
+    pub fn overlaps_aabb(&self, lo: Vec3, hi: Vec3) -> bool {
+        !(lo.cmpgt(self.max).any() || hi.cmplt(self.min).any())
+    }
+
     /// Whether the capsule `a–b` of radius `r` overlaps this solid.
     pub fn hits_capsule(&self, a: Vec3, b: Vec3, r: f64) -> bool {
         let lo = a.min(b) - Vec3::splat(r);
@@ -83,7 +88,8 @@ impl Obstacle {
             } => {
                 let c = Vec3::new(centre[0], centre[1], 0.5 * (z_min + z_max));
                 // parry's cylinders stand on y; turn y onto z.
-                let pose = DPose3::from_rotation(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2));
+                let pose =
+                    DPose3::from_rotation(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2));
                 exact(
                     a - c,
                     b - c,

@@ -62,11 +62,26 @@ mod tests {
 
     #[test]
     fn known_cases() {
-        let d = segment_segment_distance2(Vec3::ZERO, Vec3::X, Vec3::new(0.5, 1.0, -1.0), Vec3::new(0.5, 1.0, 1.0));
+        let d = segment_segment_distance2(
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(0.5, 1.0, -1.0),
+            Vec3::new(0.5, 1.0, 1.0),
+        );
         assert!((d - 1.0).abs() < 1e-15);
-        let d = segment_segment_distance2(Vec3::ZERO, Vec3::X, Vec3::new(2.0, 0.0, 0.0), Vec3::new(3.0, 0.0, 0.0));
+        let d = segment_segment_distance2(
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(2.0, 0.0, 0.0),
+            Vec3::new(3.0, 0.0, 0.0),
+        );
         assert!((d - 1.0).abs() < 1e-15);
-        let d = segment_segment_distance2(Vec3::ZERO, Vec3::X, Vec3::new(0.2, 0.5, 0.0), Vec3::new(0.8, 0.5, 0.0));
+        let d = segment_segment_distance2(
+            Vec3::ZERO,
+            Vec3::X,
+            Vec3::new(0.2, 0.5, 0.0),
+            Vec3::new(0.8, 0.5, 0.0),
+        );
         assert!((d - 0.25).abs() < 1e-15);
     }
 

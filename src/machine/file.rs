@@ -192,7 +192,10 @@ impl Machine {
             ("rollers.height_mm", r.height_mm),
             ("rollers.plane_height_mm", r.plane_height_mm),
             ("drive.gear_ratio", self.drive.gear_ratio),
-            ("drive.punch_speed_deg_per_s", self.drive.punch_speed_deg_per_s),
+            (
+                "drive.punch_speed_deg_per_s",
+                self.drive.punch_speed_deg_per_s,
+            ),
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {
@@ -210,7 +213,9 @@ impl Machine {
             ));
         }
         if self.drive.steps_per_revolution == 0 || self.drive.microsteps == 0 {
-            return Err("drive.steps_per_revolution and drive.microsteps must be at least 1".into());
+            return Err(
+                "drive.steps_per_revolution and drive.microsteps must be at least 1".into(),
+            );
         }
         let p = &self.punch;
         let clear = self.die_clearance_angle().to_degrees();
@@ -236,9 +241,9 @@ impl Machine {
         }
         for (i, part) in self.body.iter().enumerate() {
             let ok = match &part.shape {
-                PartShape::Box { min_mm, max_mm } => {
-                    (0..3).all(|k| min_mm[k].is_finite() && max_mm[k].is_finite() && min_mm[k] < max_mm[k])
-                }
+                PartShape::Box { min_mm, max_mm } => (0..3).all(|k| {
+                    min_mm[k].is_finite() && max_mm[k].is_finite() && min_mm[k] < max_mm[k]
+                }),
                 PartShape::Cylinder {
                     centre_mm,
                     radius_mm,
@@ -306,11 +311,16 @@ impl Machine {
     }
     /// Motor microsteps per radian of punch rotation.
     pub fn steps_per_radian(&self) -> f64 {
-        self.drive.steps_per_revolution as f64 * self.drive.microsteps as f64 * self.drive.gear_ratio
+        self.drive.steps_per_revolution as f64
+            * self.drive.microsteps as f64
+            * self.drive.gear_ratio
             / (2.0 * PI)
     }
     pub fn punch_limits(&self) -> (f64, f64) {
-        (self.punch.min_deg.to_radians(), self.punch.max_deg.to_radians())
+        (
+            self.punch.min_deg.to_radians(),
+            self.punch.max_deg.to_radians(),
+        )
     }
 }
 
@@ -332,14 +342,23 @@ mod tests {
 
     #[test]
     fn errors_name_the_key() {
-        let text = Machine::default().to_toml().replace("side_radius_mm = 6.5", "side_radius_mm = -1.0");
+        let text = Machine::default()
+            .to_toml()
+            .replace("side_radius_mm = 6.5", "side_radius_mm = -1.0");
         let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
-        assert!(e.contains("rollers.side_radius_mm must be a positive number"), "{e}");
-        let text = Machine::default().to_toml().replace("microsteps = 16", "microstep = 16");
+        assert!(
+            e.contains("rollers.side_radius_mm must be a positive number"),
+            "{e}"
+        );
+        let text = Machine::default()
+            .to_toml()
+            .replace("microsteps = 16", "microstep = 16");
         let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
         assert!(e.contains("microstep"), "{e}");
         assert!(e.starts_with("m.toml:"), "{e}");
-        let text = Machine::default().to_toml().replace("max_deg = 325.0", "max_deg = 359.0");
+        let text = Machine::default()
+            .to_toml()
+            .replace("max_deg = 325.0", "max_deg = 359.0");
         let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
         assert!(e.contains("cannot pass the die"), "{e}");
     }

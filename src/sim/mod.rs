@@ -1,0 +1,526 @@
+//! The kinematic bending simulator (paper §III-A): place the wire for a bend, find die
+//! and punch contact in closed form, wind the arc, and check the wire against the
+//! machine, the table and itself before, during and after the bend.
+//!
+//! Geometry is computed in a *canonical* bender frame in which every bend turns
+//! counter-clockwise about +z; a negative-direction bend is the canonical one turned by
+//! π about the x axis (the wire presented flipped, the punch turning the other way).
+//! Collision tests use the physical frame, since the machine body is not symmetric.
+
+mod contact;
+mod reason;
+
+pub use contact::first_contact;
+pub use reason::{Infeasible, Phase};
+
+use crate::bend::{BendSet, arc_piece, twisted_frame};
+use crate::collide::{Obstacle, Solid};
+use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
+use crate::machine::{Machine, PartShape};
+use crate::wire::{Segment, WireState};
+use parry3d_f64::glamx::DVec2 as Vec2;
+use serde::Serialize;
+use std::f64::consts::{PI, TAU};
+
+/// How the wire is presented for a bend: the punch turns counter-clockwise
+/// (positive) or the wire is flipped and the punch turns clockwise (negative).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    Positive,
+    Negative,
+}
+
+impl Direction {
+    pub const BOTH: [Direction; 2] = [Direction::Positive, Direction::Negative];
+    fn flip(self) -> Frame {
+        match self {
+            Direction::Positive => Frame::IDENTITY,
+            Direction::Negative => Frame::from_rotation(rotation(Vec3::X, PI)),
+        }
+    }
+    fn sign(self) -> f64 {
+        match self {
+            Direction::Positive => 1.0,
+            Direction::Negative => -1.0,
+        }
+    }
+}
+
+/// What the machine does for one bend, and the wire afterwards.
+#[derive(Clone, Debug)]
+pub struct BendOutcome {
+    pub state: WireState,
+    /// Wire coordinates → bender frame, with the held part resting on the die. The
+    /// held part does not move during the bend, so this pose holds throughout.
+    pub placement: Frame,
+    pub direction: Direction,
+    /// Rotation of the wire about the centre axis from the tangent-at-(R,0) placement
+    /// to die contact (rad, in the bend's turning sense).
+    pub plate_angle: f64,
+    /// Punch angle from +x, counter-clockwise seen from +z, at first contact and at the
+    /// end of the bend (rad, in [0, 2π)).
+    pub punch_start: f64,
+    pub punch_end: f64,
+    /// Motor position in microsteps from the calibrated zero.
+    pub motor_start_steps: i64,
+    pub motor_end_steps: i64,
+}
+
+/// Collision sampling of the wire: chords within this of the centre line (m).
+const CHORD: f64 = 0.1e-3;
+/// The sweep is refined until no wire point moves more than this between checks (m).
+const SWEEP_RESOLUTION: f64 = 0.1e-3;
+
+pub struct Simulator {
+    pub machine: Machine,
+    pub wire_diameter: f64,
+    pub bend_radius: f64,
+    c: f64,
+    rho: f64,
+    half_height: f64,
+    /// Body, table, centre roller and die (shrunk), in the bender frame.
+    fixed: Vec<Obstacle>,
+}
+
+/// Parts of the wire as segments, split at one arc length.
+struct Split {
+    held: Vec<Segment>,
+    free: Vec<Segment>,
+}
+
+fn split_at(segments: &[Segment], s: f64) -> Split {
+    let mut held = Vec::new();
+    let mut free = Vec::new();
+    for g in segments {
+        if g.s1 <= s {
+            held.push(*g);
+        } else if g.s0 >= s {
+            free.push(*g);
+        } else {
+            let t = (s - g.s0) / (g.s1 - g.s0);
+            let m = g.a.lerp(g.b, t);
+            held.push(Segment { b: m, s1: s, ..*g });
+            free.push(Segment { a: m, s0: s, ..*g });
+        }
+    }
+    Split { held, free }
+}
+
+fn moved(segments: &[Segment], f: &Frame) -> Vec<Segment> {
+    segments
+        .iter()
+        .map(|g| Segment {
+            a: f.point(g.a),
+            b: f.point(g.b),
+            ..*g
+        })
+        .collect()
+}
+
+/// Segments in the slab |z| ≤ h (where the rollers are), projected on the bending plane.
+fn in_slab(segments: &[Segment], h: f64) -> Vec<[Vec2; 2]> {
+    let mut out = Vec::with_capacity(segments.len());
+    for g in segments {
+        let (za, zb) = (g.a.z, g.b.z);
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        let dz = zb - za;
+        if dz.abs() < 1e-15 {
+            if za.abs() > h {
+                continue;
+            }
+        } else {
+            let ta = (-h - za) / dz;
+            let tb = (h - za) / dz;
+            t0 = t0.max(ta.min(tb));
+            t1 = t1.min(ta.max(tb));
+            if t0 > t1 {
+                continue;
+            }
+        }
+        let a = g.a.lerp(g.b, t0);
+        let b = g.a.lerp(g.b, t1);
+        out.push([a.truncate(), b.truncate()]);
+    }
+    out
+}
+
+impl Simulator {
+    pub fn new(machine: Machine, wire_diameter: f64) -> Self {
+        let shrink = machine.collision_shrink();
+        let h = machine.roller_half_height();
+        let c = machine.centre_distance();
+        let mut fixed: Vec<Obstacle> = machine
+            .body
+            .iter()
+            .map(|p| {
+                let solid = match &p.shape {
+                    PartShape::Box { min_mm, max_mm } => Solid::Box {
+                        min: Vec3::from_array(*min_mm) * 1e-3,
+                        max: Vec3::from_array(*max_mm) * 1e-3,
+                    },
+                    PartShape::Cylinder {
+                        centre_mm,
+                        radius_mm,
+                        z_min_mm,
+                        z_max_mm,
+                    } => Solid::Cylinder {
+                        centre: [centre_mm[0] * 1e-3, centre_mm[1] * 1e-3],
+                        radius: radius_mm * 1e-3,
+                        z_min: z_min_mm * 1e-3,
+                        z_max: z_max_mm * 1e-3,
+                    },
+                };
+                Obstacle::new(p.name.clone(), solid)
+            })
+            .collect();
+        fixed.push(Obstacle::new(
+            "table",
+            Solid::Below {
+                z: -machine.plane_height(),
+            },
+        ));
+        fixed.push(Obstacle::new(
+            "centre roller",
+            roller([0.0, 0.0], machine.centre_radius() - shrink, h),
+        ));
+        fixed.push(Obstacle::new(
+            "die roller",
+            roller([c, 0.0], machine.side_radius() - shrink, h),
+        ));
+        Simulator {
+            wire_diameter,
+            bend_radius: machine.bend_radius(wire_diameter),
+            c,
+            rho: machine.side_radius() + wire_diameter / 2.0,
+            half_height: h,
+            fixed,
+            machine,
+        }
+    }
+
+    fn punch(&self, angle: f64) -> Obstacle {
+        let r = self.machine.side_radius() - self.machine.collision_shrink();
+        Obstacle::new(
+            "punch roller",
+            roller(
+                [self.c * angle.cos(), self.c * angle.sin()],
+                r,
+                self.half_height,
+            ),
+        )
+    }
+
+    /// Punch travel limits in the canonical frame for a direction (rad).
+    fn canonical_limits(&self, direction: Direction) -> (f64, f64) {
+        let (lo, hi) = self.machine.punch_limits();
+        match direction {
+            Direction::Positive => (lo, hi),
+            Direction::Negative => (TAU - hi, TAU - lo),
+        }
+    }
+
+    fn motor_steps(&self, physical_angle: f64) -> i64 {
+        let zero = self.machine.punch.zero_deg.to_radians();
+        ((physical_angle - zero) * self.machine.steps_per_radian()).round() as i64
+    }
+
+    /// Makes bend `i` of `set` on the wire in `state`, presented in `direction`.
+    pub fn apply(
+        &self,
+        state: &WireState,
+        set: &BendSet,
+        i: usize,
+        cumulative_rotation: f64,
+        direction: Direction,
+    ) -> Result<BendOutcome, Infeasible> {
+        let bend = set.bends[i];
+        let s = bend.s;
+        let r = self.bend_radius;
+        let arc_len = bend.angle.abs() * r / bend.lift.cos();
+        let material = state.frame_at(s);
+        let twisted = twisted_frame(&material, cumulative_rotation, bend.angle);
+        let bend_frame = Frame::from_translation(Vec3::new(r, 0.0, 0.0))
+            .then(&Frame::from_rotation(rotation(Vec3::X, bend.lift)));
+        let unrotated = bend_frame.then(&twisted.inverse());
+
+        let segments = state.segments(CHORD, &Frame::IDENTITY);
+        let before = split_at(&segments, s);
+
+        // Plate angle: the die, seen from the turning wire, moves clockwise.
+        let held0 = in_slab(&moved(&before.held, &unrotated), self.half_height);
+        let plate = first_contact(self.c, 0.0, -1.0, PI / 2.0, &held0, self.rho)
+            .ok_or(Infeasible::NoDieContact)?;
+        if plate == 0.0 {
+            return Err(Infeasible::Collision {
+                phase: Phase::Before,
+                part: "die roller".into(),
+                s,
+            });
+        }
+        let canonical = Frame::from_rotation(rotation(Vec3::Z, plate)).then(&unrotated);
+        let flip = direction.flip();
+        let physical = flip.then(&canonical);
+        let to_physical = |a: f64| (direction.sign() * a).rem_euclid(TAU);
+
+        // Punch: from its lowest position, counter-clockwise to the free part.
+        let (lo, hi) = self.canonical_limits(direction);
+        let free0 = in_slab(&moved(&before.free, &canonical), self.half_height);
+        let held_c = in_slab(&moved(&before.held, &canonical), self.half_height);
+        let u_free = first_contact(self.c, lo, 1.0, hi - lo, &free0, self.rho).ok_or(
+            Infeasible::FlangeTooShort {
+                after_bending: false,
+            },
+        )?;
+        if u_free == 0.0 {
+            return Err(Infeasible::PunchStartBlocked);
+        }
+        if first_contact(self.c, lo, 1.0, u_free, &held_c, self.rho).is_some_and(|u| u < u_free) {
+            return Err(Infeasible::PunchHitsHeldPart);
+        }
+        let punch_start = lo + u_free;
+
+        // Before: the placed wire against the machine with the punch at first contact.
+        let placed = moved(&segments, &physical);
+        self.check_fixed(&placed, Some(to_physical(punch_start)), Phase::Before)?;
+
+        // The bend itself.
+        let bent = state.with_bend(s, cumulative_rotation, bend.angle, bend.lift, r);
+        let bent_segments = bent.segments(CHORD, &Frame::IDENTITY);
+        let after = split_at(&bent_segments, s + arc_len);
+        let free1 = in_slab(&moved(&after.free, &canonical), self.half_height);
+        let u_end = first_contact(
+            self.c,
+            punch_start,
+            1.0,
+            TAU - punch_start,
+            &free1,
+            self.rho,
+        )
+        .ok_or(Infeasible::FlangeTooShort {
+            after_bending: true,
+        })?;
+        let punch_end = punch_start + u_end;
+        if punch_end > hi {
+            return Err(Infeasible::PunchRange {
+                needed: punch_end - lo,
+                limit: hi - lo,
+            });
+        }
+
+        // During: the free part sweeps with the punch.
+        self.check_sweep(
+            state,
+            &before,
+            &material,
+            s,
+            arc_len,
+            cumulative_rotation,
+            bend.angle,
+            bend.lift,
+            &physical,
+        )?;
+
+        // After: the bent wire, punch at its end angle, and against itself.
+        let bent_placed = moved(&bent_segments, &physical);
+        self.check_fixed(&bent_placed, Some(to_physical(punch_end)), Phase::After)?;
+        let held_after = split_at(&bent_placed, s);
+        let free_after = split_at(&bent_placed, s + arc_len);
+        if let Some((f, h)) = self.self_hit(&free_after.free, &held_after.held, 0.0) {
+            return Err(Infeasible::SelfIntersection {
+                phase: Phase::After,
+                s_free: f,
+                s_held: h,
+            });
+        }
+
+        let (ps, pe) = (to_physical(punch_start), to_physical(punch_end));
+        Ok(BendOutcome {
+            state: bent,
+            placement: physical,
+            direction,
+            plate_angle: plate,
+            punch_start: ps,
+            punch_end: pe,
+            motor_start_steps: self.motor_steps(ps),
+            motor_end_steps: self.motor_steps(pe),
+        })
+    }
+
+    fn check_fixed(
+        &self,
+        segs: &[Segment],
+        punch: Option<f64>,
+        phase: Phase,
+    ) -> Result<(), Infeasible> {
+        let radius = self.wire_diameter / 2.0;
+        let punch = punch.map(|a| self.punch(a));
+        for g in segs {
+            for o in self.fixed.iter().chain(punch.iter()) {
+                if o.hits_capsule(g.a, g.b, radius) {
+                    return Err(Infeasible::Collision {
+                        phase,
+                        part: o.name.clone(),
+                        s: 0.5 * (g.s0 + g.s1),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// First pair (free s, held s) closer than the wire's diameter plus `extra`,
+    /// ignoring pairs so close along the wire that they always touch.
+    fn self_hit(&self, free: &[Segment], held: &[Segment], extra: f64) -> Option<(f64, f64)> {
+        let d = self.wire_diameter;
+        let limit = (d + extra).powi(2);
+        for f in free {
+            let (flo, fhi) = (f.a.min(f.b), f.a.max(f.b));
+            for h in held {
+                if f.s0 - h.s1 < 1.5 * d {
+                    continue;
+                }
+                let (hlo, hhi) = (h.a.min(h.b), h.a.max(h.b));
+                let pad = Vec3::splat(d + extra);
+                if (flo - pad).cmpgt(hhi).any() || (fhi + pad).cmplt(hlo).any() {
+                    continue;
+                }
+                if segment_segment_distance2(f.a, f.b, h.a, h.b) < limit {
+                    return Some((0.5 * (f.s0 + f.s1), 0.5 * (h.s0 + h.s1)));
+                }
+            }
+        }
+        None
+    }
+
+    /// The free part beyond the new arc, carried through the wrap, against the machine
+    /// (not the punch that drives it, nor the centre roller it winds on) and the held
+    /// part. Conservative: an interval is cleared by one test at its middle with the wire
+    /// grown by the farthest any point travels in half of it; otherwise it is halved,
+    /// down to a travel of `SWEEP_RESOLUTION`.
+    #[allow(clippy::too_many_arguments)]
+    fn check_sweep(
+        &self,
+        state: &WireState,
+        before: &Split,
+        material: &Frame,
+        s: f64,
+        arc_len: f64,
+        cumulative_rotation: f64,
+        angle: f64,
+        lift: f64,
+        physical: &Frame,
+    ) -> Result<(), Infeasible> {
+        let far: Vec<Segment> = before
+            .free
+            .iter()
+            .copied()
+            .filter(|g| g.s0 >= s + arc_len - 1e-12)
+            .collect();
+        if far.is_empty() {
+            return Ok(());
+        }
+        let r = self.bend_radius;
+        let old_far_start = state.frame_at(s + arc_len).inverse();
+        let carry = |w: f64| -> Frame {
+            let partial = arc_piece(
+                material,
+                s,
+                cumulative_rotation,
+                angle.signum() * w,
+                lift,
+                r,
+            );
+            let unwound = arc_len - partial.length;
+            physical
+                .then(&partial.end_frame())
+                .then(&Frame::from_translation(Vec3::new(0.0, unwound, 0.0)))
+                .then(&old_far_start)
+        };
+        let start = moved(&far, physical);
+        let r_max = start
+            .iter()
+            .flat_map(|g| [g.a, g.b])
+            .map(|p| p.truncate().length())
+            .fold(0.0, f64::max);
+        let theta = angle.abs();
+        let speed = r_max + arc_len + 2.0 * r / lift.cos();
+        let advance = r * theta * lift.tan().abs();
+        let (zmin, zmax) = start
+            .iter()
+            .flat_map(|g| [g.a.z, g.b.z])
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), z| {
+                (a.min(z), b.max(z))
+            });
+        // Turning about the vertical axis keeps every point's height and (up to the
+        // unwinding of the arc) its distance from the axis.
+        let pad_xy = self.wire_diameter + arc_len;
+        let pad_z = self.wire_diameter + advance + arc_len * lift.sin().abs();
+        let lo = Vec3::new(-r_max - pad_xy, -r_max - pad_xy, zmin - pad_z);
+        let hi = Vec3::new(r_max + pad_xy, r_max + pad_xy, zmax + pad_z);
+        let touches = |a: Vec3, b: Vec3| !(a.min(b).cmpgt(hi).any() || a.max(b).cmplt(lo).any());
+        let obstacles: Vec<&Obstacle> = self
+            .fixed
+            .iter()
+            .filter(|o| o.name != "centre roller")
+            .filter(|o| o.overlaps_aabb(lo, hi))
+            .collect();
+        let held: Vec<Segment> = moved(&before.held, physical)
+            .into_iter()
+            .filter(|g| touches(g.a, g.b))
+            .collect();
+        if obstacles.is_empty() && held.is_empty() {
+            return Ok(());
+        }
+        let radius = self.wire_diameter / 2.0;
+        let mut stack = vec![(0.0f64, theta)];
+        while let Some((w0, w1)) = stack.pop() {
+            let wm = 0.5 * (w0 + w1);
+            let travel = speed * (w1 - w0) / 2.0;
+            let fine = travel <= SWEEP_RESOLUTION;
+            let grow = if fine { 0.0 } else { travel };
+            let pose = carry(wm);
+            let now = moved(&far, &pose);
+            let mut hit = None;
+            'outer: for g in &now {
+                for o in &obstacles {
+                    if o.hits_capsule(g.a, g.b, radius + grow) {
+                        hit = Some(Infeasible::Collision {
+                            phase: Phase::During,
+                            part: o.name.clone(),
+                            s: 0.5 * (g.s0 + g.s1),
+                        });
+                        break 'outer;
+                    }
+                }
+            }
+            if hit.is_none() {
+                if let Some((f, h)) = self.self_hit(&now, &held, 2.0 * grow) {
+                    hit = Some(Infeasible::SelfIntersection {
+                        phase: Phase::During,
+                        s_free: f,
+                        s_held: h,
+                    });
+                }
+            }
+            match hit {
+                None => {}
+                Some(reason) if fine => return Err(reason),
+                Some(_) => {
+                    stack.push((wm, w1));
+                    stack.push((w0, wm));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn roller(centre: [f64; 2], radius: f64, half_height: f64) -> Solid {
+    Solid::Cylinder {
+        centre,
+        radius,
+        z_min: -half_height,
+        z_max: half_height,
+    }
+}

@@ -112,9 +112,24 @@ mod tests {
             stock_length: 0.3,
             start_frame: Frame::IDENTITY,
             bends: vec![
-                Bend { s: 0.12, angle: FRAC_PI_2, rotation: 0.0, lift: 0.0 },
-                Bend { s: 0.18, angle: 1.0, rotation: 0.7, lift: 0.1 },
-                Bend { s: 0.24, angle: -0.8, rotation: -2.0, lift: 0.0 },
+                Bend {
+                    s: 0.12,
+                    angle: FRAC_PI_2,
+                    rotation: 0.0,
+                    lift: 0.0,
+                },
+                Bend {
+                    s: 0.18,
+                    angle: 1.0,
+                    rotation: 0.7,
+                    lift: 0.1,
+                },
+                Bend {
+                    s: 0.24,
+                    angle: -0.8,
+                    rotation: -2.0,
+                    lift: 0.0,
+                },
             ],
         }
     }

@@ -1,0 +1,206 @@
+use super::common::{CurveArgs, write_file};
+use anyhow::{Context, Result, bail};
+use serde::Serialize;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use wirebend::bend::{BendSet, forward_chain};
+use wirebend::geom::deviation;
+use wirebend::machine::Machine;
+use wirebend::sim::{Direction, Infeasible, Simulator};
+use wirebend::wire::WireState;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A desired curve (as for `bendset`) or a bend set JSON written by `bendset --json`.
+    #[command(flatten)]
+    pub curve: CurveArgs,
+    /// Bend order, 1-based, comma-separated (default: free end first, 'n,…,1').
+    #[arg(long, value_delimiter = ',')]
+    pub order: Option<Vec<usize>>,
+    /// Bend direction for every bend; `auto` tries positive, then negative.
+    #[arg(long, default_value = "auto", value_parser = ["auto", "positive", "negative"])]
+    pub direction: String,
+    /// Machine description (TOML); defaults to the paper's machine.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// Write the per-bend results as JSON (SI units).
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct StepJson {
+    bend: usize,
+    ok: bool,
+    direction: Option<Direction>,
+    plate_angle: Option<f64>,
+    punch_start: Option<f64>,
+    punch_end: Option<f64>,
+    motor_start_steps: Option<i64>,
+    motor_end_steps: Option<i64>,
+    failure: Option<Vec<Infeasible>>,
+}
+
+pub fn load_machine(path: &Option<PathBuf>) -> Result<Machine> {
+    match path {
+        None => Ok(Machine::default()),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            Ok(Machine::from_toml(&text, &p.display().to_string())?)
+        }
+    }
+}
+
+fn is_bend_set(path: &std::path::Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+        && std::fs::read_to_string(path)
+            .ok()
+            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
+            .is_some_and(|v| v.get("bends").is_some())
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let machine = load_machine(&args.machine)?;
+    let (set, desired) = if is_bend_set(&args.curve.curve) {
+        let text = std::fs::read_to_string(&args.curve.curve)?;
+        let set: BendSet = serde_json::from_str(&text)
+            .with_context(|| format!("{}: not a valid bend set", args.curve.curve.display()))?;
+        set.validate()
+            .with_context(|| format!("{}: invalid bend set", args.curve.curve.display()))?;
+        println!(
+            "bend set: {} ({} bends)",
+            args.curve.curve.display(),
+            set.bends.len()
+        );
+        let desired = forward_chain(&set).sample_points(1e-5);
+        (set, desired)
+    } else {
+        let (curve, fc, _) = args.curve.bend_set()?;
+        (fc.built.bend_set, curve.points)
+    };
+    let n = set.bends.len();
+    let order: Vec<usize> = match &args.order {
+        None => (0..n).rev().collect(),
+        Some(o) => {
+            let mut seen = vec![false; n];
+            for &b in o {
+                if b == 0 || b > n {
+                    bail!("--order: bend {b} does not exist (bends are 1..{n})");
+                }
+                if std::mem::replace(&mut seen[b - 1], true) {
+                    bail!("--order: bend {b} appears twice");
+                }
+            }
+            if o.len() != n {
+                bail!(
+                    "--order must list every bend once ({n} bends, {} given)",
+                    o.len()
+                );
+            }
+            o.iter().map(|b| b - 1).collect()
+        }
+    };
+    let directions: Vec<Direction> = match args.direction.as_str() {
+        "positive" => vec![Direction::Positive],
+        "negative" => vec![Direction::Negative],
+        _ => Direction::BOTH.to_vec(),
+    };
+    let sim = Simulator::new(machine, set.wire_diameter);
+    let cumulative = set.cumulative_rotations();
+    let mut state = WireState::straight(&set);
+    let mut steps = Vec::new();
+    println!(
+        "order: {}",
+        order
+            .iter()
+            .map(|b| (b + 1).to_string())
+            .collect::<Vec<_>>()
+            .join(",")
+    );
+    println!(
+        "{:>4}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8}  {:>9}  {:>9}",
+        "bend", "A [deg]", "s [mm]", "direction", "plate", "punch0", "punch1", "steps0", "steps1"
+    );
+    let mut failed = false;
+    for &i in &order {
+        let b = set.bends[i];
+        let mut reasons = Vec::new();
+        let mut done = None;
+        for &d in &directions {
+            match sim.apply(&state, &set, i, cumulative[i], d) {
+                Ok(o) => {
+                    done = Some(o);
+                    break;
+                }
+                Err(r) => reasons.push(r),
+            }
+        }
+        match done {
+            Some(o) => {
+                println!(
+                    "{:>4}  {:>8.3}  {:>8.3}  {:>9}  {:>7.3}  {:>8.3}  {:>8.3}  {:>9}  {:>9}",
+                    i + 1,
+                    b.angle.to_degrees(),
+                    b.s * 1e3,
+                    format!("{:?}", o.direction).to_lowercase(),
+                    o.plate_angle.to_degrees(),
+                    o.punch_start.to_degrees(),
+                    o.punch_end.to_degrees(),
+                    o.motor_start_steps,
+                    o.motor_end_steps
+                );
+                steps.push(StepJson {
+                    bend: i + 1,
+                    ok: true,
+                    direction: Some(o.direction),
+                    plate_angle: Some(o.plate_angle),
+                    punch_start: Some(o.punch_start),
+                    punch_end: Some(o.punch_end),
+                    motor_start_steps: Some(o.motor_start_steps),
+                    motor_end_steps: Some(o.motor_end_steps),
+                    failure: None,
+                });
+                state = o.state;
+            }
+            None => {
+                println!("{:>4}  infeasible:", i + 1);
+                for (d, r) in directions.iter().zip(&reasons) {
+                    println!("        {:?}: {r}", d);
+                }
+                steps.push(StepJson {
+                    bend: i + 1,
+                    ok: false,
+                    direction: None,
+                    plate_angle: None,
+                    punch_start: None,
+                    punch_end: None,
+                    motor_start_steps: None,
+                    motor_end_steps: None,
+                    failure: Some(reasons),
+                });
+                failed = true;
+                break;
+            }
+        }
+    }
+    if !failed {
+        let shape = state.chain.sample_points(1e-6);
+        let dev = deviation(&desired, &shape);
+        println!(
+            "all {n} bends made; final shape vs desired curve: max {:.4} mm, mean {:.4} mm",
+            dev.max * 1e3,
+            dev.mean * 1e3
+        );
+    }
+    if let Some(path) = &args.json {
+        write_file(path, &(serde_json::to_string_pretty(&steps)? + "\n"))?;
+        println!("wrote {}", path.display());
+    }
+    Ok(if failed {
+        ExitCode::from(2)
+    } else {
+        ExitCode::SUCCESS
+    })
+}
