@@ -64,3 +64,54 @@ fn rdp_only_1m_helix(bencher: divan::Bencher) {
     let curve = read_curve(helix_file(), None).unwrap();
     bencher.bench(|| simplify(&curve.points, 1e-3));
 }
+
+/// One bend (placement, contacts, wrap, collision checks) on a wire that already has
+/// ten bends (issue 3's budget: median < 20 µs).
+#[divan::bench(sample_count = 200)]
+fn simulate_one_bend_after_ten(bencher: divan::Bencher) {
+    use wirebend::bend::{BENDSET_FORMAT, Bend, BendSet};
+    use wirebend::geom::Frame;
+    use wirebend::machine::Machine;
+    use wirebend::sim::{Direction, Simulator};
+    use wirebend::wire::WireState;
+    let r = 10.8e-3;
+    let mut s = 0.1;
+    let mut bends = Vec::new();
+    for k in 0..11 {
+        let angle = 0.6;
+        bends.push(Bend {
+            s,
+            angle,
+            rotation: if k == 0 { 0.0 } else { 0.9 },
+            lift: 0.0,
+        });
+        s += angle * r + 0.03;
+    }
+    let set = BendSet {
+        format: BENDSET_FORMAT,
+        wire_diameter: 1.6e-3,
+        bend_radius: r,
+        grip_allowance: 0.1,
+        trim_allowance: 0.0,
+        stock_length: s + 0.02,
+        start_frame: Frame::IDENTITY,
+        bends,
+    };
+    let cum = set.cumulative_rotations();
+    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    // Free end first: bends 10..1 made, bend 0 (nearest the gripper) is measured.
+    let mut state = WireState::straight(&set);
+    for i in (1..11).rev() {
+        state = Direction::BOTH
+            .iter()
+            .find_map(|&d| sim.apply(&state, &set, i, cum[i], d).ok())
+            .expect("the benchmark's bends are feasible")
+            .state;
+    }
+    bencher.bench(|| {
+        Direction::BOTH
+            .iter()
+            .find_map(|&d| sim.apply(&state, &set, 0, cum[0], d).ok())
+            .is_some()
+    });
+}

@@ -86,6 +86,14 @@ impl Obstacle {
                 z_min,
                 z_max,
             } => {
+                // A segment within the cylinder's height meets it exactly when its
+                // plan view comes within radius + r of the axis: no GJK needed.
+                if a.z.min(b.z) >= *z_min && a.z.max(b.z) <= *z_max {
+                    let axis = Vec3::new(centre[0], centre[1], 0.0);
+                    let flat = |p: Vec3| Vec3::new(p.x, p.y, 0.0);
+                    let d = crate::geom::point_segment_distance(axis, flat(a), flat(b));
+                    return d < radius + r;
+                }
                 let c = Vec3::new(centre[0], centre[1], 0.5 * (z_min + z_max));
                 // parry's cylinders stand on y; turn y onto z.
                 let pose =
@@ -137,6 +145,9 @@ mod tests {
         // Just outside the round side, then just inside.
         assert!(!c.hits_capsule(Vec3::new(1.2, -1.0, 1.0), Vec3::new(1.2, 1.0, 1.0), 0.1));
         assert!(c.hits_capsule(Vec3::new(1.05, -1.0, 1.0), Vec3::new(1.05, 1.0, 1.0), 0.1));
+        // Within the height: the plan-view fast path, either side of the surface.
+        assert!(c.hits_capsule(Vec3::new(1.09, -1.0, 0.5), Vec3::new(1.09, 1.0, 1.5), 0.1));
+        assert!(!c.hits_capsule(Vec3::new(1.11, -1.0, 0.5), Vec3::new(1.11, 1.0, 1.5), 0.1));
         // Above the top face but within reach of the radius.
         assert!(c.hits_capsule(Vec3::new(-0.5, 0.0, 2.05), Vec3::new(0.5, 0.0, 2.05), 0.1));
         assert!(!c.hits_capsule(Vec3::new(-0.5, 0.0, 2.2), Vec3::new(0.5, 0.0, 2.2), 0.1));

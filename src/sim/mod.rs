@@ -494,14 +494,14 @@ impl Simulator {
                     }
                 }
             }
-            if hit.is_none() {
-                if let Some((f, h)) = self.self_hit(&now, &held, 2.0 * grow) {
-                    hit = Some(Infeasible::SelfIntersection {
-                        phase: Phase::During,
-                        s_free: f,
-                        s_held: h,
-                    });
-                }
+            if hit.is_none()
+                && let Some((f, h)) = self.self_hit(&now, &held, 2.0 * grow)
+            {
+                hit = Some(Infeasible::SelfIntersection {
+                    phase: Phase::During,
+                    s_free: f,
+                    s_held: h,
+                });
             }
             match hit {
                 None => {}
