@@ -1,30 +1,7 @@
 //! The `bendset` command as a user runs it: output on good input, exit code 1 and a
 //! message naming file and line on bad input.
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn wirebend(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wirebend"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
-
-fn temp_file(name: &str, text: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("wirebend-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let path = dir.join(name);
-    std::fs::write(&path, text).unwrap();
-    path
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod common;
+use common::{stderr, stdout, temp_file, wirebend};
 
 #[test]
 fn square_prints_three_right_angle_bends() {

@@ -1,18 +1,11 @@
 //! `simulate` and `machine` as a user runs them.
-use std::process::{Command, Output};
-
-fn wirebend(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wirebend"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::{stderr, stdout, temp_file, wirebend};
 
 #[test]
 fn polygon3d_prints_machine_angles_for_every_bend() {
     let out = wirebend(&["simulate", "examples/polygon3d.csv"]);
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     assert!(out.status.success(), "{text}");
     assert!(text.contains("order: 5,4,3,2,1"), "{text}");
     // Plate 39.627°, punch from 79.254° through the 90° bend.
@@ -36,7 +29,7 @@ fn polygon3d_prints_machine_angles_for_every_bend() {
 fn an_infeasible_order_names_the_reason_and_exits_2() {
     let out = wirebend(&["simulate", "examples/polygon3d.csv", "--order", "1,2,3,4,5"]);
     assert_eq!(out.status.code(), Some(2));
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     assert!(text.contains("5  infeasible:"), "{text}");
     assert!(
         text.contains("Negative: wire hits the top plate before the bend"),
@@ -48,10 +41,8 @@ fn an_infeasible_order_names_the_reason_and_exits_2() {
 fn bad_orders_and_machine_files_are_errors() {
     let out = wirebend(&["simulate", "examples/square.csv", "--order", "1,1,2"]);
     assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("bend 1 appears twice"));
-    let dir = std::env::temp_dir().join(format!("wirebend-machine-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("m.toml");
+    assert!(stderr(&out).contains("bend 1 appears twice"));
+    let file = temp_file("m.toml", "");
     let out = wirebend(&["machine", "--dump", file.to_str().unwrap()]);
     assert!(out.status.success());
     let text = std::fs::read_to_string(&file).unwrap();
@@ -62,7 +53,7 @@ fn bad_orders_and_machine_files_are_errors() {
     .unwrap();
     let out = wirebend(&["machine", "--machine", file.to_str().unwrap()]);
     assert_eq!(out.status.code(), Some(1));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(
         err.contains("rollers.centre_distance_mm (12) must exceed"),
         "{err}"
@@ -72,7 +63,7 @@ fn bad_orders_and_machine_files_are_errors() {
 #[test]
 fn machine_prints_derived_quantities() {
     let out = wirebend(&["machine", "--wire-diameter", "2.6"]);
-    let text = String::from_utf8_lossy(&out.stdout);
+    let text = stdout(&out);
     assert!(out.status.success());
     assert!(
         text.contains("bend radius R = r_c + d/2 = 11.300 mm"),

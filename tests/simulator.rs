@@ -84,10 +84,10 @@ fn straight_flange_contacts_match_the_closed_form() {
             Direction::Positive,
         )
         .unwrap();
-    assert!((o.plate_angle - home).abs() < 1e-12);
+    assert!((o.machine.plate_angle - home).abs() < 1e-12);
     // First contact one home angle beyond the plate angle; the punch then turns by θ.
-    assert!((o.punch_start - 2.0 * home).abs() < 1e-9);
-    assert!((o.punch_end - o.punch_start - FRAC_PI_2).abs() < 1e-9);
+    assert!((o.machine.punch_start - 2.0 * home).abs() < 1e-9);
+    assert!((o.machine.punch_end - o.machine.punch_start - FRAC_PI_2).abs() < 1e-9);
     let neg = sim
         .apply(
             &WireState::straight(&set),
@@ -97,8 +97,8 @@ fn straight_flange_contacts_match_the_closed_form() {
             Direction::Negative,
         )
         .unwrap();
-    assert!((neg.punch_start - (std::f64::consts::TAU - 2.0 * home)).abs() < 1e-9);
-    assert_eq!(neg.motor_start_steps, -o.motor_start_steps);
+    assert!((neg.machine.punch_start - (std::f64::consts::TAU - 2.0 * home)).abs() < 1e-9);
+    assert_eq!(neg.machine.motor_start_steps, -o.machine.motor_start_steps);
 }
 
 #[test]

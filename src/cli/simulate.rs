@@ -6,7 +6,7 @@ use std::process::ExitCode;
 use wirebend::bend::{BendSet, forward_chain};
 use wirebend::geom::deviation;
 use wirebend::machine::Machine;
-use wirebend::sim::{Direction, Infeasible, Simulator};
+use wirebend::sim::{Direction, Infeasible, MachineStep, Simulator};
 use wirebend::wire::WireState;
 
 #[derive(clap::Args)]
@@ -32,12 +32,8 @@ pub struct Args {
 struct StepJson {
     bend: usize,
     ok: bool,
-    direction: Option<Direction>,
-    plate_angle: Option<f64>,
-    punch_start: Option<f64>,
-    punch_end: Option<f64>,
-    motor_start_steps: Option<i64>,
-    motor_end_steps: Option<i64>,
+    #[serde(flatten)]
+    machine: Option<MachineStep>,
     failure: Option<Vec<Infeasible>>,
 }
 
@@ -52,23 +48,32 @@ pub fn load_machine(path: &Option<PathBuf>) -> Result<Machine> {
     }
 }
 
-fn is_bend_set(path: &std::path::Path) -> bool {
-    path.extension()
+/// The bend set in `path`, if it is a JSON file with a "bends" key (read once).
+fn read_bend_set(path: &std::path::Path) -> Result<Option<BendSet>> {
+    if !path
+        .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-        && std::fs::read_to_string(path)
-            .ok()
-            .and_then(|t| serde_json::from_str::<serde_json::Value>(&t).ok())
-            .is_some_and(|v| v.get("bends").is_some())
+    {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Ok(None); // not JSON at all: the curve reader reports it
+    };
+    if value.get("bends").is_none() {
+        return Ok(None);
+    }
+    let set: BendSet = serde_json::from_value(value)
+        .with_context(|| format!("{}: not a valid bend set", path.display()))?;
+    set.validate()
+        .with_context(|| format!("{}: invalid bend set", path.display()))?;
+    Ok(Some(set))
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let machine = load_machine(&args.machine)?;
-    let (set, desired) = if is_bend_set(&args.curve.curve) {
-        let text = std::fs::read_to_string(&args.curve.curve)?;
-        let set: BendSet = serde_json::from_str(&text)
-            .with_context(|| format!("{}: not a valid bend set", args.curve.curve.display()))?;
-        set.validate()
-            .with_context(|| format!("{}: invalid bend set", args.curve.curve.display()))?;
+    let (set, desired) = if let Some(set) = read_bend_set(&args.curve.curve)? {
         println!(
             "bend set: {} ({} bends)",
             args.curve.curve.display(),
@@ -139,27 +144,23 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         match done {
             Some(o) => {
+                let m = o.machine;
                 println!(
                     "{:>4}  {:>8.3}  {:>8.3}  {:>9}  {:>7.3}  {:>8.3}  {:>8.3}  {:>9}  {:>9}",
                     i + 1,
                     b.angle.to_degrees(),
                     b.s * 1e3,
-                    format!("{:?}", o.direction).to_lowercase(),
-                    o.plate_angle.to_degrees(),
-                    o.punch_start.to_degrees(),
-                    o.punch_end.to_degrees(),
-                    o.motor_start_steps,
-                    o.motor_end_steps
+                    format!("{:?}", m.direction).to_lowercase(),
+                    m.plate_angle.to_degrees(),
+                    m.punch_start.to_degrees(),
+                    m.punch_end.to_degrees(),
+                    m.motor_start_steps,
+                    m.motor_end_steps
                 );
                 steps.push(StepJson {
                     bend: i + 1,
                     ok: true,
-                    direction: Some(o.direction),
-                    plate_angle: Some(o.plate_angle),
-                    punch_start: Some(o.punch_start),
-                    punch_end: Some(o.punch_end),
-                    motor_start_steps: Some(o.motor_start_steps),
-                    motor_end_steps: Some(o.motor_end_steps),
+                    machine: Some(m),
                     failure: None,
                 });
                 state = o.state;
@@ -172,12 +173,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 steps.push(StepJson {
                     bend: i + 1,
                     ok: false,
-                    direction: None,
-                    plate_angle: None,
-                    punch_start: None,
-                    punch_end: None,
-                    motor_start_steps: None,
-                    motor_end_steps: None,
+                    machine: None,
                     failure: Some(reasons),
                 });
                 failed = true;

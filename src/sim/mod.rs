@@ -54,6 +54,12 @@ pub struct BendOutcome {
     /// Wire coordinates → bender frame, with the held part resting on the die. The
     /// held part does not move during the bend, so this pose holds throughout.
     pub placement: Frame,
+    pub machine: MachineStep,
+}
+
+/// The machine's side of one bend (rad, microsteps).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MachineStep {
     pub direction: Direction,
     /// Rotation of the wire about the centre axis from the tangent-at-(R,0) placement
     /// to die contact (rad, in the bend's turning sense).
@@ -338,12 +344,14 @@ impl Simulator {
         Ok(BendOutcome {
             state: bent,
             placement: physical,
-            direction,
-            plate_angle: plate,
-            punch_start: ps,
-            punch_end: pe,
-            motor_start_steps: self.motor_steps(ps),
-            motor_end_steps: self.motor_steps(pe),
+            machine: MachineStep {
+                direction,
+                plate_angle: plate,
+                punch_start: ps,
+                punch_end: pe,
+                motor_start_steps: self.motor_steps(ps),
+                motor_end_steps: self.motor_steps(pe),
+            },
         })
     }
 
