@@ -55,6 +55,11 @@ impl Obstacle {
         }
     }
 
+    /// Corners of this solid's axis-aligned bounding box.
+    pub fn bounds(&self) -> (Vec3, Vec3) {
+        (self.min, self.max)
+    }
+
     /// Whether this solid's bounding box meets the box `lo..hi`.
     pub fn overlaps_aabb(&self, lo: Vec3, hi: Vec3) -> bool {
         !(lo.cmpgt(self.max).any() || hi.cmplt(self.min).any())

@@ -17,7 +17,7 @@ use crate::bend::{BendSet, arc_piece, twisted_frame};
 use crate::collide::{Obstacle, Solid};
 use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
 use crate::machine::{Machine, PartShape};
-use crate::wire::{Segment, WireState};
+use crate::wire::{Segment, WireState, split_segments};
 use parry3d_f64::glamx::DVec2 as Vec2;
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};
@@ -73,8 +73,6 @@ pub struct MachineStep {
     pub motor_end_steps: i64,
 }
 
-/// Collision sampling of the wire: chords within this of the centre line (m).
-const CHORD: f64 = 0.1e-3;
 /// The sweep is refined until no wire point moves more than this between checks (m).
 const SWEEP_RESOLUTION: f64 = 0.1e-3;
 
@@ -87,6 +85,9 @@ pub struct Simulator {
     half_height: f64,
     /// Body, table, centre roller and die (shrunk), in the bender frame.
     fixed: Vec<Obstacle>,
+    /// Box around every fixed solid but the table, and the punch's whole circle:
+    /// wire segments outside it can only meet the table.
+    machine_box: (Vec3, Vec3),
 }
 
 /// Parts of the wire as segments, split at one arc length.
@@ -96,20 +97,7 @@ struct Split {
 }
 
 fn split_at(segments: &[Segment], s: f64) -> Split {
-    let mut held = Vec::new();
-    let mut free = Vec::new();
-    for g in segments {
-        if g.s1 <= s {
-            held.push(*g);
-        } else if g.s0 >= s {
-            free.push(*g);
-        } else {
-            let t = (s - g.s0) / (g.s1 - g.s0);
-            let m = g.a.lerp(g.b, t);
-            held.push(Segment { b: m, s1: s, ..*g });
-            free.push(Segment { a: m, s0: s, ..*g });
-        }
-    }
+    let (held, free) = split_segments(segments, s);
     Split { held, free }
 }
 
@@ -194,7 +182,17 @@ impl Simulator {
             "die roller",
             roller([c, 0.0], machine.side_radius() - shrink, h),
         ));
+        let reach = c + machine.side_radius();
+        let machine_box = fixed
+            .iter()
+            .filter(|o| !matches!(o.solid, Solid::Below { .. }))
+            .map(Obstacle::bounds)
+            .fold(
+                (Vec3::new(-reach, -reach, -h), Vec3::new(reach, reach, h)),
+                |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
+            );
         Simulator {
+            machine_box,
             wire_diameter,
             bend_radius: machine.bend_radius(wire_diameter),
             c,
@@ -250,8 +248,8 @@ impl Simulator {
             .then(&Frame::from_rotation(rotation(Vec3::X, bend.lift)));
         let unrotated = bend_frame.then(&twisted.inverse());
 
-        let segments = state.segments(CHORD, &Frame::IDENTITY);
-        let before = split_at(&segments, s);
+        let segments = &state.segments;
+        let before = split_at(segments, s);
 
         // Plate angle: the die, seen from the turning wire, moves clockwise.
         let held0 = in_slab(&moved(&before.held, &unrotated), self.half_height);
@@ -287,14 +285,17 @@ impl Simulator {
         let punch_start = lo + u_free;
 
         // Before: the placed wire against the machine with the punch at first contact.
-        let placed = moved(&segments, &physical);
-        self.check_fixed(&placed, Some(to_physical(punch_start)), Phase::Before)?;
+        let placed = moved(segments, &physical);
+        let punch_before = self.punch(to_physical(punch_start));
+        self.check_machine(&placed, &punch_before, Phase::Before)?;
 
-        // The bend itself.
+        // The bend itself. The held part's segments do not change; the part beyond
+        // the arc moves rigidly, so only the arc is sampled anew.
         let bent = state.with_bend(s, cumulative_rotation, bend.angle, bend.lift, r);
-        let bent_segments = bent.segments(CHORD, &Frame::IDENTITY);
-        let after = split_at(&bent_segments, s + arc_len);
-        let free1 = in_slab(&moved(&after.free, &canonical), self.half_height);
+        let far = split_at(&before.free, s + arc_len).free;
+        let (_, new_part) = split_segments(&bent.segments, s);
+        let (arc_segments, far_bent) = split_segments(&new_part, s + arc_len);
+        let free1 = in_slab(&moved(&far_bent, &canonical), self.half_height);
         let u_end = first_contact(
             self.c,
             punch_start,
@@ -317,7 +318,8 @@ impl Simulator {
         // During: the free part sweeps with the punch.
         self.check_sweep(
             state,
-            &before,
+            &before.held,
+            &far,
             &material,
             s,
             arc_len,
@@ -327,12 +329,18 @@ impl Simulator {
             &physical,
         )?;
 
-        // After: the bent wire, punch at its end angle, and against itself.
-        let bent_placed = moved(&bent_segments, &physical);
-        self.check_fixed(&bent_placed, Some(to_physical(punch_end)), Phase::After)?;
-        let held_after = split_at(&bent_placed, s);
-        let free_after = split_at(&bent_placed, s + arc_len);
-        if let Some((f, h)) = self.self_hit(&free_after.free, &held_after.held, 0.0) {
+        // After: what moved against the machine, the unmoved held part against the
+        // punch at its end angle (the rest it met before), and the wire against itself.
+        let moved_placed: Vec<Segment> = moved(&arc_segments, &physical)
+            .into_iter()
+            .chain(moved(&far_bent, &physical))
+            .collect();
+        let punch_after = self.punch(to_physical(punch_end));
+        self.check_machine(&moved_placed, &punch_after, Phase::After)?;
+        let held_placed = moved(&before.held, &physical);
+        self.check_against(&held_placed, [&punch_after], Phase::After)?;
+        let far_placed = &moved_placed[arc_segments.len()..];
+        if let Some((f, h)) = self.self_hit(far_placed, &held_placed, |_| 0.0) {
             return Err(Infeasible::SelfIntersection {
                 phase: Phase::After,
                 s_free: f,
@@ -355,16 +363,36 @@ impl Simulator {
         })
     }
 
-    fn check_fixed(
+    /// The wire against every fixed solid and the punch; segments away from the
+    /// machine are tested against the table only.
+    fn check_machine(
         &self,
         segs: &[Segment],
-        punch: Option<f64>,
+        punch: &Obstacle,
+        phase: Phase,
+    ) -> Result<(), Infeasible> {
+        let pad = Vec3::splat(self.wire_diameter / 2.0);
+        let (lo, hi) = self.machine_box;
+        let (near, away): (Vec<Segment>, Vec<Segment>) = segs.iter().partition(|g| {
+            !((g.a.min(g.b) - pad).cmpgt(hi).any() || (g.a.max(g.b) + pad).cmplt(lo).any())
+        });
+        let table = self
+            .fixed
+            .iter()
+            .filter(|o| matches!(o.solid, Solid::Below { .. }));
+        self.check_against(&away, table, phase)?;
+        self.check_against(&near, self.fixed.iter().chain([punch]), phase)
+    }
+
+    fn check_against<'a>(
+        &self,
+        segs: &[Segment],
+        obstacles: impl IntoIterator<Item = &'a Obstacle> + Clone,
         phase: Phase,
     ) -> Result<(), Infeasible> {
         let radius = self.wire_diameter / 2.0;
-        let punch = punch.map(|a| self.punch(a));
         for g in segs {
-            for o in self.fixed.iter().chain(punch.iter()) {
+            for o in obstacles.clone() {
                 if o.hits_capsule(g.a, g.b, radius) {
                     return Err(Infeasible::Collision {
                         phase,
@@ -379,10 +407,17 @@ impl Simulator {
 
     /// First pair (free s, held s) closer than the wire's diameter plus `extra`,
     /// ignoring pairs so close along the wire that they always touch.
-    fn self_hit(&self, free: &[Segment], held: &[Segment], extra: f64) -> Option<(f64, f64)> {
+    /// `extra(k)` grows free segment `k` (the sweep's travel bound).
+    fn self_hit(
+        &self,
+        free: &[Segment],
+        held: &[Segment],
+        extra: impl Fn(usize) -> f64,
+    ) -> Option<(f64, f64)> {
         let d = self.wire_diameter;
-        let limit = (d + extra).powi(2);
-        for f in free {
+        for (k, f) in free.iter().enumerate() {
+            let extra = extra(k);
+            let limit = (d + extra).powi(2);
             let (flo, fhi) = (f.a.min(f.b), f.a.max(f.b));
             for h in held {
                 if f.s0 - h.s1 < 1.5 * d {
@@ -410,7 +445,8 @@ impl Simulator {
     fn check_sweep(
         &self,
         state: &WireState,
-        before: &Split,
+        held: &[Segment],
+        far: &[Segment],
         material: &Frame,
         s: f64,
         arc_len: f64,
@@ -419,12 +455,6 @@ impl Simulator {
         lift: f64,
         physical: &Frame,
     ) -> Result<(), Infeasible> {
-        let far: Vec<Segment> = before
-            .free
-            .iter()
-            .copied()
-            .filter(|g| g.s0 >= s + arc_len - 1e-12)
-            .collect();
         if far.is_empty() {
             return Ok(());
         }
@@ -445,14 +475,21 @@ impl Simulator {
                 .then(&Frame::from_translation(Vec3::new(0.0, unwound, 0.0)))
                 .then(&old_far_start)
         };
-        let start = moved(&far, physical);
+        let start = moved(far, physical);
         let r_max = start
             .iter()
             .flat_map(|g| [g.a, g.b])
             .map(|p| p.truncate().length())
             .fold(0.0, f64::max);
         let theta = angle.abs();
-        let speed = r_max + arc_len + 2.0 * r / lift.cos();
+        // How fast (m per rad of wrap) each segment can move: turning at its distance
+        // from the axis (which the unwinding changes by at most the arc's length) plus
+        // the unwinding itself. Near-axis segments get a tight bound, far ones a loose one.
+        let unwind_speed = 2.0 * r / lift.cos();
+        let speeds: Vec<f64> = start
+            .iter()
+            .map(|g| g.a.truncate().length().max(g.b.truncate().length()) + arc_len + unwind_speed)
+            .collect();
         let advance = r * theta * lift.tan().abs();
         let (zmin, zmax) = start
             .iter()
@@ -473,7 +510,7 @@ impl Simulator {
             .filter(|o| o.name != "centre roller")
             .filter(|o| o.overlaps_aabb(lo, hi))
             .collect();
-        let held: Vec<Segment> = moved(&before.held, physical)
+        let held: Vec<Segment> = moved(held, physical)
             .into_iter()
             .filter(|g| touches(g.a, g.b))
             .collect();
@@ -481,43 +518,48 @@ impl Simulator {
             return Ok(());
         }
         let radius = self.wire_diameter / 2.0;
-        let mut stack = vec![(0.0f64, theta)];
-        while let Some((w0, w1)) = stack.pop() {
+        // Each interval carries only the segments it has not cleared yet: a segment
+        // passing close to something is refined without dragging the rest along.
+        let mut stack = vec![(0.0f64, theta, (0..far.len()).collect::<Vec<usize>>())];
+        while let Some((w0, w1, open)) = stack.pop() {
             let wm = 0.5 * (w0 + w1);
-            let travel = speed * (w1 - w0) / 2.0;
-            let fine = travel <= SWEEP_RESOLUTION;
-            let grow = if fine { 0.0 } else { travel };
+            let half = (w1 - w0) / 2.0;
             let pose = carry(wm);
-            let now = moved(&far, &pose);
-            let mut hit = None;
-            'outer: for g in &now {
-                for o in &obstacles {
-                    if o.hits_capsule(g.a, g.b, radius + grow) {
-                        hit = Some(Infeasible::Collision {
-                            phase: Phase::During,
-                            part: o.name.clone(),
-                            s: 0.5 * (g.s0 + g.s1),
-                        });
-                        break 'outer;
-                    }
+            let mut unresolved = Vec::new();
+            for k in open {
+                let fine = speeds[k] * half <= SWEEP_RESOLUTION;
+                let grow = if fine { 0.0 } else { speeds[k] * half };
+                let g = far[k];
+                let now = Segment {
+                    a: pose.point(g.a),
+                    b: pose.point(g.b),
+                    ..g
+                };
+                let hit = obstacles
+                    .iter()
+                    .find(|o| o.hits_capsule(now.a, now.b, radius + grow))
+                    .map(|o| Infeasible::Collision {
+                        phase: Phase::During,
+                        part: o.name.clone(),
+                        s: 0.5 * (g.s0 + g.s1),
+                    })
+                    .or_else(|| {
+                        self.self_hit(std::slice::from_ref(&now), &held, |_| grow)
+                            .map(|(f, h)| Infeasible::SelfIntersection {
+                                phase: Phase::During,
+                                s_free: f,
+                                s_held: h,
+                            })
+                    });
+                match hit {
+                    None => {}
+                    Some(reason) if fine => return Err(reason),
+                    Some(_) => unresolved.push(k),
                 }
             }
-            if hit.is_none()
-                && let Some((f, h)) = self.self_hit(&now, &held, 2.0 * grow)
-            {
-                hit = Some(Infeasible::SelfIntersection {
-                    phase: Phase::During,
-                    s_free: f,
-                    s_held: h,
-                });
-            }
-            match hit {
-                None => {}
-                Some(reason) if fine => return Err(reason),
-                Some(_) => {
-                    stack.push((wm, w1));
-                    stack.push((w0, wm));
-                }
+            if !unresolved.is_empty() {
+                stack.push((wm, w1, unresolved.clone()));
+                stack.push((w0, wm, unresolved));
             }
         }
         Ok(())

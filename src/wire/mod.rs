@@ -5,10 +5,16 @@
 use crate::bend::{BendSet, arc_piece};
 use crate::geom::{Chain, Frame, Piece, Vec3};
 
+/// Chord error of the collision segments every wire state carries (m).
+pub const COLLISION_CHORD: f64 = 0.1e-3;
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct WireState {
     pub chain: Chain,
     pub diameter: f64,
+    /// The centre line sampled at [`COLLISION_CHORD`], kept in step with `chain`:
+    /// a bend resamples only its new arc.
+    pub segments: Vec<Segment>,
 }
 
 /// A straight piece of the sampled centre line covering arc lengths `s0..s1`.
@@ -23,16 +29,19 @@ pub struct Segment {
 impl WireState {
     /// The straight stock of a bend set, held end in the set's start frame.
     pub fn straight(set: &BendSet) -> Self {
+        let chain = Chain {
+            pieces: vec![Piece {
+                s0: 0.0,
+                length: set.stock_length,
+                start: set.start_frame,
+                screw: None,
+            }],
+        };
+        let segments = sample_segments(&chain, COLLISION_CHORD);
         WireState {
-            chain: Chain {
-                pieces: vec![Piece {
-                    s0: 0.0,
-                    length: set.stock_length,
-                    start: set.start_frame,
-                    screw: None,
-                }],
-            },
+            chain,
             diameter: set.wire_diameter,
+            segments,
         }
     }
 
@@ -60,6 +69,18 @@ impl WireState {
         let end = s + arc.length;
         let total = self.length();
         let follow = arc.end_frame().then(&self.frame_at(end).inverse());
+        let (held, rest) = split_segments(&self.segments, s);
+        let (_, far) = split_segments(&rest, end);
+        let mut segments = held;
+        segments.extend(sample_segments(
+            &Chain { pieces: vec![arc] },
+            COLLISION_CHORD,
+        ));
+        segments.extend(far.iter().map(|g| Segment {
+            a: follow.point(g.a),
+            b: follow.point(g.b),
+            ..*g
+        }));
         let mut pieces: Vec<Piece> = self
             .chain
             .pieces
@@ -77,23 +98,42 @@ impl WireState {
         WireState {
             chain: Chain { pieces },
             diameter: self.diameter,
+            segments,
         }
     }
+}
 
-    /// The centre line as straight segments no farther than `chord_error` from it,
-    /// placed by `pose`.
-    pub fn segments(&self, chord_error: f64, pose: &Frame) -> Vec<Segment> {
-        let pts = self.chain.sample(chord_error);
-        pts.windows(2)
-            .filter(|w| w[1].0 > w[0].0)
-            .map(|w| Segment {
-                a: pose.point(w[0].1),
-                b: pose.point(w[1].1),
-                s0: w[0].0,
-                s1: w[1].0,
-            })
-            .collect()
+/// A chain's centre line as straight segments no farther than `chord_error` from it.
+pub fn sample_segments(chain: &Chain, chord_error: f64) -> Vec<Segment> {
+    let pts = chain.sample(chord_error);
+    pts.windows(2)
+        .filter(|w| w[1].0 > w[0].0)
+        .map(|w| Segment {
+            a: w[0].1,
+            b: w[1].1,
+            s0: w[0].0,
+            s1: w[1].0,
+        })
+        .collect()
+}
+
+/// Segments before and after arc length `s`, the one across it cut in two.
+pub fn split_segments(segments: &[Segment], s: f64) -> (Vec<Segment>, Vec<Segment>) {
+    let mut before = Vec::with_capacity(segments.len());
+    let mut after = Vec::with_capacity(segments.len());
+    for g in segments {
+        if g.s1 <= s {
+            before.push(*g);
+        } else if g.s0 >= s {
+            after.push(*g);
+        } else {
+            let t = (s - g.s0) / (g.s1 - g.s0);
+            let m = g.a.lerp(g.b, t);
+            before.push(Segment { b: m, s1: s, ..*g });
+            after.push(Segment { a: m, s0: s, ..*g });
+        }
     }
+    (before, after)
 }
 
 #[cfg(test)]
@@ -146,6 +186,11 @@ mod tests {
                 w = w.with_bend(b.s, cum[i], b.angle, b.lift, set.bend_radius);
             }
             assert!((w.length() - set.stock_length).abs() < 1e-12);
+            // The incrementally kept segments follow the exact shape.
+            for g in &w.segments {
+                assert!(g.a.distance(exact.point_at(g.s0)) < 1e-9);
+                assert!(g.b.distance(exact.point_at(g.s1)) < 1e-9);
+            }
             for k in 0..=300 {
                 let s = k as f64 * 1e-3;
                 let d = w.frame_at(s).pos.distance(exact.point_at(s));
