@@ -61,6 +61,9 @@ impl Piece {
 
     /// The part of this piece between arc lengths `lo` and `hi` (chain coordinates).
     pub fn clipped(&self, lo: f64, hi: f64) -> Option<Piece> {
+        if self.s0 >= lo && self.s0 + self.length <= hi {
+            return Some(*self);
+        }
         let s0 = self.s0.max(lo);
         let s1 = (self.s0 + self.length).min(hi);
         (s1 > s0).then(|| Piece {

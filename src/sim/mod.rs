@@ -113,9 +113,14 @@ fn moved(segments: &[Segment], f: &Frame) -> Vec<Segment> {
 }
 
 /// Segments in the slab |z| ≤ h (where the rollers are), projected on the bending plane.
-fn in_slab(segments: &[Segment], h: f64) -> Vec<[Vec2; 2]> {
+fn in_slab(segments: &[Segment], f: &Frame, h: f64) -> Vec<[Vec2; 2]> {
     let mut out = Vec::with_capacity(segments.len());
     for g in segments {
+        let g = Segment {
+            a: f.point(g.a),
+            b: f.point(g.b),
+            ..*g
+        };
         let (za, zb) = (g.a.z, g.b.z);
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
         let dz = zb - za;
@@ -248,11 +253,10 @@ impl Simulator {
             .then(&Frame::from_rotation(rotation(Vec3::X, bend.lift)));
         let unrotated = bend_frame.then(&twisted.inverse());
 
-        let segments = &state.segments;
-        let before = split_at(segments, s);
+        let before = split_at(&state.segments, s);
 
         // Plate angle: the die, seen from the turning wire, moves clockwise.
-        let held0 = in_slab(&moved(&before.held, &unrotated), self.half_height);
+        let held0 = in_slab(&before.held, &unrotated, self.half_height);
         let plate = first_contact(self.c, 0.0, -1.0, PI / 2.0, &held0, self.rho)
             .ok_or(Infeasible::NoDieContact)?;
         if plate == 0.0 {
@@ -269,8 +273,14 @@ impl Simulator {
 
         // Punch: from its lowest position, counter-clockwise to the free part.
         let (lo, hi) = self.canonical_limits(direction);
-        let free0 = in_slab(&moved(&before.free, &canonical), self.half_height);
-        let held_c = in_slab(&moved(&before.held, &canonical), self.half_height);
+        let free0 = in_slab(&before.free, &canonical, self.half_height);
+        // Turning about the centre axis keeps heights: the held part's slab is the
+        // one found for the plate angle, turned by it.
+        let turn = Vec2::from_angle(plate);
+        let held_c: Vec<[Vec2; 2]> = held0
+            .iter()
+            .map(|[a, b]| [turn.rotate(*a), turn.rotate(*b)])
+            .collect();
         let u_free = first_contact(self.c, lo, 1.0, hi - lo, &free0, self.rho).ok_or(
             Infeasible::FlangeTooShort {
                 after_bending: false,
@@ -285,17 +295,22 @@ impl Simulator {
         let punch_start = lo + u_free;
 
         // Before: the placed wire against the machine with the punch at first contact.
-        let placed = moved(segments, &physical);
+        let held_placed = moved(&before.held, &physical);
         let punch_before = self.punch(to_physical(punch_start));
-        self.check_machine(&placed, &punch_before, Phase::Before)?;
+        self.check_machine(&held_placed, &Frame::IDENTITY, &punch_before, Phase::Before)?;
+        self.check_machine(&before.free, &physical, &punch_before, Phase::Before)?;
 
         // The bend itself. The held part's segments do not change; the part beyond
         // the arc moves rigidly, so only the arc is sampled anew.
         let bent = state.with_bend(s, cumulative_rotation, bend.angle, bend.lift, r);
         let far = split_at(&before.free, s + arc_len).free;
-        let (_, new_part) = split_segments(&bent.segments, s);
-        let (arc_segments, far_bent) = split_segments(&new_part, s + arc_len);
-        let free1 = in_slab(&moved(&far_bent, &canonical), self.half_height);
+        // `with_bend` keeps the held segments, then the arc's, then the far part's.
+        let moved_start = before.held.len();
+        let far_start = bent.segments.len() - far.len();
+        debug_assert!(bent.segments[..moved_start] == before.held[..]);
+        let arc_segments = &bent.segments[moved_start..far_start];
+        let far_bent = &bent.segments[far_start..];
+        let free1 = in_slab(far_bent, &canonical, self.half_height);
         let u_end = first_contact(
             self.c,
             punch_start,
@@ -318,7 +333,7 @@ impl Simulator {
         // During: the free part sweeps with the punch.
         self.check_sweep(
             state,
-            &before.held,
+            &held_placed,
             &far,
             &material,
             s,
@@ -331,13 +346,9 @@ impl Simulator {
 
         // After: what moved against the machine, the unmoved held part against the
         // punch at its end angle (the rest it met before), and the wire against itself.
-        let moved_placed: Vec<Segment> = moved(&arc_segments, &physical)
-            .into_iter()
-            .chain(moved(&far_bent, &physical))
-            .collect();
+        let moved_placed = moved(&bent.segments[moved_start..], &physical);
         let punch_after = self.punch(to_physical(punch_end));
-        self.check_machine(&moved_placed, &punch_after, Phase::After)?;
-        let held_placed = moved(&before.held, &physical);
+        self.check_machine(&moved_placed, &Frame::IDENTITY, &punch_after, Phase::After)?;
         self.check_against(&held_placed, [&punch_after], Phase::After)?;
         let far_placed = &moved_placed[arc_segments.len()..];
         if let Some((f, h)) = self.self_hit(far_placed, &held_placed, |_| 0.0) {
@@ -368,20 +379,36 @@ impl Simulator {
     fn check_machine(
         &self,
         segs: &[Segment],
+        pose: &Frame,
         punch: &Obstacle,
         phase: Phase,
     ) -> Result<(), Infeasible> {
-        let pad = Vec3::splat(self.wire_diameter / 2.0);
+        let radius = self.wire_diameter / 2.0;
+        let pad = Vec3::splat(radius);
         let (lo, hi) = self.machine_box;
-        let (near, away): (Vec<Segment>, Vec<Segment>) = segs.iter().partition(|g| {
-            !((g.a.min(g.b) - pad).cmpgt(hi).any() || (g.a.max(g.b) + pad).cmplt(lo).any())
-        });
-        let table = self
-            .fixed
-            .iter()
-            .filter(|o| matches!(o.solid, Solid::Below { .. }));
-        self.check_against(&away, table, phase)?;
-        self.check_against(&near, self.fixed.iter().chain([punch]), phase)
+        for g in segs {
+            let (a, b) = (pose.point(g.a), pose.point(g.b));
+            let near = !((a.min(b) - pad).cmpgt(hi).any() || (a.max(b) + pad).cmplt(lo).any());
+            let hit = if near {
+                self.fixed
+                    .iter()
+                    .chain([punch])
+                    .find(|o| o.hits_capsule(a, b, radius))
+            } else {
+                self.fixed
+                    .iter()
+                    .filter(|o| matches!(o.solid, Solid::Below { .. }))
+                    .find(|o| o.hits_capsule(a, b, radius))
+            };
+            if let Some(o) = hit {
+                return Err(Infeasible::Collision {
+                    phase,
+                    part: o.name.clone(),
+                    s: 0.5 * (g.s0 + g.s1),
+                });
+            }
+        }
+        Ok(())
     }
 
     fn check_against<'a>(
@@ -510,10 +537,7 @@ impl Simulator {
             .filter(|o| o.name != "centre roller")
             .filter(|o| o.overlaps_aabb(lo, hi))
             .collect();
-        let held: Vec<Segment> = moved(held, physical)
-            .into_iter()
-            .filter(|g| touches(g.a, g.b))
-            .collect();
+        let held: Vec<Segment> = held.iter().copied().filter(|g| touches(g.a, g.b)).collect();
         if obstacles.is_empty() && held.is_empty() {
             return Ok(());
         }

@@ -118,21 +118,23 @@ pub fn sample_segments(chain: &Chain, chord_error: f64) -> Vec<Segment> {
 }
 
 /// Segments before and after arc length `s`, the one across it cut in two.
+/// `segments` must be in order along the wire, as every wire state keeps them.
 pub fn split_segments(segments: &[Segment], s: f64) -> (Vec<Segment>, Vec<Segment>) {
-    let mut before = Vec::with_capacity(segments.len());
-    let mut after = Vec::with_capacity(segments.len());
-    for g in segments {
-        if g.s1 <= s {
-            before.push(*g);
-        } else if g.s0 >= s {
-            after.push(*g);
-        } else {
+    let cut = segments.partition_point(|g| g.s1 <= s);
+    let mut before = Vec::with_capacity(cut + 1);
+    before.extend_from_slice(&segments[..cut]);
+    let mut after = Vec::with_capacity(segments.len() - cut);
+    let rest = match segments.get(cut) {
+        Some(g) if g.s0 < s => {
             let t = (s - g.s0) / (g.s1 - g.s0);
             let m = g.a.lerp(g.b, t);
             before.push(Segment { b: m, s1: s, ..*g });
             after.push(Segment { a: m, s0: s, ..*g });
+            &segments[cut + 1..]
         }
-    }
+        _ => &segments[cut..],
+    };
+    after.extend_from_slice(rest);
     (before, after)
 }
 
@@ -197,6 +199,25 @@ mod tests {
                 assert!(d < 1e-9, "order {order:?} at s = {s}: {d}");
             }
         }
+    }
+
+    #[test]
+    fn splitting_cuts_only_the_segment_across_s() {
+        let seg = |s0: f64, s1: f64| Segment {
+            a: Vec3::new(0.0, s0, 0.0),
+            b: Vec3::new(0.0, s1, 0.0),
+            s0,
+            s1,
+        };
+        let segs = [seg(0.0, 1.0), seg(1.0, 2.0), seg(2.0, 4.0)];
+        let (a, b) = split_segments(&segs, 3.0);
+        assert_eq!(a.len(), 3);
+        assert_eq!(b, vec![seg(3.0, 4.0)]);
+        assert_eq!(a[2], seg(2.0, 3.0));
+        let (a, b) = split_segments(&segs, 1.0);
+        assert_eq!((a.len(), b.len()), (1, 2));
+        let (a, b) = split_segments(&segs, 5.0);
+        assert_eq!((a.len(), b.len()), (3, 0));
     }
 
     #[test]
