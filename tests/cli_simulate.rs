@@ -71,3 +71,44 @@ fn machine_prints_derived_quantities() {
     );
     assert!(text.contains("minimum flange = 13.691 mm"), "{text}");
 }
+
+#[test]
+fn lift_replaces_small_rotations_and_reports_the_shape_change() {
+    let set = r#"{"format":1,"wire_diameter":0.0016,"bend_radius":0.0108,"grip_allowance":0.1,
+        "trim_allowance":0.0,"stock_length":0.3,
+        "start_frame":{"position":[0,0,0],"rotation":[[1,0,0],[0,1,0],[0,0,1]]},
+        "bends":[{"s":0.12,"angle":0.9,"rotation":0.0,"lift":0.0},
+                 {"s":0.16,"angle":0.7,"rotation":0.05,"lift":0.0},
+                 {"s":0.2,"angle":1.1,"rotation":-0.5,"lift":0.0}]}"#;
+    let path = temp_file("small-rotations.json", set);
+    let twist = wirebend(&["simulate", path.to_str().unwrap()]);
+    assert!(twist.status.success(), "{}", stdout(&twist));
+    // Twisting makes the bend set's own shape, to the 1 µm sampling of the comparison.
+    assert!(max_deviation(&stdout(&twist)) <= 0.0011);
+    let lift = wirebend(&["simulate", path.to_str().unwrap(), "--choice", "lift"]);
+    let text = stdout(&lift);
+    assert!(lift.status.success(), "{text}");
+    // tan β = sin(0.05)·cot(0.35) → 7.796°; bend 3's 28.6° would need far more.
+    assert!(
+        text.contains("lift: bend 2 made in the previous plane, lifted 7.796°"),
+        "{text}"
+    );
+    assert!(
+        text.contains("lift: bend 3: would need a lift of"),
+        "{text}"
+    );
+    let max = max_deviation(&text);
+    assert!(
+        max > 0.01 && max < 3.0,
+        "lifting moves the shape a little: {max} mm"
+    );
+}
+
+/// The "max" of the printed final-shape deviation (mm).
+fn max_deviation(text: &str) -> f64 {
+    text.split("final shape vs desired curve: max ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|v| v.parse().ok())
+        .expect("a deviation is printed")
+}

@@ -9,10 +9,12 @@
 
 mod build;
 mod forward;
+mod lift;
 mod lra;
 
 pub use build::{BendParams, Built, FromCurve, Merge, bend_set_from_curve, build_bend_set};
 pub use forward::{arc_piece, bend_screw, forward_chain, twisted_frame};
+pub use lift::with_lift;
 pub use lra::{LraRow, lra_csv, lra_rows, lra_table};
 
 use crate::geom::{Frame, Vec3};

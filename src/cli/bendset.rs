@@ -1,4 +1,4 @@
-use super::common::{CurveArgs, write_file};
+use super::common::{CurveArgs, SHAPE_CHORD_ERROR, write_file};
 use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -16,9 +16,6 @@ pub struct Args {
     #[arg(long)]
     pub csv: Option<PathBuf>,
 }
-
-/// Chord error of the sampled final shape used for deviations (m).
-pub const SHAPE_CHORD_ERROR: f64 = 1e-6;
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let (curve, fc, params) = args.curve.bend_set()?;

@@ -4,6 +4,10 @@ use wirebend::bend::{BendParams, FromCurve, bend_set_from_curve};
 use wirebend::machine::{self, defaults};
 use wirebend::shape::{Curve, Units, read_curve};
 
+/// Chord error of sampled shapes whose deviation from a curve is printed (m): deviations
+/// are exact to this much.
+pub const SHAPE_CHORD_ERROR: f64 = 1e-6;
+
 /// Options shared by every command that turns a curve into bends.
 #[derive(clap::Args, Clone, Debug)]
 pub struct CurveArgs {

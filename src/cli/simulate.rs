@@ -1,9 +1,9 @@
-use super::common::{CurveArgs, write_file};
+use super::common::{CurveArgs, SHAPE_CHORD_ERROR, write_file};
 use anyhow::{Context, Result, bail};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use wirebend::bend::{BendSet, forward_chain};
+use wirebend::bend::{BendSet, forward_chain, with_lift};
 use wirebend::geom::deviation;
 use wirebend::machine::Machine;
 use wirebend::sim::{Direction, Infeasible, MachineStep, Simulator};
@@ -20,6 +20,14 @@ pub struct Args {
     /// Bend direction for every bend; `auto` tries positive, then negative.
     #[arg(long, default_value = "auto", value_parser = ["auto", "positive", "negative"])]
     pub direction: String,
+    /// How each bend's rotation is made: `twist` turns the wire about its axis; `lift`
+    /// keeps the previous bend's plane and tilts the wire (a helix), wherever the tilt
+    /// stays within --max-lift. Lifting shifts the shape slightly; the deviation says how much.
+    #[arg(long, default_value = "twist", value_parser = ["twist", "lift"])]
+    pub choice: String,
+    /// Largest lift the machine's rollers allow (degrees).
+    #[arg(long, default_value_t = 10.0)]
+    pub max_lift: f64,
     /// Machine description (TOML); defaults to the paper's machine.
     #[arg(long)]
     pub machine: Option<PathBuf>,
@@ -71,6 +79,30 @@ fn read_bend_set(path: &std::path::Path) -> Result<Option<BendSet>> {
     Ok(Some(set))
 }
 
+/// Makes every bend that can be lifted within `max_lift` by lift, from the held end on
+/// (each lift changes the rotation of the bend after it), printing what it did.
+fn lift_where_possible(mut set: BendSet, max_lift: f64) -> BendSet {
+    for i in 0..set.bends.len() {
+        if set.bends[i].rotation == 0.0 {
+            continue; // already in the previous plane: nothing to lift
+        }
+        match with_lift(&set, i, max_lift) {
+            Ok(lifted) => {
+                println!(
+                    "lift: bend {} made in the previous plane, lifted {:.3}° (was rotated {:.3}°), winding {:.3}°",
+                    i + 1,
+                    lifted.bends[i].lift.to_degrees(),
+                    set.bends[i].rotation.to_degrees(),
+                    lifted.bends[i].angle.to_degrees()
+                );
+                set = lifted;
+            }
+            Err(e) => println!("lift: {e}; twisted instead"),
+        }
+    }
+    set
+}
+
 pub fn run(args: Args) -> Result<ExitCode> {
     let machine = load_machine(&args.machine)?;
     let (set, desired) = if let Some(set) = read_bend_set(&args.curve.curve)? {
@@ -79,11 +111,16 @@ pub fn run(args: Args) -> Result<ExitCode> {
             args.curve.curve.display(),
             set.bends.len()
         );
-        let desired = forward_chain(&set).sample_points(1e-5);
+        let desired = forward_chain(&set).sample_points(SHAPE_CHORD_ERROR);
         (set, desired)
     } else {
         let (curve, fc, _) = args.curve.bend_set()?;
         (fc.built.bend_set, curve.points)
+    };
+    let set = if args.choice == "lift" {
+        lift_where_possible(set, args.max_lift.to_radians())
+    } else {
+        set
     };
     let n = set.bends.len();
     let order: Vec<usize> = match &args.order {
@@ -182,7 +219,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
     }
     if !failed {
-        let shape = state.chain.sample_points(1e-6);
+        let shape = state.chain.sample_points(SHAPE_CHORD_ERROR);
         let dev = deviation(&desired, &shape);
         println!(
             "all {n} bends made; final shape vs desired curve: max {:.4} mm, mean {:.4} mm",
