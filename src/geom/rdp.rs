@@ -78,31 +78,71 @@ pub fn simplify(points: &[Vec3], epsilon: f64) -> Simplified {
             max_deviation: 0.0,
         };
     }
-    let mut keep = vec![false; n];
-    keep[0] = true;
-    keep[n - 1] = true;
+    let (inner, max_deviation) = simplify_range(points, 0, n - 1, epsilon, 0);
+    let mut indices = Vec::with_capacity(inner.len() + 2);
+    indices.push(0);
+    indices.extend(inner);
+    indices.push(n - 1);
+    Simplified {
+        indices,
+        max_deviation,
+    }
+}
+
+/// Ranges this long split their two halves across threads, to this depth; deeper or
+/// shorter ones run on the explicit stack (so no input can nest calls deeply).
+const PARALLEL_RANGE: usize = 1 << 14;
+const PARALLEL_DEPTH: u32 = 24;
+
+/// Kept vertices strictly inside `first..last`, in order, and the range's deviation.
+fn simplify_range(
+    points: &[Vec3],
+    first: usize,
+    last: usize,
+    epsilon: f64,
+    depth: u32,
+) -> (Vec<usize>, f64) {
+    if last - first < PARALLEL_RANGE || depth >= PARALLEL_DEPTH {
+        return simplify_serial(points, first, last, epsilon);
+    }
+    let scan = SegmentScan::new(points[first], points[last]);
+    let (worst2, k) = scan.farthest(&points[first + 1..last]);
+    let worst = worst2.sqrt();
+    if worst <= epsilon {
+        return (Vec::new(), worst);
+    }
+    let split = first + 1 + k.min(last - first - 2);
+    let ((mut left, dl), (right, dr)) = rayon::join(
+        || simplify_range(points, first, split, epsilon, depth + 1),
+        || simplify_range(points, split, last, epsilon, depth + 1),
+    );
+    left.push(split);
+    left.extend(right);
+    (left, dl.max(dr))
+}
+
+fn simplify_serial(points: &[Vec3], first: usize, last: usize, epsilon: f64) -> (Vec<usize>, f64) {
+    let mut kept = Vec::new();
     let mut max_deviation = 0.0f64;
-    let mut stack = vec![(0usize, n - 1)];
-    while let Some((first, last)) = stack.pop() {
-        if last <= first + 1 {
+    let mut stack = vec![(first, last)];
+    while let Some((a, b)) = stack.pop() {
+        if b <= a + 1 {
             continue;
         }
-        let scan = SegmentScan::new(points[first], points[last]);
-        let (worst2, k) = scan.farthest(&points[first + 1..last]);
+        let scan = SegmentScan::new(points[a], points[b]);
+        let (worst2, k) = scan.farthest(&points[a + 1..b]);
         let worst = worst2.sqrt();
-        let worst_at = first + 1 + k.min(last - first - 2);
         if worst > epsilon {
-            keep[worst_at] = true;
-            stack.push((worst_at, last));
-            stack.push((first, worst_at));
+            let at = a + 1 + k.min(b - a - 2);
+            kept.push(at);
+            stack.push((at, b));
+            stack.push((a, at));
         } else {
             max_deviation = max_deviation.max(worst);
         }
     }
-    Simplified {
-        indices: (0..n).filter(|&i| keep[i]).collect(),
-        max_deviation,
-    }
+    kept.sort_unstable();
+    (kept, max_deviation)
 }
 
 #[cfg(test)]
@@ -150,6 +190,22 @@ mod tests {
             .collect();
         let s = simplify(&pts, 0.1);
         assert_eq!(s.indices.len(), pts.len());
+    }
+
+    #[test]
+    fn parallel_halves_agree_with_the_serial_stack() {
+        let pts: Vec<Vec3> = (0..300_000u64)
+            .map(|i| {
+                let t = i as f64 * 2e-4;
+                let wobble = ((i * 7919) % 1000) as f64 * 1e-6;
+                Vec3::new(t.cos(), t.sin() + wobble, 0.05 * t)
+            })
+            .collect();
+        let s = simplify(&pts, 2e-3);
+        let (inner, dev) = simplify_serial(&pts, 0, pts.len() - 1, 2e-3);
+        assert!(s.indices.len() > 50);
+        assert_eq!(s.indices[1..s.indices.len() - 1], inner[..]);
+        assert_eq!(s.max_deviation, dev);
     }
 
     #[test]

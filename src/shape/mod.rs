@@ -53,30 +53,32 @@ pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     }
 }
 
-/// Scales raw rows to metres, drops consecutive duplicates and checks that a curve remains.
+/// Scales raw rows to metres, drops consecutive duplicates (in place) and checks that a
+/// curve remains.
 fn finish(
     raw: Vec<[f64; 3]>,
-    lines: Vec<usize>,
+    mut lines: Vec<usize>,
     source: &str,
     units: Units,
     planar: bool,
 ) -> Result<Curve> {
     let scale = units.to_metres();
-    let mut points: Vec<Vec3> = Vec::with_capacity(raw.len());
-    let mut kept_lines = Vec::with_capacity(raw.len());
-    let mut duplicates_removed = 0;
-    for (r, line) in raw.into_iter().zip(lines) {
-        let p = Vec3::from_array(r) * scale;
-        if points
-            .last()
-            .is_some_and(|q: &Vec3| q.distance(p) < DUPLICATE_DISTANCE)
-        {
-            duplicates_removed += 1;
+    let mut points: Vec<Vec3> = raw
+        .into_iter()
+        .map(|r| Vec3::from_array(r) * scale)
+        .collect();
+    let mut kept = 0usize;
+    for i in 0..points.len() {
+        if kept > 0 && points[kept - 1].distance(points[i]) < DUPLICATE_DISTANCE {
             continue;
         }
-        points.push(p);
-        kept_lines.push(line);
+        points[kept] = points[i];
+        lines[kept] = lines[i];
+        kept += 1;
     }
+    let duplicates_removed = points.len() - kept;
+    points.truncate(kept);
+    lines.truncate(kept);
     if points.len() < 2 {
         return Err(Error::Input {
             file: source.to_string(),
@@ -89,7 +91,7 @@ fn finish(
     }
     Ok(Curve {
         points,
-        lines: kept_lines,
+        lines,
         source: source.to_string(),
         units,
         duplicates_removed,
