@@ -486,22 +486,8 @@ impl Simulator {
             return Ok(());
         }
         let r = self.bend_radius;
-        let old_far_start = state.frame_at(s + arc_len).inverse();
-        let carry = |w: f64| -> Frame {
-            let partial = arc_piece(
-                material,
-                s,
-                cumulative_rotation,
-                angle.signum() * w,
-                lift,
-                r,
-            );
-            let unwound = arc_len - partial.length;
-            physical
-                .then(&partial.end_frame())
-                .then(&Frame::from_translation(Vec3::new(0.0, unwound, 0.0)))
-                .then(&old_far_start)
-        };
+        let wrap = Wrap::new(state, material, s, cumulative_rotation, angle, lift, r);
+        let carry = |w: f64| physical.then(&wrap.carry(w));
         let start = moved(far, physical);
         let r_max = start
             .iter()
@@ -590,11 +576,116 @@ impl Simulator {
     }
 }
 
+/// The motion of the wire beyond a bend's arc while the arc winds on, in wire
+/// coordinates: at wrap angle w the material at s + σ(w) has just wound on, and the far
+/// part hangs from it by the still-straight L − σ and turns with the arc's screw.
+struct Wrap {
+    screw: crate::geom::Screw,
+    /// material ∘ old_far_start⁻¹, its translation along the tangent still to add.
+    hang_rot: crate::geom::Mat3,
+    hang_pos: Vec3,
+    material: Frame,
+    arc_len: f64,
+    theta: f64,
+}
+
+impl Wrap {
+    fn new(
+        state: &WireState,
+        material: &Frame,
+        s: f64,
+        cumulative_rotation: f64,
+        angle: f64,
+        lift: f64,
+        r: f64,
+    ) -> Self {
+        let arc = arc_piece(material, s, cumulative_rotation, angle, lift, r);
+        let old_far_start = state.frame_at(s + arc.length).inverse();
+        Wrap {
+            screw: arc.screw.expect("an arc piece winds"),
+            hang_rot: material.rot * old_far_start.rot,
+            hang_pos: old_far_start.pos,
+            material: *material,
+            arc_len: arc.length,
+            theta: angle.abs(),
+        }
+    }
+
+    /// Rigid motion of the far part at wrap angle `w` ∈ [0, θ]:
+    /// screw(σ) ∘ material ∘ T_y(L − σ) ∘ old_far_start⁻¹.
+    fn carry(&self, w: f64) -> Frame {
+        let sigma = self.arc_len * w / self.theta;
+        let hang = Frame {
+            rot: self.hang_rot,
+            pos: self.material.rot * (self.hang_pos + Vec3::new(0.0, self.arc_len - sigma, 0.0))
+                + self.material.pos,
+        };
+        self.screw.motion(sigma).then(&hang)
+    }
+}
+
 fn roller(centre: [f64; 2], radius: f64, half_height: f64) -> Solid {
     Solid::Cylinder {
         centre,
         radius,
         z_min: -half_height,
         z_max: half_height,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bend::{BENDSET_FORMAT, Bend};
+
+    #[test]
+    fn the_sweep_starts_at_the_placed_wire_and_ends_at_the_bent_one() {
+        let set = BendSet {
+            format: BENDSET_FORMAT,
+            wire_diameter: 1.6e-3,
+            bend_radius: 10.8e-3,
+            grip_allowance: 0.1,
+            trim_allowance: 0.0,
+            stock_length: 0.3,
+            start_frame: Frame::IDENTITY,
+            bends: vec![
+                Bend {
+                    s: 0.12,
+                    angle: 1.1,
+                    rotation: 0.0,
+                    lift: 0.1,
+                },
+                Bend {
+                    s: 0.2,
+                    angle: 0.8,
+                    rotation: 1.3,
+                    lift: 0.0,
+                },
+            ],
+        };
+        let cum = set.cumulative_rotations();
+        let r = set.bend_radius;
+        // Bend 2 first, then check bend 1's sweep on the bent wire.
+        let b2 = set.bends[1];
+        let state = WireState::straight(&set).with_bend(b2.s, cum[1], b2.angle, b2.lift, r);
+        let b = set.bends[0];
+        let material = state.frame_at(b.s);
+        let wrap = Wrap::new(&state, &material, b.s, cum[0], b.angle, b.lift, r);
+        let bent = state.with_bend(b.s, cum[0], b.angle, b.lift, r);
+        let end = b.s + set.arc_length(0);
+        for k in 0..=10 {
+            let q = end + (set.stock_length - end) * k as f64 / 10.0;
+            let p = state.frame_at(q).pos;
+            assert!(wrap.carry(0.0).point(p).distance(p) < 1e-12);
+            assert!(wrap.carry(b.angle).point(p).distance(bent.frame_at(q).pos) < 1e-12);
+        }
+        // Half-way, the far part's first point hangs off the half-wound arc's end.
+        let half = wrap.carry(b.angle / 2.0).point(state.frame_at(end).pos);
+        let partial = arc_piece(&material, b.s, cum[0], b.angle / 2.0, b.lift, r);
+        let expected =
+            partial
+                .end_frame()
+                .point(Vec3::new(0.0, set.arc_length(0) - partial.length, 0.0));
+        assert!(half.distance(expected) < 1e-12);
     }
 }
