@@ -115,3 +115,19 @@ fn simulate_one_bend_after_ten(bencher: divan::Bencher) {
             .is_some()
     });
 }
+
+/// UR3e forward kinematics of the flange (issue 5's budget: < 0.5 µs).
+#[divan::bench]
+fn ur3e_fk(bencher: divan::Bencher) {
+    let arm = wirebend::robot::Arm::ur3e();
+    let q = [0.3, -1.2, 1.4, -0.5, 0.9, 0.7];
+    bencher.bench(|| arm.fk(divan::black_box(&q)));
+}
+
+/// UR3e closed-form IK, all eight branches (issue 5's budget: < 3 µs).
+#[divan::bench]
+fn ur3e_ik_all_branches(bencher: divan::Bencher) {
+    let arm = wirebend::robot::Arm::ur3e();
+    let pose = arm.fk(&[0.3, -1.2, 1.4, -0.5, 0.9, 0.7]);
+    bencher.bench(|| arm.ik(divan::black_box(&pose)));
+}

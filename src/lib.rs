@@ -9,6 +9,7 @@ pub mod collide;
 pub mod error;
 pub mod geom;
 pub mod machine;
+pub mod robot;
 pub mod shape;
 pub mod sim;
 pub mod wire;
