@@ -69,7 +69,8 @@ pub struct Arm {
     pub reach: f64,
 }
 
-fn ur(name: &'static str, d1: f64, a2: f64, a3: f64, d4: f64, d5: f64, d6: f64, reach: f64) -> Arm {
+/// `[d1, a2, a3, d4, d5, d6]` as Universal Robots publish them (m).
+fn ur(name: &'static str, [d1, a2, a3, d4, d5, d6]: [f64; 6], reach: f64) -> Arm {
     let h = PI / 2.0;
     Arm {
         name,
@@ -98,19 +99,25 @@ impl Arm {
     /// UR3e, Universal Robots' published DH parameters.
     pub fn ur3e() -> Arm {
         ur(
-            "UR3e", 0.15185, -0.24355, -0.2132, 0.13105, 0.08535, 0.0921, 0.500,
+            "UR3e",
+            [0.15185, -0.24355, -0.2132, 0.13105, 0.08535, 0.0921],
+            0.500,
         )
     }
     /// UR5e, Universal Robots' published DH parameters.
     pub fn ur5e() -> Arm {
         ur(
-            "UR5e", 0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996, 0.850,
+            "UR5e",
+            [0.1625, -0.425, -0.3922, 0.1333, 0.0997, 0.0996],
+            0.850,
         )
     }
     /// UR10e, Universal Robots' published DH parameters.
     pub fn ur10e() -> Arm {
         ur(
-            "UR10e", 0.1807, -0.6127, -0.57155, 0.17415, 0.11985, 0.11655, 1.300,
+            "UR10e",
+            [0.1807, -0.6127, -0.57155, 0.17415, 0.11985, 0.11655],
+            1.300,
         )
     }
 
@@ -190,10 +197,10 @@ mod tests {
                     std::array::from_fn(|i| ((k * 7 + i * 13) as f64 * 0.37).sin() * 3.0);
                 let f = arm.fk(&q);
                 let m = dh_product(&arm, &q);
-                for r in 0..3 {
-                    assert!((f.pos[r] - m[r][3]).abs() < 1e-12);
-                    for c in 0..3 {
-                        assert!((f.rot.col(c)[r] - m[r][c]).abs() < 1e-12);
+                for (r, row) in m.iter().take(3).enumerate() {
+                    assert!((f.pos[r] - row[3]).abs() < 1e-12);
+                    for (c, value) in row.iter().take(3).enumerate() {
+                        assert!((f.rot.col(c)[r] - value).abs() < 1e-12);
                     }
                 }
             }
