@@ -2,6 +2,10 @@
 //! cylinders, the table's half-space), backed by parry3d-f64 with AABB rejection
 //! first: most capsules are far from most solids, so the exact test rarely runs.
 
+mod shape;
+
+pub use shape::Shape;
+
 use crate::geom::Vec3;
 use parry3d_f64::glamx::{DPose3, DQuat};
 use parry3d_f64::query::intersection_test;

@@ -67,6 +67,7 @@ pub struct Arm {
     pub limits: JointLimits,
     /// Reach from the shoulder axis to the wrist, for reports (m).
     pub reach: f64,
+    pub capsules: Vec<super::geometry::LinkCapsule>,
 }
 
 /// `[d1, a2, a3, d4, d5, d6]` as Universal Robots publish them (m).
@@ -92,6 +93,7 @@ fn ur(name: &'static str, [d1, a2, a3, d4, d5, d6]: [f64; 6], reach: f64) -> Arm
             acceleration: [1.4; 6],
         },
         reach,
+        capsules: super::geometry::ur_capsules(a2, a3, d4, d5, d6, a2 / -0.24355),
     }
 }
 

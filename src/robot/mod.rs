@@ -1,9 +1,16 @@
 //! The robot arm: Universal Robots e-series kinematics from their published DH tables,
 //! forward kinematics of every link frame and the closed-form 8-branch inverse
-//! kinematics (Hawkins' method for the UR's parallel-axis geometry).
+//! kinematics (Hawkins' method for the UR's parallel-axis geometry), link capsules, the
+//! Robotiq Hand-E, and the cell they work in.
 
 mod arm;
+mod cell;
+mod geometry;
+mod gripper;
 mod ik;
 
 pub use arm::{Arm, Dh, JointLimits, Joints};
+pub use cell::{Cell, Contact, HeldWire};
+pub use geometry::LinkCapsule;
+pub use gripper::HandE;
 pub use ik::{IkSolutions, wrap_to_pi};

@@ -1,0 +1,330 @@
+//! The work cell: the table, the robot's base, the bending machine and extra
+//! obstacles, and the collision check of the arm, gripper and held wire against them
+//! and against themselves.
+
+use super::{Arm, HandE, Joints};
+use crate::collide::{Obstacle, Shape, Solid};
+use crate::geom::{Frame, Vec3, rotation};
+use crate::machine::{Machine, PartShape};
+use crate::wire::Segment;
+
+/// A wire held by the gripper: its segments in wire coordinates, the rigid map from
+/// wire coordinates to the grasp (TCP) frame, and where along it the fingers close.
+#[derive(Clone, Copy, Debug)]
+pub struct HeldWire<'a> {
+    pub segments: &'a [Segment],
+    pub radius: f64,
+    pub to_tcp: Frame,
+    pub grip_s: f64,
+}
+
+/// What a configuration hits first.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Contact {
+    /// Two robot parts (links or gripper) overlap.
+    SelfCollision(&'static str, &'static str),
+    /// A robot part touches a named cell solid (a machine part, the table, an obstacle).
+    Obstacle { robot: &'static str, solid: String },
+    /// The held wire (at arc length `s`) touches a cell solid or the robot.
+    Wire { s: f64, with: String },
+}
+
+#[derive(Clone, Debug)]
+pub struct Cell {
+    pub arm: Arm,
+    /// The robot's base frame in the world (world z up, origin on the table top).
+    pub base: Frame,
+    /// The bender frame in the world.
+    pub machine_pose: Frame,
+    /// Machine parts, rollers and extra obstacles in world coordinates.
+    pub solids: Vec<(String, Shape)>,
+    pub table: Obstacle,
+    /// Robot part pairs tested for self-collision (indices into `robot_parts`).
+    self_pairs: Vec<(usize, usize)>,
+}
+
+/// One robot part: a link capsule or a gripper shape, attached to a link frame
+/// (6 = the flange).
+#[derive(Clone, Copy, Debug)]
+struct RobotPart {
+    name: &'static str,
+    link: usize,
+    shape: Shape,
+}
+
+impl Cell {
+    /// The default cell: a UR3e at the world origin, the paper's machine standing on the
+    /// table 0.30 m in front of it, its held side (−y of the bender) facing the robot.
+    pub fn default_with(machine: &Machine) -> Cell {
+        let machine_pose = Frame::new(
+            rotation(Vec3::Z, -std::f64::consts::FRAC_PI_2),
+            Vec3::new(0.30, 0.0, machine.plane_height()),
+        );
+        Cell::new(
+            Arm::ur3e(),
+            Frame::IDENTITY,
+            machine_pose,
+            machine,
+            Vec::new(),
+        )
+    }
+
+    pub fn new(
+        arm: Arm,
+        base: Frame,
+        machine_pose: Frame,
+        machine: &Machine,
+        extra: Vec<(String, Shape)>,
+    ) -> Cell {
+        let mut solids: Vec<(String, Shape)> = machine
+            .body
+            .iter()
+            .map(|p| {
+                let shape = match &p.shape {
+                    PartShape::Box { min_mm, max_mm } => {
+                        let (lo, hi) = (
+                            Vec3::from_array(*min_mm) * 1e-3,
+                            Vec3::from_array(*max_mm) * 1e-3,
+                        );
+                        Shape::Box {
+                            pose: Frame::from_translation((lo + hi) * 0.5),
+                            half: (hi - lo) * 0.5,
+                        }
+                    }
+                    PartShape::Cylinder {
+                        centre_mm,
+                        radius_mm,
+                        z_min_mm,
+                        z_max_mm,
+                    } => Shape::Cylinder {
+                        pose: Frame::from_translation(Vec3::new(
+                            centre_mm[0] * 1e-3,
+                            centre_mm[1] * 1e-3,
+                            0.5e-3 * (z_min_mm + z_max_mm),
+                        )),
+                        radius: radius_mm * 1e-3,
+                        half_height: 0.5e-3 * (z_max_mm - z_min_mm),
+                    },
+                };
+                (p.name.clone(), shape.placed(&machine_pose))
+            })
+            .collect();
+        let h = machine.roller_half_height();
+        let roller = |x: f64, r: f64| Shape::Cylinder {
+            pose: Frame::from_translation(Vec3::new(x, 0.0, 0.0)),
+            radius: r,
+            half_height: h,
+        };
+        solids.push((
+            "centre roller".into(),
+            roller(0.0, machine.centre_radius()).placed(&machine_pose),
+        ));
+        solids.push((
+            "die roller".into(),
+            roller(machine.centre_distance(), machine.side_radius()).placed(&machine_pose),
+        ));
+        solids.extend(extra);
+        let mut cell = Cell {
+            arm,
+            base,
+            machine_pose,
+            solids,
+            table: Obstacle::new("table", Solid::Below { z: 0.0 }),
+            self_pairs: Vec::new(),
+        };
+        cell.self_pairs = cell.find_self_pairs();
+        cell
+    }
+
+    fn robot_parts(&self, gripper: &HandE) -> Vec<RobotPart> {
+        let mut parts: Vec<RobotPart> = self
+            .arm
+            .capsules
+            .iter()
+            .map(|c| RobotPart {
+                name: c.name,
+                link: c.link,
+                shape: c.shape(),
+            })
+            .collect();
+        parts.extend(gripper.shapes().into_iter().map(|(name, shape)| RobotPart {
+            name,
+            link: 6,
+            shape,
+        }));
+        parts
+    }
+
+    /// Pairs of parts at least two links apart, except those that already touch in the
+    /// stretched-out zero configuration (neighbouring housings of the wrist).
+    fn find_self_pairs(&self) -> Vec<(usize, usize)> {
+        let gripper = HandE::closed_on(0.0);
+        let placed = self.placed_parts(&[0.0; 6], &gripper);
+        let parts = self.robot_parts(&gripper);
+        let mut pairs = Vec::new();
+        for i in 0..parts.len() {
+            for j in i + 1..parts.len() {
+                let (li, lj) = (parts[i].link, parts[j].link);
+                if li.abs_diff(lj) < 2 {
+                    continue;
+                }
+                if placed[i].intersects(&placed[j]) {
+                    continue;
+                }
+                pairs.push((i, j));
+            }
+        }
+        pairs
+    }
+
+    /// Link frames (base, links 1..6) in the world.
+    fn frames(&self, q: &Joints) -> [Frame; 7] {
+        let links = self.arm.link_frames(q);
+        let mut out = [self.base; 7];
+        for i in 0..6 {
+            out[i + 1] = self.base.then(&links[i]);
+        }
+        out
+    }
+
+    fn placed_parts(&self, q: &Joints, gripper: &HandE) -> Vec<Shape> {
+        let frames = self.frames(q);
+        self.robot_parts(gripper)
+            .iter()
+            .map(|p| p.shape.placed(&frames[p.link]))
+            .collect()
+    }
+
+    /// The TCP (grasp frame) in the world.
+    pub fn tcp(&self, q: &Joints) -> Frame {
+        self.base.then(&self.arm.fk(q)).then(&HandE::tcp())
+    }
+
+    /// Joint solutions (within limits, all 2π twins) putting the TCP at `grasp` (world).
+    pub fn ik_tcp(&self, grasp: &Frame) -> Vec<Joints> {
+        let flange = self
+            .base
+            .inverse()
+            .then(grasp)
+            .then(&HandE::tcp().inverse());
+        self.arm.ik_in_limits(&flange)
+    }
+
+    /// The first contact of the arm, the gripper and the held wire with the cell or
+    /// with each other, or `None` when the configuration is free.
+    pub fn collides(
+        &self,
+        q: &Joints,
+        gripper: &HandE,
+        held: Option<&HeldWire>,
+    ) -> Option<Contact> {
+        let parts = self.robot_parts(gripper);
+        let placed = self.placed_parts(q, gripper);
+        for &(i, j) in &self.self_pairs {
+            if placed[i].intersects(&placed[j]) {
+                return Some(Contact::SelfCollision(parts[i].name, parts[j].name));
+            }
+        }
+        for (k, shape) in placed.iter().enumerate() {
+            // The base stands on the table.
+            if parts[k].link > 0 && shape.hits(&self.table) {
+                return Some(Contact::Obstacle {
+                    robot: parts[k].name,
+                    solid: "table".into(),
+                });
+            }
+            for (name, solid) in &self.solids {
+                if shape.intersects(solid) {
+                    return Some(Contact::Obstacle {
+                        robot: parts[k].name,
+                        solid: name.clone(),
+                    });
+                }
+            }
+        }
+        let held = held?;
+        let wire_to_world = self.tcp(q).then(&held.to_tcp);
+        // The stretch between the pads is held, not hit.
+        let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
+        for g in held.segments {
+            let wire = Shape::Capsule {
+                a: wire_to_world.point(g.a),
+                b: wire_to_world.point(g.b),
+                radius: held.radius,
+            };
+            let s = 0.5 * (g.s0 + g.s1);
+            let gripped = g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad;
+            if wire.hits(&self.table) {
+                return Some(Contact::Wire {
+                    s,
+                    with: "table".into(),
+                });
+            }
+            for (k, shape) in placed.iter().enumerate() {
+                if gripped && parts[k].link == 6 {
+                    continue;
+                }
+                if shape.intersects(&wire) {
+                    return Some(Contact::Wire {
+                        s,
+                        with: parts[k].name.into(),
+                    });
+                }
+            }
+        }
+        None
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn cell() -> Cell {
+        Cell::default_with(&Machine::default())
+    }
+
+    #[test]
+    fn hand_made_configurations() {
+        let c = cell();
+        let g = HandE::closed_on(1.6e-3);
+        // Upright, arm pointing straight up: free.
+        let up = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
+        assert_eq!(c.collides(&up, &g, None), None);
+        // Folded back onto itself: the forearm lies in the shoulder.
+        let folded = [0.0, -FRAC_PI_2, 3.1, 0.0, 0.0, 0.0];
+        assert!(
+            matches!(
+                c.collides(&folded, &g, None),
+                Some(Contact::SelfCollision(..))
+            ),
+            "{:?}",
+            c.collides(&folded, &g, None)
+        );
+        // Reaching down through the table.
+        let down = [0.0, 0.6, 0.0, -FRAC_PI_2, 0.0, 0.0];
+        assert!(
+            matches!(c.collides(&down, &g, None), Some(Contact::Obstacle { ref solid, .. }) if solid == "table"),
+            "{:?}",
+            c.collides(&down, &g, None)
+        );
+        // Pointing the gripper into the machine at the bending plane.
+        let target = Frame::new(
+            Frame::IDENTITY.rot * rotation(Vec3::X, std::f64::consts::PI),
+            c.machine_pose.point(Vec3::new(0.0, 0.0, -0.05)),
+        );
+        let sols = c.ik_tcp(&target);
+        assert!(!sols.is_empty());
+        for q in &sols {
+            let hit = c.collides(q, &g, None);
+            assert!(
+                matches!(
+                    hit,
+                    Some(Contact::Obstacle { .. }) | Some(Contact::SelfCollision(..))
+                ),
+                "{hit:?}"
+            );
+        }
+    }
+}
