@@ -131,3 +131,65 @@ fn ur3e_ik_all_branches(bencher: divan::Bencher) {
     let pose = arm.fk(&[0.3, -1.2, 1.4, -0.5, 0.9, 0.7]);
     bencher.bench(|| arm.ik(divan::black_box(&pose)));
 }
+
+/// One full collision check: UR3e links, the Hand-E and a held wire with ten bends
+/// against the default cell (issue 5's budget: median < 5 µs).
+#[divan::bench(sample_count = 500)]
+fn cell_collision_check_held_wire(bencher: divan::Bencher) {
+    use wirebend::bend::{BENDSET_FORMAT, Bend, BendSet};
+    use wirebend::geom::{Frame, Mat3, Vec3};
+    use wirebend::machine::Machine;
+    use wirebend::robot::{Cell, HandE, HeldWire};
+    use wirebend::wire::WireState;
+    let r = 10.8e-3;
+    let mut s = 0.1;
+    let mut bends = Vec::new();
+    for k in 0..10 {
+        bends.push(Bend {
+            s,
+            angle: 0.6,
+            rotation: if k == 0 { 0.0 } else { 0.9 },
+            lift: 0.0,
+        });
+        s += 0.6 * r + 0.03;
+    }
+    let set = BendSet {
+        format: BENDSET_FORMAT,
+        wire_diameter: 1.6e-3,
+        bend_radius: r,
+        grip_allowance: 0.1,
+        trim_allowance: 0.0,
+        stock_length: s + 0.02,
+        start_frame: Frame::IDENTITY,
+        bends,
+    };
+    let cum = set.cumulative_rotations();
+    let mut wire = WireState::straight(&set);
+    for (i, b) in set.bends.iter().enumerate() {
+        wire = wire.with_bend(b.s, cum[i], b.angle, b.lift, r);
+    }
+    let cell = Cell::default_with(&Machine::default());
+    let gripper = HandE::closed_on(1.6e-3);
+    // Held 30 mm from its end, approached from above, 180 mm in front of the robot.
+    let grip_s = 0.03;
+    let grasp = Frame::new(
+        Mat3::from_cols(Vec3::new(0.0, -1.0, 0.0), Vec3::X, -Vec3::Z),
+        Vec3::new(0.18, 0.0, 0.2),
+    );
+    // Wire coordinates → TCP: the material frame at the grip onto the grasp frame.
+    let to_tcp = wire.frame_at(grip_s).inverse();
+    let held = HeldWire {
+        segments: &wire.segments,
+        radius: 0.8e-3,
+        to_tcp,
+        grip_s,
+        against_cell: true,
+    };
+    // A free branch, so the check runs every test instead of stopping at a contact.
+    let q = cell
+        .ik_tcp_branches(&grasp)
+        .into_iter()
+        .find(|q| cell.collides(q, &gripper, Some(&held)).is_none())
+        .expect("some branch holds the wire without collision");
+    bencher.bench(|| cell.collides(divan::black_box(&q), &gripper, Some(&held)));
+}

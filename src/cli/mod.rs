@@ -1,6 +1,7 @@
 mod bendset;
 mod common;
 mod machine;
+mod reach;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -23,6 +24,8 @@ enum Command {
     Bendset(bendset::Args),
     /// Print the bending machine's parameters and derived quantities, or dump its TOML.
     Machine(machine::Args),
+    /// Print a reachability map of grasp poses around the machine's centre roller.
+    Reach(reach::Args),
     /// Simulate the bends of a curve or bend set in an order, printing machine angles.
     Simulate(simulate::Args),
 }
@@ -41,6 +44,7 @@ pub fn run() -> ExitCode {
         Command::Bendset(args) => bendset::run(args),
         Command::Machine(args) => machine::run(args),
         Command::Simulate(args) => simulate::run(args),
+        Command::Reach(args) => reach::run(args),
     };
     match result {
         Ok(code) => code,

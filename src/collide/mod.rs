@@ -4,7 +4,7 @@
 
 mod shape;
 
-pub use shape::Shape;
+pub use shape::{Bounded, Shape};
 
 use crate::geom::Vec3;
 use parry3d_f64::glamx::{DPose3, DQuat};

@@ -120,6 +120,45 @@ impl Shape {
         if alo.cmpgt(bhi).any() || blo.cmpgt(ahi).any() {
             return false;
         }
+        self.intersects_exact(other)
+    }
+
+    /// A capsule containing the shape: a cylinder's own axis and radius; a box's longest
+    /// axis with the half diagonal of its cross-section.
+    fn enclosing_capsule(&self) -> (Vec3, Vec3, f64) {
+        match *self {
+            Shape::Capsule { a, b, radius } => (a, b, radius),
+            Shape::Cylinder {
+                pose,
+                radius,
+                half_height,
+            } => {
+                let h = pose.z() * half_height;
+                (pose.pos - h, pose.pos + h, radius)
+            }
+            Shape::Box { pose, half } => {
+                let axes = [(pose.x(), half.x), (pose.y(), half.y), (pose.z(), half.z)];
+                let long = (0..3)
+                    .max_by(|&i, &j| axes[i].1.total_cmp(&axes[j].1))
+                    .unwrap();
+                let (axis, len) = axes[long];
+                let cross: f64 = (0..3)
+                    .filter(|&i| i != long)
+                    .map(|i| axes[i].1 * axes[i].1)
+                    .sum();
+                (pose.pos - axis * len, pose.pos + axis * len, cross.sqrt())
+            }
+        }
+    }
+
+    /// The exact test, bounds not consulted. Enclosing capsules reject most pairs
+    /// before parry's GJK is asked.
+    fn intersects_exact(&self, other: &Shape) -> bool {
+        let (a, b, r1) = self.enclosing_capsule();
+        let (c, d, r2) = other.enclosing_capsule();
+        if segment_segment_distance2(a, b, c, d) >= (r1 + r2).powi(2) {
+            return false;
+        }
         if let (
             Shape::Capsule { a, b, radius: r1 },
             Shape::Capsule {
@@ -178,6 +217,29 @@ impl Shape {
             },
             Solid::Below { .. } => unreachable!("handled by Shape::hits"),
         }
+    }
+}
+
+/// A shape with its bounds computed once, for tests repeated against many others.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounded {
+    pub shape: Shape,
+    pub lo: Vec3,
+    pub hi: Vec3,
+}
+
+impl Bounded {
+    pub fn new(shape: Shape) -> Self {
+        let (lo, hi) = shape.bounds();
+        Bounded { shape, lo, hi }
+    }
+
+    pub fn boxes_meet(&self, lo: Vec3, hi: Vec3) -> bool {
+        !(self.lo.cmpgt(hi).any() || lo.cmpgt(self.hi).any())
+    }
+
+    pub fn intersects(&self, other: &Bounded) -> bool {
+        self.boxes_meet(other.lo, other.hi) && self.shape.intersects_exact(&other.shape)
     }
 }
 

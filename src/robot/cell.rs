@@ -3,7 +3,7 @@
 //! and against themselves.
 
 use super::{Arm, HandE, Joints};
-use crate::collide::{Obstacle, Shape, Solid};
+use crate::collide::{Bounded, Obstacle, Shape, Solid};
 use crate::geom::{Frame, Vec3, rotation};
 use crate::machine::{Machine, PartShape};
 use crate::wire::Segment;
@@ -16,6 +16,9 @@ pub struct HeldWire<'a> {
     pub radius: f64,
     pub to_tcp: Frame,
     pub grip_s: f64,
+    /// Test the wire against the cell's solids too. Off while it rests in the rollers
+    /// for a bend: those contacts belong to the bending simulator.
+    pub against_cell: bool,
 }
 
 /// What a configuration hits first.
@@ -39,6 +42,7 @@ pub struct Cell {
     /// Machine parts, rollers and extra obstacles in world coordinates.
     pub solids: Vec<(String, Shape)>,
     pub table: Obstacle,
+    solid_bounds: Vec<Bounded>,
     /// Robot part pairs tested for self-collision (indices into `robot_parts`).
     self_pairs: Vec<(usize, usize)>,
 }
@@ -124,11 +128,13 @@ impl Cell {
             roller(machine.centre_distance(), machine.side_radius()).placed(&machine_pose),
         ));
         solids.extend(extra);
+        let solid_bounds = solids.iter().map(|(_, s)| Bounded::new(*s)).collect();
         let mut cell = Cell {
             arm,
             base,
             machine_pose,
             solids,
+            solid_bounds,
             table: Obstacle::new("table", Solid::Below { z: 0.0 }),
             self_pairs: Vec::new(),
         };
@@ -200,14 +206,27 @@ impl Cell {
         self.base.then(&self.arm.fk(q)).then(&HandE::tcp())
     }
 
-    /// Joint solutions (within limits, all 2π twins) putting the TCP at `grasp` (world).
-    pub fn ik_tcp(&self, grasp: &Frame) -> Vec<Joints> {
-        let flange = self
-            .base
+    /// The flange pose (base frame) that puts the TCP at `grasp` (world).
+    fn flange_for(&self, grasp: &Frame) -> Frame {
+        self.base
             .inverse()
             .then(grasp)
-            .then(&HandE::tcp().inverse());
-        self.arm.ik_in_limits(&flange)
+            .then(&HandE::tcp().inverse())
+    }
+
+    /// Joint solutions (within limits, all 2π twins) putting the TCP at `grasp` (world).
+    pub fn ik_tcp(&self, grasp: &Frame) -> Vec<Joints> {
+        self.arm.ik_in_limits(&self.flange_for(grasp))
+    }
+
+    /// The distinct IK branches (each joint in (−π, π]) for a TCP pose: 2π twins of a
+    /// branch place every link identically, so collisions need checking once per branch.
+    pub fn ik_tcp_branches(&self, grasp: &Frame) -> Vec<Joints> {
+        self.arm
+            .ik(&self.flange_for(grasp))
+            .into_iter()
+            .filter(|q| self.arm.limits.contains(q))
+            .collect()
     }
 
     /// The first contact of the arm, the gripper and the held wire with the cell or
@@ -219,22 +238,26 @@ impl Cell {
         held: Option<&HeldWire>,
     ) -> Option<Contact> {
         let parts = self.robot_parts(gripper);
-        let placed = self.placed_parts(q, gripper);
+        let frames = self.frames(q);
+        let placed: Vec<Bounded> = parts
+            .iter()
+            .map(|p| Bounded::new(p.shape.placed(&frames[p.link])))
+            .collect();
         for &(i, j) in &self.self_pairs {
             if placed[i].intersects(&placed[j]) {
                 return Some(Contact::SelfCollision(parts[i].name, parts[j].name));
             }
         }
-        for (k, shape) in placed.iter().enumerate() {
+        for (k, part) in placed.iter().enumerate() {
             // The base stands on the table.
-            if parts[k].link > 0 && shape.hits(&self.table) {
+            if parts[k].link > 0 && part.lo.z < 0.0 && part.shape.hits(&self.table) {
                 return Some(Contact::Obstacle {
                     robot: parts[k].name,
                     solid: "table".into(),
                 });
             }
-            for (name, solid) in &self.solids {
-                if shape.intersects(solid) {
+            for (solid, (name, _)) in self.solid_bounds.iter().zip(&self.solids) {
+                if part.intersects(solid) {
                     return Some(Contact::Obstacle {
                         robot: parts[k].name,
                         solid: name.clone(),
@@ -244,30 +267,55 @@ impl Cell {
         }
         let held = held?;
         let wire_to_world = self.tcp(q).then(&held.to_tcp);
+        let wire: Vec<Bounded> = held
+            .segments
+            .iter()
+            .map(|g| {
+                Bounded::new(Shape::Capsule {
+                    a: wire_to_world.point(g.a),
+                    b: wire_to_world.point(g.b),
+                    radius: held.radius,
+                })
+            })
+            .collect();
+        let (lo, hi) = wire.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), w| (lo.min(w.lo), hi.max(w.hi)),
+        );
         // The stretch between the pads is held, not hit.
         let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
-        for g in held.segments {
-            let wire = Shape::Capsule {
-                a: wire_to_world.point(g.a),
-                b: wire_to_world.point(g.b),
-                radius: held.radius,
-            };
+        let mut others: Vec<(&Bounded, &str, bool)> = placed
+            .iter()
+            .zip(&parts)
+            .filter(|(b, _)| b.boxes_meet(lo, hi))
+            .map(|(b, p)| (b, p.name, p.link == 6))
+            .collect();
+        if held.against_cell {
+            others.extend(
+                self.solid_bounds
+                    .iter()
+                    .zip(&self.solids)
+                    .filter(|(b, _)| b.boxes_meet(lo, hi))
+                    .map(|(b, (name, _))| (b, name.as_str(), false)),
+            );
+        }
+        for (g, w) in held.segments.iter().zip(&wire) {
             let s = 0.5 * (g.s0 + g.s1);
-            let gripped = g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad;
-            if wire.hits(&self.table) {
+            if w.lo.z < 0.0 {
                 return Some(Contact::Wire {
                     s,
                     with: "table".into(),
                 });
             }
-            for (k, shape) in placed.iter().enumerate() {
-                if gripped && parts[k].link == 6 {
+            let gripped = g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad;
+            for &(other, name, on_gripper) in &others {
+                if gripped && on_gripper {
                     continue;
                 }
-                if shape.intersects(&wire) {
+                if w.intersects(other) {
                     return Some(Contact::Wire {
                         s,
-                        with: parts[k].name.into(),
+                        with: name.into(),
                     });
                 }
             }
