@@ -112,3 +112,39 @@ fn max_deviation(text: &str) -> f64 {
         .and_then(|v| v.parse().ok())
         .expect("a deviation is printed")
 }
+
+#[test]
+fn reach_shows_the_default_cell_reaches_the_machine() {
+    let out = wirebend(&["reach", "--scan"]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{text}");
+    // Every grasp distance has at least one reachable approach.
+    let rows: Vec<&str> = text
+        .lines()
+        .filter(|l| {
+            let first = l.split_whitespace().next().unwrap_or("");
+            ["40", "60", "80", "100", "120", "140", "160"].contains(&first)
+        })
+        .collect();
+    assert_eq!(rows.len(), 7, "{text}");
+    for row in rows {
+        assert!(row.split_whitespace().skip(1).any(|c| c != "."), "{row}");
+    }
+    assert!(text.contains("       300         65"), "{text}");
+    // A cell file round-trips through --dump-cell and is read back.
+    let file = temp_file("cell.toml", "");
+    assert!(
+        wirebend(&["reach", "--dump-cell", file.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let again = wirebend(&["reach", "--cell", file.to_str().unwrap()]);
+    assert!(stdout(&again).contains("65 of 168 grasp poses reachable"));
+    let bad = std::fs::read_to_string(&file)
+        .unwrap()
+        .replace("\"ur3e\"", "\"ur4\"");
+    std::fs::write(&file, bad).unwrap();
+    let out = wirebend(&["reach", "--cell", file.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(stderr(&out).contains("known robots are ur3e, ur5e and ur10e"));
+}

@@ -3,7 +3,8 @@ use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use wirebend::geom::{Frame, Mat3, Vec3, rotation};
-use wirebend::robot::{Cell, HandE};
+use wirebend::machine::Machine;
+use wirebend::robot::{Cell, CellFile, HandE};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -13,9 +14,58 @@ pub struct Args {
     /// Wire diameter (mm).
     #[arg(long, default_value_t = 1.6)]
     pub wire_diameter: f64,
+    /// Cell description (TOML); defaults to the compiled-in cell.
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Write the cell as TOML to this file (a starting point for your own cell).
+    #[arg(long)]
+    pub dump_cell: Option<PathBuf>,
+    /// Also move the machine toward and away from the robot and count reachable grasps
+    /// at each distance: how the default placement was chosen.
+    #[arg(long)]
+    pub scan: bool,
     /// Write the map as SVG too.
     #[arg(long)]
     pub svg: Option<PathBuf>,
+}
+
+fn load_cell(path: &Option<PathBuf>) -> Result<CellFile> {
+    match path {
+        None => Ok(CellFile::default()),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", p.display()))?;
+            Ok(CellFile::from_toml(&text, &p.display().to_string())?)
+        }
+    }
+}
+
+/// Collision-free IK branches for every grasp distance and approach angle of a wire
+/// resting on the die for a positive bend.
+fn reach_map(cell: &Cell, machine: &Machine, d: f64) -> Vec<Vec<usize>> {
+    let gripper = HandE::closed_on(d);
+    let r = machine.bend_radius(d);
+    let plate = machine.punch_home_angle(d);
+    let tangent_b = Vec3::new(-plate.sin(), plate.cos(), 0.0);
+    let touch_b = Vec3::new(r * plate.cos(), r * plate.sin(), 0.0);
+    let tangent = cell.machine_pose.vector(tangent_b);
+    let steps = (360.0 / APPROACH_STEP_DEG) as usize;
+    DISTANCES_MM
+        .iter()
+        .map(|&dist| {
+            let point = cell.machine_pose.point(touch_b - tangent_b * dist * 1e-3);
+            (0..steps)
+                .map(|k| {
+                    let grasp =
+                        grasp_frame(point, tangent, (k as f64 * APPROACH_STEP_DEG).to_radians());
+                    cell.ik_tcp_branches(&grasp)
+                        .iter()
+                        .filter(|q| cell.collides(q, &gripper, None).is_none())
+                        .count()
+                })
+                .collect()
+        })
+        .collect()
 }
 
 /// Grasp distances from the bend point along the held part (m) and approach angles
@@ -35,19 +85,24 @@ pub fn grasp_frame(point: Vec3, tangent: Vec3, angle: f64) -> Frame {
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let machine = load_machine(&args.machine)?;
+    let layout = load_cell(&args.cell)?;
+    if let Some(path) = &args.dump_cell {
+        super::common::write_file(path, &layout.to_toml())?;
+        println!("wrote {}", path.display());
+        return Ok(ExitCode::SUCCESS);
+    }
     let d = args.wire_diameter * 1e-3;
-    let cell = Cell::default_with(&machine);
-    let gripper = HandE::closed_on(d);
-    let r = machine.bend_radius(d);
-    let plate = machine.punch_home_angle(d);
-    // A straight wire resting on the die for a positive bend, in the bender frame.
-    let tangent_b = Vec3::new(-plate.sin(), plate.cos(), 0.0);
-    let touch_b = Vec3::new(r * plate.cos(), r * plate.sin(), 0.0);
-    let tangent = cell.machine_pose.vector(tangent_b);
+    if !(d.is_finite() && d > 0.0) {
+        anyhow::bail!("--wire-diameter must be a positive number of mm");
+    }
+    let cell = layout.build(&machine);
     let steps = (360.0 / APPROACH_STEP_DEG) as usize;
     println!(
-        "reach: {} at the world origin, bender at ({:.0}, {:.0}, {:.0}) mm; wire resting on the die for a positive bend",
+        "reach: {} at ({:.0}, {:.0}, {:.0}) mm, bender at ({:.0}, {:.0}, {:.0}) mm; wire resting on the die for a positive bend",
         cell.arm.name,
+        cell.base.pos.x * 1e3,
+        cell.base.pos.y * 1e3,
+        cell.base.pos.z * 1e3,
         cell.machine_pose.pos.x * 1e3,
         cell.machine_pose.pos.y * 1e3,
         cell.machine_pose.pos.z * 1e3
@@ -61,33 +116,38 @@ pub fn run(args: Args) -> Result<ExitCode> {
         print!("{:>4}", (k as f64 * APPROACH_STEP_DEG) as i64);
     }
     println!();
-    let mut map = Vec::new();
-    for &dist in &DISTANCES_MM {
-        let point = cell.machine_pose.point(touch_b - tangent_b * dist * 1e-3);
-        let mut row = Vec::new();
+    let map = reach_map(&cell, &machine, d);
+    for (row, dist) in map.iter().zip(DISTANCES_MM) {
         print!("{:>8} ", dist);
-        for k in 0..steps {
-            let grasp = grasp_frame(point, tangent, (k as f64 * APPROACH_STEP_DEG).to_radians());
-            let free = cell
-                .ik_tcp_branches(&grasp)
-                .iter()
-                .filter(|q| cell.collides(q, &gripper, None).is_none())
-                .count();
-            if free == 0 {
+        for &n in row {
+            if n == 0 {
                 print!("{:>4}", ".");
             } else {
-                print!("{:>4}", free);
+                print!("{:>4}", n);
             }
-            row.push(free);
         }
         println!();
-        map.push(row);
     }
     let reachable = map.iter().flatten().filter(|&&n| n > 0).count();
     println!(
         "{reachable} of {} grasp poses reachable without collision",
         map.len() * steps
     );
+    if args.scan {
+        println!("scan: the machine moved along the robot's x axis (other settings as above)");
+        println!(
+            "{:>10}  {:>9}  {:>24}",
+            "x [mm]", "reachable", "distances with a grasp"
+        );
+        for x in (150..=450).step_by(25) {
+            let mut moved = layout.clone();
+            moved.machine.position_mm[0] = x as f64;
+            let m = reach_map(&moved.build(&machine), &machine, d);
+            let count = m.iter().flatten().filter(|&&n| n > 0).count();
+            let rows = m.iter().filter(|r| r.iter().any(|&n| n > 0)).count();
+            println!("{x:>10}  {count:>9}  {rows:>17} of {}", m.len());
+        }
+    }
     if let Some(path) = &args.svg {
         super::common::write_file(path, &svg(&map))?;
         println!("wrote {}", path.display());

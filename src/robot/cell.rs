@@ -4,7 +4,7 @@
 
 use super::{Arm, HandE, Joints};
 use crate::collide::{Bounded, Obstacle, Shape, Solid};
-use crate::geom::{Frame, Vec3, rotation};
+use crate::geom::{Frame, Vec3};
 use crate::machine::{Machine, PartShape};
 use crate::wire::Segment;
 
@@ -60,17 +60,7 @@ impl Cell {
     /// The default cell: a UR3e at the world origin, the paper's machine standing on the
     /// table 0.30 m in front of it, its held side (−y of the bender) facing the robot.
     pub fn default_with(machine: &Machine) -> Cell {
-        let machine_pose = Frame::new(
-            rotation(Vec3::Z, -std::f64::consts::FRAC_PI_2),
-            Vec3::new(0.30, 0.0, machine.plane_height()),
-        );
-        Cell::new(
-            Arm::ur3e(),
-            Frame::IDENTITY,
-            machine_pose,
-            machine,
-            Vec::new(),
-        )
+        super::CellFile::default().build(machine)
     }
 
     pub fn new(
@@ -327,6 +317,7 @@ impl Cell {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::geom::rotation;
     use std::f64::consts::FRAC_PI_2;
 
     fn cell() -> Cell {

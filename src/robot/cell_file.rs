@@ -1,0 +1,219 @@
+//! The cell as a TOML file (mm, degrees), with the default cell compiled in.
+
+use super::{Arm, Cell};
+use crate::collide::Shape;
+use crate::geom::{Frame, Vec3, rotation};
+use crate::machine::Machine;
+use crate::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellFile {
+    /// `ur3e`, `ur5e` or `ur10e`.
+    pub robot: String,
+    /// The robot's base in the world (world z up, origin on the table top).
+    pub base: Placement,
+    /// Where the bending machine's base stands on the table; its bender frame is
+    /// `plane_height_mm` above that.
+    pub machine: Placement,
+    #[serde(default, rename = "obstacle")]
+    pub obstacles: Vec<ObstacleEntry>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Placement {
+    pub position_mm: [f64; 3],
+    /// Rotation about the world's vertical axis.
+    pub yaw_deg: f64,
+}
+
+/// An extra obstacle in world coordinates: an axis-aligned box or a vertical cylinder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObstacleEntry {
+    pub name: String,
+    pub shape: ObstacleShape,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum ObstacleShape {
+    Box {
+        min_mm: [f64; 3],
+        max_mm: [f64; 3],
+    },
+    Cylinder {
+        centre_mm: [f64; 2],
+        radius_mm: f64,
+        z_min_mm: f64,
+        z_max_mm: f64,
+    },
+}
+
+impl Placement {
+    fn frame(&self, lift: f64) -> Frame {
+        let p = Vec3::from_array(self.position_mm) * 1e-3 + Vec3::new(0.0, 0.0, lift);
+        Frame::new(rotation(Vec3::Z, self.yaw_deg.to_radians()), p)
+    }
+}
+
+impl Default for CellFile {
+    /// A UR3e at the origin; the machine 300 mm in front of it on the table, turned so
+    /// the held side of a placed wire (the bender's −y) faces the robot. `wirebend reach
+    /// --scan` shows why 300 mm: grasps 40–160 mm from the bend point are reachable from
+    /// 175 mm to beyond 450 mm, and the number of reachable grasp poses peaks at
+    /// 275–300 mm (66 and 65 of 168), leaving room on both sides.
+    fn default() -> Self {
+        CellFile {
+            robot: "ur3e".into(),
+            base: Placement {
+                position_mm: [0.0; 3],
+                yaw_deg: 0.0,
+            },
+            machine: Placement {
+                position_mm: [300.0, 0.0, 0.0],
+                yaw_deg: -90.0,
+            },
+            obstacles: Vec::new(),
+        }
+    }
+}
+
+impl CellFile {
+    pub fn from_toml(text: &str, source: &str) -> Result<CellFile> {
+        let f: CellFile = toml::from_str(text).map_err(|e| Error::Parse {
+            file: source.to_string(),
+            line: e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+                .unwrap_or(0),
+            message: e.message().to_string(),
+        })?;
+        let bad = |m: String| Error::Input {
+            file: source.to_string(),
+            message: m,
+        };
+        if Arm::by_name(&f.robot).is_none() {
+            return Err(bad(format!(
+                "robot = \"{}\": known robots are ur3e, ur5e and ur10e",
+                f.robot
+            )));
+        }
+        for (key, p) in [("base", &f.base), ("machine", &f.machine)] {
+            if !(p.position_mm.iter().all(|v| v.is_finite()) && p.yaw_deg.is_finite()) {
+                return Err(bad(format!(
+                    "{key}: position_mm and yaw_deg must be finite"
+                )));
+            }
+        }
+        for (i, o) in f.obstacles.iter().enumerate() {
+            let ok = match &o.shape {
+                ObstacleShape::Box { min_mm, max_mm } => (0..3).all(|k| min_mm[k] < max_mm[k]),
+                ObstacleShape::Cylinder {
+                    radius_mm,
+                    z_min_mm,
+                    z_max_mm,
+                    ..
+                } => *radius_mm > 0.0 && z_min_mm < z_max_mm,
+            };
+            if !ok {
+                return Err(bad(format!(
+                    "obstacle[{i}] (\"{}\"): a box needs min_mm < max_mm, a cylinder radius_mm > 0 and z_min_mm < z_max_mm",
+                    o.name
+                )));
+            }
+        }
+        Ok(f)
+    }
+
+    pub fn to_toml(&self) -> String {
+        format!(
+            "# wirebend cell. World: z up, origin on the table top; lengths mm, angles degrees.\n\n{}",
+            toml::to_string_pretty(self).expect("the cell is always serialisable")
+        )
+    }
+
+    /// The cell with this layout and machine.
+    pub fn build(&self, machine: &Machine) -> Cell {
+        let arm = Arm::by_name(&self.robot).expect("checked when read");
+        let extra = self
+            .obstacles
+            .iter()
+            .map(|o| {
+                let shape = match &o.shape {
+                    ObstacleShape::Box { min_mm, max_mm } => {
+                        let (lo, hi) = (
+                            Vec3::from_array(*min_mm) * 1e-3,
+                            Vec3::from_array(*max_mm) * 1e-3,
+                        );
+                        Shape::Box {
+                            pose: Frame::from_translation((lo + hi) * 0.5),
+                            half: (hi - lo) * 0.5,
+                        }
+                    }
+                    ObstacleShape::Cylinder {
+                        centre_mm,
+                        radius_mm,
+                        z_min_mm,
+                        z_max_mm,
+                    } => Shape::Cylinder {
+                        pose: Frame::from_translation(Vec3::new(
+                            centre_mm[0] * 1e-3,
+                            centre_mm[1] * 1e-3,
+                            0.5e-3 * (z_min_mm + z_max_mm),
+                        )),
+                        radius: radius_mm * 1e-3,
+                        half_height: 0.5e-3 * (z_max_mm - z_min_mm),
+                    },
+                };
+                (o.name.clone(), shape)
+            })
+            .collect();
+        Cell::new(
+            arm,
+            self.base.frame(0.0),
+            self.machine.frame(machine.plane_height()),
+            machine,
+            extra,
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_round_trips_and_matches_the_compiled_cell() {
+        let f = CellFile::default();
+        let back = CellFile::from_toml(&f.to_toml(), "c.toml").unwrap();
+        assert_eq!(back, f);
+        let m = Machine::default();
+        let a = f.build(&m);
+        let b = Cell::default_with(&m);
+        assert!(a.machine_pose.pos.distance(b.machine_pose.pos) < 1e-12);
+        assert!(
+            (a.machine_pose.rot - b.machine_pose.rot).abs_diff_eq(crate::geom::Mat3::ZERO, 1e-12)
+        );
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        let text = CellFile::default()
+            .to_toml()
+            .replace("robot = \"ur3e\"", "robot = \"kuka\"");
+        let e = CellFile::from_toml(&text, "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("robot = \"kuka\""), "{e}");
+        let text = CellFile::default()
+            .to_toml()
+            .replace("yaw_deg = -90.0", "yaw = -90.0");
+        let e = CellFile::from_toml(&text, "c.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("c.toml:") && e.contains("yaw"), "{e}");
+    }
+}
