@@ -177,6 +177,27 @@ impl Shape {
             .unwrap_or(true)
     }
 
+    /// Separation of the two shapes (m), 0 when they touch or overlap. For reports; the
+    /// planners use the boolean tests.
+    pub fn distance(&self, other: &Shape) -> f64 {
+        if let (
+            Shape::Capsule { a, b, radius: r1 },
+            Shape::Capsule {
+                a: c,
+                b: d,
+                radius: r2,
+            },
+        ) = (self, other)
+        {
+            return (segment_segment_distance2(*a, *b, *c, *d).sqrt() - r1 - r2).max(0.0);
+        }
+        let (p1, s1) = self.parry();
+        let (p2, s2) = other.parry();
+        parry3d_f64::query::distance(&p1, s1.as_ref(), &p2, s2.as_ref())
+            .map(|d| d.distance)
+            .unwrap_or(0.0)
+    }
+
     /// Whether this shape meets a static obstacle.
     pub fn hits(&self, o: &Obstacle) -> bool {
         match &o.solid {
@@ -276,6 +297,18 @@ mod tests {
         assert!((cyl.lowest() - 0.8).abs() < 1e-12);
         let table = Obstacle::new("table", Solid::Below { z: 0.85 });
         assert!(cyl.hits(&table));
+        // Distances agree with the closed form: box face at x = 1 along the long axis.
+        let probe = Shape::Capsule {
+            a: Vec3::new(2.0, 2.0, -1.0),
+            b: Vec3::new(2.0, 2.0, 1.0),
+            radius: 0.1,
+        };
+        let expected = 2.0 * std::f64::consts::SQRT_2 - 1.0 - 0.1;
+        assert!(
+            (b.distance(&probe) - expected).abs() < 1e-6,
+            "{}",
+            b.distance(&probe)
+        );
         let lying = cyl.placed(&Frame::from_rotation(rotation(
             Vec3::X,
             std::f64::consts::FRAC_PI_2,

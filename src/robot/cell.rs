@@ -219,6 +219,30 @@ impl Cell {
             .collect()
     }
 
+    /// The smallest clearance (m) between any robot part and the cell's solids or the
+    /// table, with the names of the pair: for reports, not for planning.
+    pub fn clearance(&self, q: &Joints, gripper: &HandE) -> (f64, &'static str, String) {
+        let parts = self.robot_parts(gripper);
+        let frames = self.frames(q);
+        let mut best = (f64::INFINITY, "", String::new());
+        for p in &parts {
+            let shape = p.shape.placed(&frames[p.link]);
+            if p.link > 0 {
+                let above = shape.lowest().max(0.0);
+                if above < best.0 {
+                    best = (above, p.name, "table".into());
+                }
+            }
+            for (name, solid) in &self.solids {
+                let d = shape.distance(solid);
+                if d < best.0 {
+                    best = (d, p.name, name.clone());
+                }
+            }
+        }
+        best
+    }
+
     /// The first contact of the arm, the gripper and the held wire with the cell or
     /// with each other, or `None` when the configuration is free.
     pub fn collides(
@@ -328,9 +352,11 @@ mod tests {
     fn hand_made_configurations() {
         let c = cell();
         let g = HandE::closed_on(1.6e-3);
-        // Upright, arm pointing straight up: free.
+        // Upright, arm pointing straight up: free, with the report's clearance positive.
         let up = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
         assert_eq!(c.collides(&up, &g, None), None);
+        let (gap, part, solid) = c.clearance(&up, &g);
+        assert!(gap > 0.0 && gap < 0.3, "{gap} between {part} and {solid}");
         // Folded back onto itself: the forearm lies in the shoulder.
         let folded = [0.0, -FRAC_PI_2, 3.1, 0.0, 0.0, 0.0];
         assert!(
