@@ -10,6 +10,7 @@ pub mod error;
 pub mod geom;
 pub mod machine;
 pub mod robot;
+pub mod search;
 pub mod shape;
 pub mod sim;
 pub mod wire;
