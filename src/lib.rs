@@ -9,6 +9,7 @@ pub mod collide;
 pub mod error;
 pub mod geom;
 pub mod machine;
+pub mod plan;
 pub mod robot;
 pub mod search;
 pub mod shape;
