@@ -148,3 +148,36 @@ fn reach_shows_the_default_cell_reaches_the_machine() {
     assert_eq!(out.status.code(), Some(1));
     assert!(stderr(&out).contains("known robots are ur3e, ur5e and ur10e"));
 }
+
+#[test]
+fn bench_sequence_smoke() {
+    let dir = temp_file("seq.csv", "");
+    let svg = dir.with_extension("svg");
+    let out = wirebend(&[
+        "bench",
+        "sequence",
+        "--sets",
+        "1",
+        "--min-bends",
+        "3",
+        "--max-bends",
+        "4",
+        "--brute-max",
+        "4",
+        "--csv",
+        dir.to_str().unwrap(),
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{text}{}", stderr(&out));
+    // One row per (n, group) with a brute-force column and the speed-up ratio.
+    assert_eq!(
+        text.lines().filter(|l| l.trim_end().ends_with('×')).count(),
+        8,
+        "{text}"
+    );
+    let csv = std::fs::read_to_string(&dir).unwrap();
+    assert_eq!(csv.lines().count(), 9);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
+}

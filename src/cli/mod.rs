@@ -1,3 +1,4 @@
+mod bench;
 mod bendset;
 mod common;
 mod machine;
@@ -24,6 +25,8 @@ enum Command {
     Bendset(bendset::Args),
     /// Print the bending machine's parameters and derived quantities, or dump its TOML.
     Machine(machine::Args),
+    /// Benchmarks of the planner, e.g. the paper's sequence experiment.
+    Bench(bench::Args),
     /// Print a reachability map of grasp poses around the machine's centre roller.
     Reach(reach::Args),
     /// Simulate the bends of a curve or bend set in an order, printing machine angles.
@@ -45,6 +48,7 @@ pub fn run() -> ExitCode {
         Command::Machine(args) => machine::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Reach(args) => reach::run(args),
+        Command::Bench(args) => bench::run(args),
     };
     match result {
         Ok(code) => code,
