@@ -3,6 +3,7 @@ mod bendset;
 mod common;
 mod machine;
 mod reach;
+mod search;
 mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -25,6 +26,8 @@ enum Command {
     Bendset(bendset::Args),
     /// Print the bending machine's parameters and derived quantities, or dump its TOML.
     Machine(machine::Args),
+    /// Search bend orders the machine can make (first feasible, --best or --all K).
+    Search(search::Args),
     /// Benchmarks of the planner, e.g. the paper's sequence experiment.
     Bench(bench::Args),
     /// Print a reachability map of grasp poses around the machine's centre roller.
@@ -49,6 +52,7 @@ pub fn run() -> ExitCode {
         Command::Simulate(args) => simulate::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Bench(args) => bench::run(args),
+        Command::Search(args) => search::run(args),
     };
     match result {
         Ok(code) => code,

@@ -4,6 +4,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use wirebend::bend::{BendSet, forward_chain, with_lift};
+use wirebend::geom::Vec3;
 use wirebend::geom::deviation;
 use wirebend::machine::Machine;
 use wirebend::sim::{Direction, Infeasible, MachineStep, Simulator};
@@ -103,25 +104,31 @@ fn lift_where_possible(mut set: BendSet, max_lift: f64) -> BendSet {
     set
 }
 
-pub fn run(args: Args) -> Result<ExitCode> {
-    let machine = load_machine(&args.machine)?;
-    let (set, desired) = if let Some(set) = read_bend_set(&args.curve.curve)? {
+/// The bend set of a curve or bend-set file, with the desired shape to compare the
+/// result against, its rotations made by lift where `lift` asks for it.
+pub fn load_bends(curve: &CurveArgs, lift: Option<f64>) -> Result<(BendSet, Vec<Vec3>)> {
+    let (set, desired) = if let Some(set) = read_bend_set(&curve.curve)? {
         println!(
             "bend set: {} ({} bends)",
-            args.curve.curve.display(),
+            curve.curve.display(),
             set.bends.len()
         );
         let desired = forward_chain(&set).sample_points(SHAPE_CHORD_ERROR);
         (set, desired)
     } else {
-        let (curve, fc, _) = args.curve.bend_set()?;
-        (fc.built.bend_set, curve.points)
+        let (c, fc, _) = curve.bend_set()?;
+        (fc.built.bend_set, c.points)
     };
-    let set = if args.choice == "lift" {
-        lift_where_possible(set, args.max_lift.to_radians())
-    } else {
-        set
-    };
+    Ok(match lift {
+        Some(max) => (lift_where_possible(set, max), desired),
+        None => (set, desired),
+    })
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let machine = load_machine(&args.machine)?;
+    let lift = (args.choice == "lift").then(|| args.max_lift.to_radians());
+    let (set, desired) = load_bends(&args.curve, lift)?;
     let n = set.bends.len();
     let order: Vec<usize> = match &args.order {
         None => (0..n).rev().collect(),

@@ -31,10 +31,34 @@ impl<'a> TaskChecker<'a> {
     }
 }
 
+/// What the machine did for a bend, as the search records it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step {
+    pub direction: Direction,
+    /// Punch rotation from first contact to the end of the bend (rad).
+    pub punch_travel: f64,
+}
+
+/// The default cost of making `next` after `done`: 1 when the robot must lift the wire
+/// out and place it again (the next bend is not closer to the gripper than every bend
+/// made so far, so it cannot just pull the wire through the rollers), plus the punch's
+/// travel scaled so it only breaks ties.
+pub fn regrasp_then_travel(done: &[usize], next: usize, step: &Step) -> f64 {
+    let pick_and_place = !done.is_empty() && done.iter().any(|&d| next > d);
+    f64::from(u8::from(pick_and_place)) + 1e-4 * step.punch_travel
+}
+
+/// Number of pick-and-place transitions an order needs (the rest are pulls).
+pub fn pick_and_places(order: &[usize]) -> usize {
+    (1..order.len())
+        .filter(|&i| order[..i].iter().any(|&d| order[i] > d))
+        .count()
+}
+
 impl Checker for TaskChecker<'_> {
     type State = WireState;
     type Reason = Infeasible;
-    type Choice = Direction;
+    type Choice = Step;
 
     fn bend_count(&self) -> usize {
         self.set.bends.len()
@@ -44,14 +68,20 @@ impl Checker for TaskChecker<'_> {
         WireState::straight(self.set)
     }
 
-    fn check(&self, state: &WireState, bend: usize) -> Result<(WireState, Direction), Infeasible> {
+    fn check(&self, state: &WireState, bend: usize) -> Result<(WireState, Step), Infeasible> {
         let mut first = None;
         for &d in &self.directions {
             match self
                 .sim
                 .apply(state, self.set, bend, self.cumulative[bend], d)
             {
-                Ok(o) => return Ok((o.state, d)),
+                Ok(o) => {
+                    let step = Step {
+                        direction: d,
+                        punch_travel: (o.machine.punch_end - o.machine.punch_start).abs(),
+                    };
+                    return Ok((o.state, step));
+                }
                 Err(r) => {
                     first.get_or_insert(r);
                 }

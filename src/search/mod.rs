@@ -4,8 +4,10 @@
 //! prefixes that also takes failures found outside the search (motion level), and a
 //! memo of dead ends keyed by what the checker says determines the future.
 
+mod many;
 mod trie;
 
+pub use many::{Many, Solution, StepCost, search_all, search_best};
 pub use trie::PrefixTrie;
 
 use std::collections::{BTreeMap, HashSet};
