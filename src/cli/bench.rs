@@ -209,7 +209,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 fmt(median(fail)),
                 fmt(checks),
                 fmt(median(brute)),
-                speedup.map_or("-".into(), |s| format!("{s:.0}×")),
+                speedup.map_or("-".into(), |s| format!("{s:.1}×")),
                 if limited > 0 {
                     format!("  ({limited} hit the time limit)")
                 } else {
