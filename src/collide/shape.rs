@@ -217,7 +217,13 @@ impl Shape {
 
     /// A box or cylinder obstacle as a shape (the table has no finite shape).
     fn from_obstacle(o: &Obstacle) -> Shape {
-        match &o.solid {
+        Shape::from_solid(&o.solid).expect("handled by Shape::hits")
+    }
+
+    /// An axis-aligned box or vertical cylinder as a posed shape; `None` for the
+    /// table's half-space.
+    pub fn from_solid(solid: &Solid) -> Option<Shape> {
+        Some(match solid {
             Solid::Box { min, max } => Shape::Box {
                 pose: Frame::from_translation((*min + *max) * 0.5),
                 half: (*max - *min) * 0.5,
@@ -236,8 +242,8 @@ impl Shape {
                 radius: *radius,
                 half_height: 0.5 * (z_max - z_min),
             },
-            Solid::Below { .. } => unreachable!("handled by Shape::hits"),
-        }
+            Solid::Below { .. } => return None,
+        })
     }
 }
 

@@ -83,6 +83,47 @@ pub enum PartShape {
     },
 }
 
+impl PartShape {
+    /// The solid in SI units (the file's numbers are millimetres).
+    pub fn to_solid(&self) -> crate::collide::Solid {
+        use crate::geom::Vec3;
+        match self {
+            PartShape::Box { min_mm, max_mm } => crate::collide::Solid::Box {
+                min: Vec3::from_array(*min_mm) * 1e-3,
+                max: Vec3::from_array(*max_mm) * 1e-3,
+            },
+            PartShape::Cylinder {
+                centre_mm,
+                radius_mm,
+                z_min_mm,
+                z_max_mm,
+            } => crate::collide::Solid::Cylinder {
+                centre: [centre_mm[0] * 1e-3, centre_mm[1] * 1e-3],
+                radius: radius_mm * 1e-3,
+                z_min: z_min_mm * 1e-3,
+                z_max: z_max_mm * 1e-3,
+            },
+        }
+    }
+
+    /// A readable check of the numbers, `None` when they make a solid.
+    pub fn problem(&self) -> Option<&'static str> {
+        let ok = match self {
+            PartShape::Box { min_mm, max_mm } => (0..3)
+                .all(|k| min_mm[k].is_finite() && max_mm[k].is_finite() && min_mm[k] < max_mm[k]),
+            PartShape::Cylinder {
+                centre_mm,
+                radius_mm,
+                z_min_mm,
+                z_max_mm,
+            } => centre_mm.iter().all(|v| v.is_finite()) && *radius_mm > 0.0 && z_min_mm < z_max_mm,
+        };
+        (!ok).then_some(
+            "a box needs min_mm < max_mm on every axis, a cylinder a positive radius_mm and z_min_mm < z_max_mm",
+        )
+    }
+}
+
 impl Default for Machine {
     fn default() -> Self {
         let mm = 1e3;
@@ -240,26 +281,8 @@ impl Machine {
             return Err("punch.clearance_deg must be zero or positive".into());
         }
         for (i, part) in self.body.iter().enumerate() {
-            let ok = match &part.shape {
-                PartShape::Box { min_mm, max_mm } => (0..3).all(|k| {
-                    min_mm[k].is_finite() && max_mm[k].is_finite() && min_mm[k] < max_mm[k]
-                }),
-                PartShape::Cylinder {
-                    centre_mm,
-                    radius_mm,
-                    z_min_mm,
-                    z_max_mm,
-                } => {
-                    centre_mm.iter().all(|v| v.is_finite())
-                        && *radius_mm > 0.0
-                        && z_min_mm < z_max_mm
-                }
-            };
-            if !ok {
-                return Err(format!(
-                    "part[{i}] (\"{}\"): a box needs min_mm < max_mm on every axis, a cylinder a positive radius_mm and z_min_mm < z_max_mm",
-                    part.name
-                ));
+            if let Some(problem) = part.shape.problem() {
+                return Err(format!("part[{i}] (\"{}\"): {problem}", part.name));
             }
         }
         Ok(())

@@ -5,7 +5,7 @@
 use super::{Arm, HandE, Joints};
 use crate::collide::{Bounded, Obstacle, Shape, Solid};
 use crate::geom::{Frame, Vec3};
-use crate::machine::{Machine, PartShape};
+use crate::machine::Machine;
 use crate::wire::Segment;
 
 /// A wire held by the gripper: its segments in wire coordinates, the rigid map from
@@ -73,34 +73,9 @@ impl Cell {
         let mut solids: Vec<(String, Shape)> = machine
             .body
             .iter()
-            .map(|p| {
-                let shape = match &p.shape {
-                    PartShape::Box { min_mm, max_mm } => {
-                        let (lo, hi) = (
-                            Vec3::from_array(*min_mm) * 1e-3,
-                            Vec3::from_array(*max_mm) * 1e-3,
-                        );
-                        Shape::Box {
-                            pose: Frame::from_translation((lo + hi) * 0.5),
-                            half: (hi - lo) * 0.5,
-                        }
-                    }
-                    PartShape::Cylinder {
-                        centre_mm,
-                        radius_mm,
-                        z_min_mm,
-                        z_max_mm,
-                    } => Shape::Cylinder {
-                        pose: Frame::from_translation(Vec3::new(
-                            centre_mm[0] * 1e-3,
-                            centre_mm[1] * 1e-3,
-                            0.5e-3 * (z_min_mm + z_max_mm),
-                        )),
-                        radius: radius_mm * 1e-3,
-                        half_height: 0.5e-3 * (z_max_mm - z_min_mm),
-                    },
-                };
-                (p.name.clone(), shape.placed(&machine_pose))
+            .filter_map(|p| {
+                let shape = Shape::from_solid(&p.shape.to_solid())?;
+                Some((p.name.clone(), shape.placed(&machine_pose)))
             })
             .collect();
         let h = machine.roller_half_height();

@@ -3,7 +3,7 @@
 use super::{Arm, Cell};
 use crate::collide::Shape;
 use crate::geom::{Frame, Vec3, rotation};
-use crate::machine::Machine;
+use crate::machine::{Machine, PartShape};
 use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 
@@ -34,22 +34,8 @@ pub struct Placement {
 #[serde(deny_unknown_fields)]
 pub struct ObstacleEntry {
     pub name: String,
-    pub shape: ObstacleShape,
-}
-
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase", deny_unknown_fields)]
-pub enum ObstacleShape {
-    Box {
-        min_mm: [f64; 3],
-        max_mm: [f64; 3],
-    },
-    Cylinder {
-        centre_mm: [f64; 2],
-        radius_mm: f64,
-        z_min_mm: f64,
-        z_max_mm: f64,
-    },
+    /// The same shapes as a machine part, in world coordinates.
+    pub shape: PartShape,
 }
 
 impl Placement {
@@ -109,20 +95,8 @@ impl CellFile {
             }
         }
         for (i, o) in f.obstacles.iter().enumerate() {
-            let ok = match &o.shape {
-                ObstacleShape::Box { min_mm, max_mm } => (0..3).all(|k| min_mm[k] < max_mm[k]),
-                ObstacleShape::Cylinder {
-                    radius_mm,
-                    z_min_mm,
-                    z_max_mm,
-                    ..
-                } => *radius_mm > 0.0 && z_min_mm < z_max_mm,
-            };
-            if !ok {
-                return Err(bad(format!(
-                    "obstacle[{i}] (\"{}\"): a box needs min_mm < max_mm, a cylinder radius_mm > 0 and z_min_mm < z_max_mm",
-                    o.name
-                )));
+            if let Some(problem) = o.shape.problem() {
+                return Err(bad(format!("obstacle[{i}] (\"{}\"): {problem}", o.name)));
             }
         }
         Ok(f)
@@ -141,35 +115,7 @@ impl CellFile {
         let extra = self
             .obstacles
             .iter()
-            .map(|o| {
-                let shape = match &o.shape {
-                    ObstacleShape::Box { min_mm, max_mm } => {
-                        let (lo, hi) = (
-                            Vec3::from_array(*min_mm) * 1e-3,
-                            Vec3::from_array(*max_mm) * 1e-3,
-                        );
-                        Shape::Box {
-                            pose: Frame::from_translation((lo + hi) * 0.5),
-                            half: (hi - lo) * 0.5,
-                        }
-                    }
-                    ObstacleShape::Cylinder {
-                        centre_mm,
-                        radius_mm,
-                        z_min_mm,
-                        z_max_mm,
-                    } => Shape::Cylinder {
-                        pose: Frame::from_translation(Vec3::new(
-                            centre_mm[0] * 1e-3,
-                            centre_mm[1] * 1e-3,
-                            0.5e-3 * (z_min_mm + z_max_mm),
-                        )),
-                        radius: radius_mm * 1e-3,
-                        half_height: 0.5e-3 * (z_max_mm - z_min_mm),
-                    },
-                };
-                (o.name.clone(), shape)
-            })
+            .filter_map(|o| Some((o.name.clone(), Shape::from_solid(&o.shape.to_solid())?)))
             .collect();
         Cell::new(
             arm,

@@ -12,7 +12,7 @@ mod ik;
 
 pub use arm::{Arm, Dh, JointLimits, Joints};
 pub use cell::{Cell, Contact, HeldWire};
-pub use cell_file::{CellFile, ObstacleEntry, ObstacleShape, Placement};
+pub use cell_file::{CellFile, ObstacleEntry, Placement};
 pub use geometry::LinkCapsule;
 pub use gripper::HandE;
 pub use ik::{IkSolutions, wrap_to_pi};

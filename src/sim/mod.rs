@@ -16,7 +16,7 @@ pub use reason::{Infeasible, Phase};
 use crate::bend::{BendSet, arc_piece, twisted_frame};
 use crate::collide::{Obstacle, Solid};
 use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
-use crate::machine::{Machine, PartShape};
+use crate::machine::Machine;
 use crate::wire::{Segment, WireState, split_segments};
 use parry3d_f64::glamx::DVec2 as Vec2;
 use serde::Serialize;
@@ -152,26 +152,7 @@ impl Simulator {
         let mut fixed: Vec<Obstacle> = machine
             .body
             .iter()
-            .map(|p| {
-                let solid = match &p.shape {
-                    PartShape::Box { min_mm, max_mm } => Solid::Box {
-                        min: Vec3::from_array(*min_mm) * 1e-3,
-                        max: Vec3::from_array(*max_mm) * 1e-3,
-                    },
-                    PartShape::Cylinder {
-                        centre_mm,
-                        radius_mm,
-                        z_min_mm,
-                        z_max_mm,
-                    } => Solid::Cylinder {
-                        centre: [centre_mm[0] * 1e-3, centre_mm[1] * 1e-3],
-                        radius: radius_mm * 1e-3,
-                        z_min: z_min_mm * 1e-3,
-                        z_max: z_max_mm * 1e-3,
-                    },
-                };
-                Obstacle::new(p.name.clone(), solid)
-            })
+            .map(|p| Obstacle::new(p.name.clone(), p.shape.to_solid()))
             .collect();
         fixed.push(Obstacle::new(
             "table",
