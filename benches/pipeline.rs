@@ -12,6 +12,33 @@ fn main() {
     divan::main();
 }
 
+/// `n` bends of 0.6 rad, 30 mm apart, each plane turned 0.9 rad from the last.
+fn evenly_bent_set(n: usize) -> wirebend::bend::BendSet {
+    use wirebend::bend::{BENDSET_FORMAT, Bend, BendSet};
+    let r = 10.8e-3;
+    let mut s = 0.1;
+    let mut bends = Vec::new();
+    for k in 0..n {
+        bends.push(Bend {
+            s,
+            angle: 0.6,
+            rotation: if k == 0 { 0.0 } else { 0.9 },
+            lift: 0.0,
+        });
+        s += 0.6 * r + 0.03;
+    }
+    BendSet {
+        format: BENDSET_FORMAT,
+        wire_diameter: 1.6e-3,
+        bend_radius: r,
+        grip_allowance: 0.1,
+        trim_allowance: 0.0,
+        stock_length: s + 0.02,
+        start_frame: wirebend::geom::Frame::IDENTITY,
+        bends,
+    }
+}
+
 /// Writes the noisy helix once: radius 25 mm, pitch 10 mm, 10 turns, ±0.02 mm noise.
 fn helix_file() -> &'static PathBuf {
     static FILE: OnceLock<PathBuf> = OnceLock::new();
@@ -69,34 +96,10 @@ fn rdp_only_1m_helix(bencher: divan::Bencher) {
 /// ten bends (issue 3's budget: median < 20 µs).
 #[divan::bench(sample_count = 200)]
 fn simulate_one_bend_after_ten(bencher: divan::Bencher) {
-    use wirebend::bend::{BENDSET_FORMAT, Bend, BendSet};
-    use wirebend::geom::Frame;
     use wirebend::machine::Machine;
     use wirebend::sim::{Direction, Simulator};
     use wirebend::wire::WireState;
-    let r = 10.8e-3;
-    let mut s = 0.1;
-    let mut bends = Vec::new();
-    for k in 0..11 {
-        let angle = 0.6;
-        bends.push(Bend {
-            s,
-            angle,
-            rotation: if k == 0 { 0.0 } else { 0.9 },
-            lift: 0.0,
-        });
-        s += angle * r + 0.03;
-    }
-    let set = BendSet {
-        format: BENDSET_FORMAT,
-        wire_diameter: 1.6e-3,
-        bend_radius: r,
-        grip_allowance: 0.1,
-        trim_allowance: 0.0,
-        stock_length: s + 0.02,
-        start_frame: Frame::IDENTITY,
-        bends,
-    };
+    let set = evenly_bent_set(11);
     let cum = set.cumulative_rotations();
     let sim = Simulator::new(Machine::default(), 1.6e-3);
     // Free end first: bends 10..1 made, bend 0 (nearest the gripper) is measured.
@@ -136,33 +139,12 @@ fn ur3e_ik_all_branches(bencher: divan::Bencher) {
 /// against the default cell (issue 5's budget: median < 5 µs).
 #[divan::bench(sample_count = 500)]
 fn cell_collision_check_held_wire(bencher: divan::Bencher) {
-    use wirebend::bend::{BENDSET_FORMAT, Bend, BendSet};
     use wirebend::geom::{Frame, Mat3, Vec3};
     use wirebend::machine::Machine;
     use wirebend::robot::{Cell, HandE, HeldWire};
     use wirebend::wire::WireState;
-    let r = 10.8e-3;
-    let mut s = 0.1;
-    let mut bends = Vec::new();
-    for k in 0..10 {
-        bends.push(Bend {
-            s,
-            angle: 0.6,
-            rotation: if k == 0 { 0.0 } else { 0.9 },
-            lift: 0.0,
-        });
-        s += 0.6 * r + 0.03;
-    }
-    let set = BendSet {
-        format: BENDSET_FORMAT,
-        wire_diameter: 1.6e-3,
-        bend_radius: r,
-        grip_allowance: 0.1,
-        trim_allowance: 0.0,
-        stock_length: s + 0.02,
-        start_frame: Frame::IDENTITY,
-        bends,
-    };
+    let set = evenly_bent_set(10);
+    let r = set.bend_radius;
     let cum = set.cumulative_rotations();
     let mut wire = WireState::straight(&set);
     for (i, b) in set.bends.iter().enumerate() {
