@@ -187,11 +187,74 @@ impl Cell {
     /// The distinct IK branches (each joint in (−π, π]) for a TCP pose: 2π twins of a
     /// branch place every link identically, so collisions need checking once per branch.
     pub fn ik_tcp_branches(&self, grasp: &Frame) -> Vec<Joints> {
-        self.arm
-            .ik(&self.flange_for(grasp))
+        self.ik_tcp_labelled(grasp)
             .into_iter()
-            .filter(|q| self.arm.limits.contains(q))
+            .map(|(_, q)| q)
             .collect()
+    }
+
+    /// As [`Self::ik_tcp_branches`], each with its branch label (see `IkSolutions`).
+    pub fn ik_tcp_labelled(&self, grasp: &Frame) -> Vec<(u8, Joints)> {
+        let sols = self.arm.ik_with_hint(&self.flange_for(grasp), 0.0);
+        sols.labels
+            .into_iter()
+            .zip(sols.branches)
+            .filter(|(_, q)| self.arm.limits.contains(q))
+            .collect()
+    }
+
+    /// The first contact of the gripper alone, its TCP at `tcp` (world), with the cell
+    /// and the held wire (its gripped stretch excepted): the test before any IK.
+    pub fn gripper_contact(
+        &self,
+        tcp: &Frame,
+        gripper: &HandE,
+        held: Option<&HeldWire>,
+    ) -> Option<Contact> {
+        let flange = tcp.then(&HandE::tcp().inverse());
+        let parts: Vec<(&'static str, Bounded)> = gripper
+            .shapes()
+            .into_iter()
+            .map(|(name, shape)| (name, Bounded::new(shape.placed(&flange))))
+            .collect();
+        for (name, part) in &parts {
+            if part.lo.z < 0.0 && part.shape.hits(&self.table) {
+                return Some(Contact::Obstacle {
+                    robot: name,
+                    solid: "table".into(),
+                });
+            }
+            for (solid, (sname, _)) in self.solid_bounds.iter().zip(&self.solids) {
+                if part.intersects(solid) {
+                    return Some(Contact::Obstacle {
+                        robot: name,
+                        solid: sname.clone(),
+                    });
+                }
+            }
+        }
+        let held = held?;
+        let wire_to_world = tcp.then(&held.to_tcp);
+        let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
+        for g in held.segments {
+            if g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad {
+                continue;
+            }
+            let wire = Bounded::new(Shape::Capsule {
+                a: wire_to_world.point(g.a),
+                b: wire_to_world.point(g.b),
+                radius: held.radius,
+            });
+            for (name, part) in &parts {
+                if wire.intersects(part) {
+                    return Some(Contact::Wire {
+                        s: 0.5 * (g.s0 + g.s1),
+                        with: (*name).into(),
+                    });
+                }
+            }
+        }
+        None
     }
 
     /// The smallest clearance (m) between any robot part and the cell's solids or the

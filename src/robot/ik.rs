@@ -26,6 +26,9 @@ fn clamped(x: f64) -> Option<f64> {
 pub struct IkSolutions {
     /// Up to eight branches (shoulder ±, wrist ±, elbow ±), each joint in (−π, π].
     pub branches: Vec<Joints>,
+    /// Which branch each is: bit 2 shoulder, bit 1 wrist, bit 0 elbow (set = the "−"
+    /// solution). The same label on two nearby poses is the same arm posture.
+    pub labels: Vec<u8>,
     /// Whether the wrist was singular (q6 then takes the hint).
     pub wrist_singular: bool,
 }
@@ -88,6 +91,9 @@ impl Arm {
                     let q4 = q234 - q2 - q3;
                     let q = [q1, q2, q3, q4, q5, q6].map(wrap_to_pi);
                     if q.iter().all(|v| v.is_finite()) && !out.branches.contains(&q) {
+                        let bit = |sign: f64, k: u8| if sign < 0.0 { 1u8 << k } else { 0 };
+                        out.labels
+                            .push(bit(shoulder, 2) | bit(wrist, 1) | bit(elbow, 0));
                         out.branches.push(q);
                     }
                     if c3 == 1.0 || c3 == -1.0 {

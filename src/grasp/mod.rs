@@ -1,0 +1,201 @@
+//! Grasps on the wire's straight grip allowance, and grasp reasoning (paper §IV-B): for
+//! each wire pose, which grasps the gripper can take without collision and the arm can
+//! reach; across a sequence, the common grasps, preferring one arm posture throughout.
+
+use crate::geom::{Frame, Vec3, rotation};
+use crate::robot::{Cell, Contact, HandE, HeldWire, Joints};
+use crate::wire::WireState;
+use std::f64::consts::{PI, TAU};
+
+/// Which grasps to annotate (m, rad).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraspSpec {
+    /// Arc lengths along the wire (from the held end) where the fingers may close.
+    pub positions: Vec<f64>,
+    /// Steps of the approach direction about the wire axis.
+    pub roll_step: f64,
+    /// Also take each grasp with the gripper turned by π about its approach axis (the
+    /// same contact, the wrist turned the other way).
+    pub flips: bool,
+}
+
+impl GraspSpec {
+    /// Positions every 20 mm along the grip allowance, keeping the 21 mm pads on it;
+    /// approaches every 15° (the authors' step); both flips.
+    pub fn for_grip_allowance(grip: f64) -> Self {
+        let margin = 0.015;
+        let count = ((grip - 2.0 * margin) / 0.02 + 1e-9).floor().max(-1.0) as i64 + 1;
+        // Whole micrometres, so the positions print and compare as written.
+        let positions = (0..count.max(0))
+            .map(|k| ((margin + 0.02 * k as f64) * 1e6).round() / 1e6)
+            .collect();
+        GraspSpec {
+            positions,
+            roll_step: 15f64.to_radians(),
+            flips: true,
+        }
+    }
+
+    pub fn grasps(&self) -> Vec<Grasp> {
+        let rolls = (TAU / self.roll_step).round().max(1.0) as usize;
+        let mut out = Vec::new();
+        for &s in &self.positions {
+            for k in 0..rolls {
+                for flipped in [false, true] {
+                    if flipped && !self.flips {
+                        continue;
+                    }
+                    out.push(Grasp {
+                        s,
+                        roll: k as f64 * TAU / rolls as f64,
+                        flipped,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A grasp: fingers closed across the wire at arc length `s`, approaching from the
+/// direction `roll` about the wire axis (0 = along the material frame's z).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grasp {
+    pub s: f64,
+    pub roll: f64,
+    pub flipped: bool,
+}
+
+impl Grasp {
+    /// The TCP (grasp) frame in wire coordinates: y along the wire, z the approach.
+    pub fn tcp_in_wire(&self, wire: &WireState) -> Frame {
+        let m = wire.frame_at(self.s);
+        let turn = Frame::from_rotation(rotation(Vec3::Y, self.roll));
+        let flip = if self.flipped {
+            Frame::from_rotation(rotation(Vec3::Z, PI))
+        } else {
+            Frame::IDENTITY
+        };
+        m.then(&turn).then(&flip)
+    }
+}
+
+/// Why a grasp fails at a wire pose, or the arm postures that take it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Verdict {
+    /// Collision-free IK branches (label, joints).
+    Feasible(Vec<(u8, Joints)>),
+    GripperCollides(Contact),
+    NoIk,
+    /// Every IK branch collides; the first branch's contact.
+    ArmCollides(Contact),
+}
+
+/// Every grasp's verdict for the wire `wire` placed in the world by `placement`
+/// (wire coordinates → world).
+pub fn reason(
+    cell: &Cell,
+    gripper: &HandE,
+    wire: &WireState,
+    placement: &Frame,
+    grasps: &[Grasp],
+) -> Vec<Verdict> {
+    grasps
+        .iter()
+        .map(|g| {
+            let tcp_wire = g.tcp_in_wire(wire);
+            let tcp = placement.then(&tcp_wire);
+            let held = HeldWire {
+                segments: &wire.segments,
+                radius: wire.diameter / 2.0,
+                to_tcp: tcp_wire.inverse(),
+                grip_s: g.s,
+                // Resting in the rollers: the simulator owns those contacts.
+                against_cell: false,
+            };
+            if let Some(c) = cell.gripper_contact(&tcp, gripper, Some(&held)) {
+                return Verdict::GripperCollides(c);
+            }
+            let branches = cell.ik_tcp_labelled(&tcp);
+            if branches.is_empty() {
+                return Verdict::NoIk;
+            }
+            let mut first = None;
+            let free: Vec<(u8, Joints)> = branches
+                .into_iter()
+                .filter(|(_, q)| match cell.collides(q, gripper, Some(&held)) {
+                    None => true,
+                    Some(c) => {
+                        first.get_or_insert(c);
+                        false
+                    }
+                })
+                .collect();
+            if free.is_empty() {
+                Verdict::ArmCollides(first.expect("some branch collided"))
+            } else {
+                Verdict::Feasible(free)
+            }
+        })
+        .collect()
+}
+
+/// Counts of a pose's verdicts, for failure reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tally {
+    pub feasible: usize,
+    pub gripper_collides: usize,
+    pub no_ik: usize,
+    pub arm_collides: usize,
+}
+
+pub fn tally(verdicts: &[Verdict]) -> Tally {
+    let mut t = Tally::default();
+    for v in verdicts {
+        match v {
+            Verdict::Feasible(_) => t.feasible += 1,
+            Verdict::GripperCollides(_) => t.gripper_collides += 1,
+            Verdict::NoIk => t.no_ik += 1,
+            Verdict::ArmCollides(_) => t.arm_collides += 1,
+        }
+    }
+    t
+}
+
+/// A grasp feasible at every pose of a sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Common {
+    pub grasp: usize,
+    /// An IK branch feasible at every pose (no posture change between bends), if any.
+    pub same_branch: Option<u8>,
+}
+
+/// The common grasps of a sequence of poses (`verdicts[pose][grasp]`), those keeping one
+/// arm posture throughout first.
+pub fn common(verdicts: &[Vec<Verdict>]) -> Vec<Common> {
+    let Some(first) = verdicts.first() else {
+        return Vec::new();
+    };
+    let mut out: Vec<Common> = (0..first.len())
+        .filter_map(|g| {
+            let mut branches: u8 = 0xff;
+            for pose in verdicts {
+                match &pose[g] {
+                    Verdict::Feasible(b) => {
+                        branches &= b.iter().fold(0u8, |m, (label, _)| m | 1 << label);
+                    }
+                    _ => return None,
+                }
+            }
+            Some(Common {
+                grasp: g,
+                same_branch: (branches != 0).then(|| branches.trailing_zeros() as u8),
+            })
+        })
+        .collect();
+    out.sort_by_key(|c| c.same_branch.is_none());
+    out
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,109 @@
+use super::*;
+use crate::bend::{BENDSET_FORMAT, Bend, BendSet};
+use crate::machine::Machine;
+use crate::sim::{Direction, Simulator};
+use std::f64::consts::FRAC_PI_2;
+
+fn placed_square_bend() -> (Cell, WireState, Frame, BendSet) {
+    let set = BendSet {
+        format: BENDSET_FORMAT,
+        wire_diameter: 1.6e-3,
+        bend_radius: 10.8e-3,
+        grip_allowance: 0.1,
+        trim_allowance: 0.0,
+        stock_length: 0.25,
+        start_frame: Frame::IDENTITY,
+        bends: vec![Bend {
+            s: 0.14,
+            angle: FRAC_PI_2,
+            rotation: 0.0,
+            lift: 0.0,
+        }],
+    };
+    let machine = Machine::default();
+    let sim = Simulator::new(machine.clone(), set.wire_diameter);
+    let wire = WireState::straight(&set);
+    let o = sim.apply(&wire, &set, 0, 0.0, Direction::Positive).unwrap();
+    let cell = Cell::default_with(&machine);
+    let placement = cell.machine_pose.then(&o.placement);
+    (cell, wire, placement, set)
+}
+
+#[test]
+fn annotation_covers_the_grip_allowance() {
+    let spec = GraspSpec::for_grip_allowance(0.1);
+    assert_eq!(spec.positions, vec![0.015, 0.035, 0.055, 0.075]);
+    let grasps = spec.grasps();
+    assert_eq!(grasps.len(), 4 * 24 * 2);
+    // The TCP frame's y is the wire's tangent whatever the roll.
+    let set_wire = WireState {
+        chain: crate::geom::Chain {
+            pieces: vec![crate::geom::Piece {
+                s0: 0.0,
+                length: 0.2,
+                start: Frame::IDENTITY,
+                screw: None,
+            }],
+        },
+        diameter: 1.6e-3,
+        segments: Vec::new(),
+    };
+    for g in &grasps[..48] {
+        let f = g.tcp_in_wire(&set_wire);
+        assert!((f.y().dot(Vec3::Y).abs() - 1.0).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn a_grasp_inside_the_machine_is_rejected_for_the_gripper() {
+    let (cell, wire, placement, _) = placed_square_bend();
+    let g = HandE::closed_on(1.6e-3);
+    // From above (the bend axis, material z, points up here, so roll π), 5 mm before
+    // the bend point: the fingers would sit on the rollers.
+    let inside = Grasp {
+        s: 0.135,
+        roll: std::f64::consts::PI,
+        flipped: false,
+    };
+    let v = reason(&cell, &g, &wire, &placement, &[inside]);
+    match &v[0] {
+        Verdict::GripperCollides(Contact::Obstacle { solid, .. }) => {
+            assert!(
+                solid.contains("roller") || solid.contains("plate"),
+                "{solid}"
+            );
+        }
+        other => panic!("expected a gripper collision, got {other:?}"),
+    }
+}
+
+#[test]
+fn grasps_on_the_grip_allowance_are_feasible_and_common_across_poses() {
+    let (cell, wire, placement, set) = placed_square_bend();
+    let g = HandE::closed_on(1.6e-3);
+    let grasps = GraspSpec::for_grip_allowance(set.grip_allowance).grasps();
+    let v = reason(&cell, &g, &wire, &placement, &grasps);
+    let t = tally(&v);
+    assert_eq!(
+        t.feasible + t.gripper_collides + t.no_ik + t.arm_collides,
+        grasps.len()
+    );
+    assert!(t.feasible > 10, "{t:?}");
+    assert!(
+        t.gripper_collides + t.no_ik + t.arm_collides > 10,
+        "approaches from below must fail: {t:?}"
+    );
+    // Every feasible branch really puts the TCP on the grasp and is collision-free.
+    for (grasp, verdict) in grasps.iter().zip(&v) {
+        if let Verdict::Feasible(branches) = verdict {
+            let target = placement.then(&grasp.tcp_in_wire(&wire));
+            for (_, q) in branches {
+                assert!(cell.tcp(q).pos.distance(target.pos) < 1e-9);
+            }
+        }
+    }
+    // The same pose twice: every feasible grasp is common, each with one posture.
+    let both = common(&[v.clone(), v]);
+    assert_eq!(both.len(), t.feasible);
+    assert!(both.iter().all(|c| c.same_branch.is_some()));
+}
