@@ -10,6 +10,7 @@ pub mod error;
 pub mod geom;
 pub mod grasp;
 pub mod machine;
+pub mod motion;
 pub mod plan;
 pub mod robot;
 pub mod search;

@@ -1,0 +1,24 @@
+//! Motion in joint space: RRT-Connect between configurations (any of several goals),
+//! edges checked at a resolution that bounds how far any point moves, shortcutting, and
+//! time parameterisation within joint velocity and acceleration limits.
+
+mod rrt;
+mod timing;
+
+pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
+pub use timing::{Trajectory, time_parameterise};
+
+use crate::robot::Joints;
+
+/// Largest joint difference of two configurations (rad).
+pub fn joint_distance(a: &Joints, b: &Joints) -> f64 {
+    (0..6).map(|i| (a[i] - b[i]).abs()).fold(0.0, f64::max)
+}
+
+/// `a + t·(b − a)`.
+pub fn lerp(a: &Joints, b: &Joints, t: f64) -> Joints {
+    std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
+}
+
+#[cfg(test)]
+mod tests;

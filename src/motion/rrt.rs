@@ -1,0 +1,201 @@
+use super::{joint_distance, lerp};
+use crate::robot::Joints;
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use std::time::{Duration, Instant};
+
+#[derive(Clone, Debug)]
+pub struct RrtConfig {
+    pub seed: u64,
+    /// Largest joint step of one tree extension (rad).
+    pub step: f64,
+    /// Largest distance (m) any robot or wire point may move between two checks of an
+    /// edge; with `reach` (m), the farthest such point from any joint axis, it bounds
+    /// the joint step between checks by `resolution / reach` (a point at distance ρ
+    /// from an axis moves at most ρ·Δq).
+    pub resolution: f64,
+    pub reach: f64,
+    pub max_iterations: usize,
+    pub time: Duration,
+    pub lower: Joints,
+    pub upper: Joints,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum MotionFailure {
+    StartInvalid,
+    NoValidGoal,
+    /// The budget ran out (iterations, time) without connecting the trees.
+    Budget {
+        iterations: usize,
+    },
+}
+
+/// Number of equal steps that keep every point's motion on the edge a–b under the
+/// configured resolution.
+pub fn edge_steps(a: &Joints, b: &Joints, cfg: &RrtConfig) -> usize {
+    // Summing the joints' contributions bounds the motion of a point moved by all of them.
+    let total: f64 = (0..6).map(|i| (a[i] - b[i]).abs()).sum();
+    ((total * cfg.reach / cfg.resolution).ceil() as usize).max(1)
+}
+
+fn edge_valid(a: &Joints, b: &Joints, cfg: &RrtConfig, valid: &impl Fn(&Joints) -> bool) -> bool {
+    let n = edge_steps(a, b, cfg);
+    (1..=n).all(|k| valid(&lerp(a, b, k as f64 / n as f64)))
+}
+
+struct Tree {
+    nodes: Vec<Joints>,
+    parent: Vec<usize>,
+}
+
+impl Tree {
+    fn new(root: Joints) -> Self {
+        Tree {
+            nodes: vec![root],
+            parent: vec![usize::MAX],
+        }
+    }
+    fn nearest(&self, q: &Joints) -> usize {
+        let mut best = (f64::INFINITY, 0);
+        for (i, n) in self.nodes.iter().enumerate() {
+            let d: f64 = (0..6).map(|k| (n[k] - q[k]).powi(2)).sum();
+            if d < best.0 {
+                best = (d, i);
+            }
+        }
+        best.1
+    }
+    fn path_to_root(&self, mut i: usize) -> Vec<Joints> {
+        let mut out = Vec::new();
+        while i != usize::MAX {
+            out.push(self.nodes[i]);
+            i = self.parent[i];
+        }
+        out
+    }
+}
+
+enum Extend {
+    Trapped,
+    Advanced(usize),
+    Reached(usize),
+}
+
+fn extend(
+    tree: &mut Tree,
+    target: &Joints,
+    cfg: &RrtConfig,
+    valid: &impl Fn(&Joints) -> bool,
+) -> Extend {
+    let near = tree.nearest(target);
+    let from = tree.nodes[near];
+    let d = joint_distance(&from, target);
+    let (to, reached) = if d <= cfg.step {
+        (*target, true)
+    } else {
+        (lerp(&from, target, cfg.step / d), false)
+    };
+    if !edge_valid(&from, &to, cfg, valid) {
+        return Extend::Trapped;
+    }
+    tree.nodes.push(to);
+    tree.parent.push(near);
+    let id = tree.nodes.len() - 1;
+    if reached {
+        Extend::Reached(id)
+    } else {
+        Extend::Advanced(id)
+    }
+}
+
+/// RRT-Connect from `start` to any of `goals` (e.g. every IK branch of the target),
+/// `valid` deciding collision-freedom of a configuration. Seeded: the same inputs give
+/// the same path.
+pub fn rrt_connect(
+    start: &Joints,
+    goals: &[Joints],
+    cfg: &RrtConfig,
+    valid: impl Fn(&Joints) -> bool,
+) -> Result<Vec<Joints>, MotionFailure> {
+    if !valid(start) {
+        return Err(MotionFailure::StartInvalid);
+    }
+    let goals: Vec<Joints> = goals.iter().copied().filter(|g| valid(g)).collect();
+    if goals.is_empty() {
+        return Err(MotionFailure::NoValidGoal);
+    }
+    for g in &goals {
+        if edge_valid(start, g, cfg, &valid) {
+            return Ok(vec![*start, *g]);
+        }
+    }
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(cfg.seed);
+    let begin = Instant::now();
+    let mut a = Tree::new(*start);
+    // The goal tree starts from every valid goal: connecting to any of them will do.
+    let mut b = Tree {
+        nodes: goals.clone(),
+        parent: vec![usize::MAX; goals.len()],
+    };
+    let mut a_is_start = true;
+    for it in 0..cfg.max_iterations {
+        if begin.elapsed() > cfg.time {
+            return Err(MotionFailure::Budget { iterations: it });
+        }
+        let sample: Joints = std::array::from_fn(|i| rng.random_range(cfg.lower[i]..=cfg.upper[i]));
+        let new = match extend(&mut a, &sample, cfg, &valid) {
+            Extend::Trapped => None,
+            Extend::Advanced(i) | Extend::Reached(i) => Some(i),
+        };
+        if let Some(new) = new {
+            let target = a.nodes[new];
+            // Connect: extend the other tree toward the new node until blocked.
+            loop {
+                match extend(&mut b, &target, cfg, &valid) {
+                    Extend::Trapped => break,
+                    Extend::Advanced(_) => continue,
+                    Extend::Reached(j) => {
+                        let mut from_a = a.path_to_root(new);
+                        from_a.reverse();
+                        let to_b = b.path_to_root(j);
+                        let mut path = from_a;
+                        path.extend(to_b.into_iter().skip(1));
+                        if !a_is_start {
+                            path.reverse();
+                        }
+                        return Ok(path);
+                    }
+                }
+            }
+        }
+        std::mem::swap(&mut a, &mut b);
+        a_is_start = !a_is_start;
+    }
+    Err(MotionFailure::Budget {
+        iterations: cfg.max_iterations,
+    })
+}
+
+/// Shortens a path by replacing stretches with straight joint-space edges where those
+/// are valid; seeded, `rounds` random attempts.
+pub fn shortcut(
+    path: &[Joints],
+    cfg: &RrtConfig,
+    rounds: usize,
+    valid: impl Fn(&Joints) -> bool,
+) -> Vec<Joints> {
+    let mut p = path.to_vec();
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(cfg.seed ^ 0x5eed);
+    for _ in 0..rounds {
+        if p.len() < 3 {
+            break;
+        }
+        let i = rng.random_range(0..p.len() - 2);
+        let j = rng.random_range(i + 2..p.len());
+        if edge_valid(&p[i], &p[j], cfg, &valid) {
+            p.drain(i + 1..j);
+        }
+    }
+    p
+}
