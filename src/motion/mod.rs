@@ -2,9 +2,11 @@
 //! edges checked at a resolution that bounds how far any point moves, shortcutting, and
 //! time parameterisation within joint velocity and acceleration limits.
 
+mod linear;
 mod rrt;
 mod timing;
 
+pub use linear::{LinearFailure, linear_move};
 pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
 pub use timing::{Trajectory, time_parameterise};
 

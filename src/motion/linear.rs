@@ -1,0 +1,113 @@
+use crate::geom::{Frame, Mat3};
+use crate::robot::{Arm, Joints};
+use parry3d_f64::glamx::DQuat;
+
+/// Why a straight Cartesian move fails, and where along it (0..1).
+#[derive(Clone, Debug, PartialEq)]
+pub enum LinearFailure {
+    NoIk {
+        at: f64,
+    },
+    /// The nearest solution jumps more than allowed: the arm would have to change
+    /// posture (a branch flip or a singularity) mid-move.
+    Discontinuous {
+        at: f64,
+        jump: f64,
+    },
+    Invalid {
+        at: f64,
+        why: String,
+    },
+}
+
+/// Moves the flange in a straight line from `from` to `to` (base-frame flange poses;
+/// position linear, orientation by slerp) starting at `start`, following the IK branch
+/// nearest the previous sample. Samples are at most `max_step` m (and `max_step / reach`
+/// rad of tool rotation) apart; a joint may move at most `max_joint_step` rad between
+/// samples; `valid` checks each sample (collisions).
+#[allow(clippy::too_many_arguments)]
+pub fn linear_move(
+    arm: &Arm,
+    start: &Joints,
+    from: &Frame,
+    to: &Frame,
+    max_step: f64,
+    reach: f64,
+    max_joint_step: f64,
+    valid: impl Fn(&Joints) -> Result<(), String>,
+) -> Result<Vec<Joints>, LinearFailure> {
+    let qa = DQuat::from_mat3(&from.rot);
+    let mut qb = DQuat::from_mat3(&to.rot);
+    if qa.dot(qb) < 0.0 {
+        qb = -qb;
+    }
+    let angle = qa.angle_between(qb);
+    let dist = from.pos.distance(to.pos);
+    let n = ((dist / max_step).max(angle * reach / max_step).ceil() as usize).max(1);
+    let mut path = vec![*start];
+    let mut prev = *start;
+    for k in 1..=n {
+        let t = k as f64 / n as f64;
+        let pose = Frame::new(Mat3::from_quat(qa.slerp(qb, t)), from.pos.lerp(to.pos, t));
+        let Some(q) = arm.ik_nearest(&pose, &prev) else {
+            return Err(LinearFailure::NoIk { at: t });
+        };
+        let jump = (0..6).map(|i| (q[i] - prev[i]).abs()).fold(0.0, f64::max);
+        if jump > max_joint_step {
+            return Err(LinearFailure::Discontinuous { at: t, jump });
+        }
+        if let Err(why) = valid(&q) {
+            return Err(LinearFailure::Invalid { at: t, why });
+        }
+        path.push(q);
+        prev = q;
+    }
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Vec3;
+
+    #[test]
+    fn a_straight_lift_stays_on_its_line_and_branch() {
+        let arm = Arm::ur3e();
+        let q0 = [0.2, -1.4, 1.6, -1.8, -1.57, 0.3];
+        let from = arm.fk(&q0);
+        let to = Frame::new(from.rot, from.pos + Vec3::new(0.0, 0.0, 0.05));
+        let path = linear_move(&arm, &q0, &from, &to, 1e-3, 0.6, 0.05, |_| Ok(())).unwrap();
+        assert_eq!(path.len(), 51);
+        for (k, q) in path.iter().enumerate() {
+            let f = arm.fk(q);
+            let expected = from.pos.lerp(to.pos, k as f64 / 50.0);
+            assert!(f.pos.distance(expected) < 1e-9);
+        }
+        for w in path.windows(2) {
+            assert!((0..6).all(|i| (w[1][i] - w[0][i]).abs() < 0.05));
+        }
+        // Out of reach: reported with where it failed (the joints race near the edge of
+        // the workspace, or the pose leaves it).
+        let far = Frame::new(from.rot, from.pos + Vec3::new(2.0, 0.0, 0.0));
+        match linear_move(&arm, &q0, &from, &far, 1e-2, 0.6, 0.05, |_| Ok(())) {
+            Err(LinearFailure::NoIk { at }) | Err(LinearFailure::Discontinuous { at, .. }) => {
+                assert!(at > 0.0 && at < 0.5, "{at}")
+            }
+            other => panic!("{other:?}"),
+        }
+        // A check that refuses the second half.
+        let refuse = |q: &Joints| {
+            if arm.fk(q).pos.z > from.pos.z + 0.025 {
+                Err("too high".to_string())
+            } else {
+                Ok(())
+            }
+        };
+        match linear_move(&arm, &q0, &from, &to, 1e-3, 0.6, 0.05, refuse) {
+            Err(LinearFailure::Invalid { at, why }) => {
+                assert!((at - 0.52).abs() < 0.011 && why == "too high", "{at}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+}
