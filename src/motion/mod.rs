@@ -5,10 +5,12 @@
 mod linear;
 mod rrt;
 mod timing;
+mod transition;
 
 pub use linear::{LinearFailure, linear_move};
 pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
 pub use timing::{Trajectory, time_parameterise};
+pub use transition::{Hold, LIFT, Phase, TransitionFailure, transition};
 
 use crate::robot::Joints;
 

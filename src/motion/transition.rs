@@ -1,0 +1,180 @@
+//! Moving the held wire from one bend's placement to the next (paper §IV-B): a pull
+//! through the rollers when the next bend lies closer to the gripper than every bend
+//! made so far, otherwise lift out, transit with RRT-Connect, and place down.
+
+use super::{LinearFailure, MotionFailure, RrtConfig, linear_move, rrt_connect, shortcut};
+use crate::geom::{Frame, Vec3};
+use crate::robot::{Cell, Contact, HandE, HeldWire, Joints};
+use crate::wire::Segment;
+
+/// Which part of a transition.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    Pull,
+    Lift,
+    Transit,
+    Place,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct TransitionFailure {
+    pub phase: Phase,
+    pub why: String,
+}
+
+/// The wire as the robot holds it: its segments (wire coordinates), the grasp (TCP in
+/// wire coordinates) and where the fingers close.
+#[derive(Clone, Copy, Debug)]
+pub struct Hold<'a> {
+    pub segments: &'a [Segment],
+    pub radius: f64,
+    pub tcp_in_wire: Frame,
+    pub grip_s: f64,
+}
+
+impl Hold<'_> {
+    fn held(&self, against_cell: bool) -> HeldWire<'_> {
+        HeldWire {
+            segments: self.segments,
+            radius: self.radius,
+            to_tcp: self.tcp_in_wire.inverse(),
+            grip_s: self.grip_s,
+            against_cell,
+        }
+    }
+}
+
+/// How high the wire is lifted out of the rollers before a transit (m).
+pub const LIFT: f64 = 0.05;
+
+fn describe(f: LinearFailure) -> String {
+    match f {
+        LinearFailure::NoIk { at } => format!("no IK {:.0}% along the move", at * 100.0),
+        LinearFailure::Discontinuous { at, jump } => format!(
+            "the arm would change posture {:.0}% along the move (a {jump:.2} rad jump)",
+            at * 100.0
+        ),
+        LinearFailure::Invalid { at, why } => format!("{why} {:.0}% along the move", at * 100.0),
+    }
+}
+
+fn contact_text(c: &Contact) -> String {
+    match c {
+        Contact::SelfCollision(a, b) => format!("self-collision of {a} and {b}"),
+        Contact::Obstacle { robot, solid } => format!("{robot} hits {solid}"),
+        Contact::Wire { s, with } => format!("held wire (s = {:.1} mm) hits {with}", s * 1e3),
+    }
+}
+
+/// Joint path of a transition. `from`/`to` are the wire's placements (wire → world) at
+/// the two bends; `pull` chooses a pull through the rollers instead of pick-and-place.
+/// The wire is tested against the cell only while out of the rollers (lift, transit,
+/// place after its first millimetres); in the rollers its contacts are the simulator's.
+#[allow(clippy::too_many_arguments)]
+pub fn transition(
+    cell: &Cell,
+    gripper: &HandE,
+    hold: &Hold,
+    start: &Joints,
+    from: &Frame,
+    to: &Frame,
+    pull: bool,
+    rrt: &RrtConfig,
+) -> Result<Vec<Joints>, TransitionFailure> {
+    let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
+    let tcp_from = from.then(&hold.tcp_in_wire);
+    let tcp_to = to.then(&hold.tcp_in_wire);
+    let in_rollers = hold.held(false);
+    let free = hold.held(true);
+    let check = |q: &Joints| match cell.collides(q, gripper, Some(&in_rollers)) {
+        None => Ok(()),
+        Some(c) => Err(contact_text(&c)),
+    };
+    let step = 1e-3;
+    let reach = 0.7;
+    let max_joint = 0.1;
+    if pull {
+        return linear_move(
+            &cell.arm,
+            start,
+            &flange(&tcp_from),
+            &flange(&tcp_to),
+            step,
+            reach,
+            max_joint,
+            check,
+        )
+        .map_err(|f| TransitionFailure {
+            phase: Phase::Pull,
+            why: describe(f),
+        });
+    }
+    let up = Vec3::new(0.0, 0.0, LIFT);
+    let lifted_from = Frame::new(tcp_from.rot, tcp_from.pos + up);
+    let lifted_to = Frame::new(tcp_to.rot, tcp_to.pos + up);
+    let lift = linear_move(
+        &cell.arm,
+        start,
+        &flange(&tcp_from),
+        &flange(&lifted_from),
+        step,
+        reach,
+        max_joint,
+        check,
+    )
+    .map_err(|f| TransitionFailure {
+        phase: Phase::Lift,
+        why: describe(f),
+    })?;
+    let top = *lift.last().expect("a move has samples");
+    // Place down: plan it backwards from every posture that reaches the placement, so
+    // the transit can end on whichever descends cleanly.
+    let mut descents = Vec::new();
+    let mut last_failure = None;
+    for q in cell.ik_tcp(&tcp_to) {
+        match linear_move(
+            &cell.arm,
+            &q,
+            &flange(&tcp_to),
+            &flange(&lifted_to),
+            step,
+            reach,
+            max_joint,
+            check,
+        ) {
+            Ok(mut down) => {
+                down.reverse();
+                descents.push(down);
+            }
+            Err(f) => last_failure = Some(describe(f)),
+        }
+    }
+    if descents.is_empty() {
+        return Err(TransitionFailure {
+            phase: Phase::Place,
+            why: last_failure.unwrap_or_else(|| "the placement has no IK solution".into()),
+        });
+    }
+    let goals: Vec<Joints> = descents.iter().map(|d| d[0]).collect();
+    let valid = |q: &Joints| cell.collides(q, gripper, Some(&free)).is_none();
+    let transit = rrt_connect(&top, &goals, rrt, valid).map_err(|f| TransitionFailure {
+        phase: Phase::Transit,
+        why: match f {
+            MotionFailure::StartInvalid => "the lifted wire collides".into(),
+            MotionFailure::NoValidGoal => "every posture above the placement collides".into(),
+            MotionFailure::Budget { iterations } => {
+                format!("no path within {iterations} iterations")
+            }
+        },
+    })?;
+    let transit = shortcut(&transit, rrt, 200, valid);
+    let end = *transit.last().expect("a path has samples");
+    let down = descents
+        .into_iter()
+        .find(|d| d[0] == end)
+        .expect("the transit ends on a descent's top");
+    let mut path = lift;
+    path.extend(transit.into_iter().skip(1));
+    path.extend(down.into_iter().skip(1));
+    Ok(path)
+}
