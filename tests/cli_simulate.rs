@@ -181,3 +181,15 @@ fn bench_sequence_smoke() {
     assert_eq!(csv.lines().count(), 9);
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<polyline"));
 }
+
+#[test]
+fn bench_motion_smoke() {
+    let out = wirebend(&["bench", "motion", "--queries", "3"]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{text}{}", stderr(&out));
+    assert!(
+        text.contains("grasp reasoning, 8 bend poses × 192 grasps: median"),
+        "{text}"
+    );
+    assert!(text.contains("RRT-Connect transits"), "{text}");
+}

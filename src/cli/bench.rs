@@ -22,6 +22,17 @@ pub struct Args {
 pub enum Which {
     /// The paper's sequence-planning experiment: random bend sets, search vs brute force.
     Sequence(SequenceArgs),
+    /// Grasp reasoning over an 8-bend sequence and RRT-Connect transits in the default cell.
+    Motion(MotionArgs),
+}
+
+#[derive(clap::Args)]
+pub struct MotionArgs {
+    /// Transit queries (random grasp poses above the machine, a held 0.25 m wire).
+    #[arg(long, default_value_t = 100)]
+    pub queries: usize,
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
 }
 
 #[derive(clap::Args)]
@@ -81,7 +92,10 @@ fn fmt(v: Option<f64>) -> String {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let Which::Sequence(a) = args.which;
+    let a = match args.which {
+        Which::Sequence(a) => a,
+        Which::Motion(m) => return super::bench_motion::run(m),
+    };
     if a.min_bends < 2 || a.max_bends < a.min_bends || a.max_bends > 60 || a.sets == 0 {
         bail!("need 2 ≤ --min-bends ≤ --max-bends ≤ 60 and --sets ≥ 1");
     }

@@ -1,4 +1,5 @@
 mod bench;
+mod bench_motion;
 mod bendset;
 mod common;
 mod machine;
