@@ -39,9 +39,26 @@ pub fn edge_steps(a: &Joints, b: &Joints, cfg: &RrtConfig) -> usize {
     ((total * cfg.reach / cfg.resolution).ceil() as usize).max(1)
 }
 
+/// Every check point of the edge, the end first and then halving the gaps (1, ½, ¼, ¾,
+/// …): a blocked edge is usually found after a few checks, a free one costs the same.
 fn edge_valid(a: &Joints, b: &Joints, cfg: &RrtConfig, valid: &impl Fn(&Joints) -> bool) -> bool {
     let n = edge_steps(a, b, cfg);
-    (1..=n).all(|k| valid(&lerp(a, b, k as f64 / n as f64)))
+    if !valid(b) {
+        return false;
+    }
+    let mut stride = n.next_power_of_two();
+    while stride > 1 {
+        let half = stride / 2;
+        let mut k = half;
+        while k < n {
+            if !valid(&lerp(a, b, k as f64 / n as f64)) {
+                return false;
+            }
+            k += stride;
+        }
+        stride = half;
+    }
+    true
 }
 
 struct Tree {
@@ -198,4 +215,34 @@ pub fn shortcut(
         }
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+
+    #[test]
+    fn edges_visit_every_check_point_once() {
+        let cfg = RrtConfig {
+            seed: 0,
+            step: 1.0,
+            resolution: 1e-3,
+            reach: 1.0,
+            max_iterations: 1,
+            time: Duration::from_secs(1),
+            lower: [-1.0; 6],
+            upper: [1.0; 6],
+        };
+        let a = [0.0; 6];
+        let b = [0.013, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let seen = RefCell::new(Vec::new());
+        assert!(edge_valid(&a, &b, &cfg, &|q: &Joints| {
+            seen.borrow_mut().push((q[0] * 1e3).round() as i64);
+            true
+        }));
+        let mut s = seen.into_inner();
+        s.sort();
+        assert_eq!(s, (1..=13).collect::<Vec<_>>());
+    }
 }
