@@ -166,6 +166,7 @@ fn cell_collision_check_held_wire(bencher: divan::Bencher) {
         to_tcp,
         grip_s,
         against_cell: true,
+        pass_line: None,
     };
     // A free branch, so the check runs every test instead of stopping at a contact.
     let q = cell

@@ -31,7 +31,7 @@ fn pull_and_pick_and_place_between_two_bends() {
     let set = build_bend_set(&pts, &params, None).unwrap().bend_set;
     let cum = set.cumulative_rotations();
     let sim = Simulator::new(machine.clone(), 1.6e-3);
-    let cell = Cell::default_with(&machine);
+    let home_cell = Cell::default_with(&machine);
     let gripper = HandE::closed_on(1.6e-3);
 
     // Bend 3 (nearest the free end) first, then bend 2.
@@ -42,6 +42,11 @@ fn pull_and_pick_and_place_between_two_bends() {
     let b2 = sim
         .apply(&b3.state, &set, 1, cum[1], Direction::Positive)
         .unwrap();
+    // Between the bends the punch waits just short of where bend 3 started.
+    let cell = home_cell.with_punch_at(
+        b3.machine
+            .park_angle(machine.punch.clearance_deg.to_radians()),
+    );
     let at3 = cell.machine_pose.then(&b3.placement);
     let at2 = cell.machine_pose.then(&b2.placement);
 
@@ -58,6 +63,7 @@ fn pull_and_pick_and_place_between_two_bends() {
     };
     let start = branches.iter().find(|(l, _)| *l == label).unwrap().1;
     let hold = Hold {
+        grasp: pick.grasp,
         segments: &b3.state.segments,
         radius: 0.8e-3,
         tcp_in_wire: grasp.tcp_in_wire(&b3.state),
@@ -80,6 +86,14 @@ fn pull_and_pick_and_place_between_two_bends() {
         to_tcp: hold.tcp_in_wire.inverse(),
         grip_s: hold.grip_s,
         against_cell: false,
+        pass_line: None,
+    };
+    let first = hold.segments[0];
+    let axis_world = at2.rot * (first.b - first.a).normalize();
+    let sliding = HeldWire {
+        against_cell: true,
+        pass_line: Some((at2.point(first.a), axis_world)),
+        ..in_rollers
     };
     for pull in [true, false] {
         let path = transition(&cell, &gripper, &hold, &start, &at3, &at2, pull, &rrt)
@@ -101,6 +115,15 @@ fn pull_and_pick_and_place_between_two_bends() {
                     None,
                     "pull = {pull}"
                 );
+                if pull {
+                    // Sliding through the rollers, the wire off the pass line misses
+                    // the machine (the parked punch included) all along.
+                    assert_eq!(
+                        cell.collides(&q, &gripper, Some(&sliding)),
+                        None,
+                        "pull at sample {k}"
+                    );
+                }
             }
         }
         let traj = time_parameterise(&path, &cell.arm.limits, 0.01);

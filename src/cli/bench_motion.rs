@@ -121,6 +121,7 @@ pub fn run(args: MotionArgs) -> Result<ExitCode> {
             to_tcp: tcp_in_wire.inverse(),
             grip_s,
             against_cell: true,
+            pass_line: None,
         };
         let valid = |q: &[f64; 6]| cell.collides(q, &gripper, Some(&held)).is_none();
         let Some(start) = cell.ik_tcp_branches(&a).into_iter().find(|q| valid(q)) else {

@@ -5,6 +5,7 @@
 use crate::geom::{Frame, Vec3, rotation};
 use crate::robot::{Cell, Contact, HandE, HeldWire, Joints};
 use crate::wire::WireState;
+use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
 
 /// Which grasps to annotate (m, rad).
@@ -100,8 +101,9 @@ pub fn reason(
     placement: &Frame,
     grasps: &[Grasp],
 ) -> Vec<Verdict> {
+    // Grasps are independent; on two cores this halves the wall time.
     grasps
-        .iter()
+        .par_iter()
         .map(|g| {
             let tcp_wire = g.tcp_in_wire(wire);
             let tcp = placement.then(&tcp_wire);
@@ -112,6 +114,7 @@ pub fn reason(
                 grip_s: g.s,
                 // Resting in the rollers: the simulator owns those contacts.
                 against_cell: false,
+                pass_line: None,
             };
             if let Some(c) = cell.gripper_contact(&tcp, gripper, Some(&held)) {
                 return Verdict::GripperCollides(c);

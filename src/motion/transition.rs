@@ -18,6 +18,8 @@ pub enum Phase {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct TransitionFailure {
+    /// The grasp's index in the planner's grasp list.
+    pub grasp: usize,
     pub phase: Phase,
     pub why: String,
 }
@@ -26,6 +28,8 @@ pub struct TransitionFailure {
 /// wire coordinates) and where the fingers close.
 #[derive(Clone, Copy, Debug)]
 pub struct Hold<'a> {
+    /// The grasp's index in the planner's grasp list (for failure reports).
+    pub grasp: usize,
     pub segments: &'a [Segment],
     pub radius: f64,
     pub tcp_in_wire: Frame,
@@ -33,13 +37,14 @@ pub struct Hold<'a> {
 }
 
 impl Hold<'_> {
-    fn held(&self, against_cell: bool) -> HeldWire<'_> {
+    fn held(&self, against_cell: bool, pass_line: Option<(Vec3, Vec3)>) -> HeldWire<'_> {
         HeldWire {
             segments: self.segments,
             radius: self.radius,
             to_tcp: self.tcp_in_wire.inverse(),
             grip_s: self.grip_s,
             against_cell,
+            pass_line,
         }
     }
 }
@@ -84,8 +89,8 @@ pub fn transition(
     let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
     let tcp_from = from.then(&hold.tcp_in_wire);
     let tcp_to = to.then(&hold.tcp_in_wire);
-    let in_rollers = hold.held(false);
-    let free = hold.held(true);
+    let in_rollers = hold.held(false, None);
+    let free = hold.held(true, None);
     let check = |q: &Joints| match cell.collides(q, gripper, Some(&in_rollers)) {
         None => Ok(()),
         Some(c) => Err(contact_text(&c)),
@@ -94,20 +99,53 @@ pub fn transition(
     let reach = 0.7;
     let max_joint = 0.1;
     if pull {
-        return linear_move(
+        // Feed along the held straight first, then twist in place: turning while the
+        // last arc still hugs the centre roller would swing it through the roller.
+        let first = hold.segments.first().ok_or_else(|| TransitionFailure {
+            grasp: hold.grasp,
+            phase: Phase::Pull,
+            why: "the wire has no segments".into(),
+        })?;
+        let axis = (first.b - first.a).normalize();
+        let line_dir = from.rot * axis;
+        let feed = (to.point(first.a) - from.point(first.a)).dot(line_dir);
+        let fed = Frame::new(from.rot, from.pos + line_dir * feed);
+        let sliding = hold.held(true, Some((fed.point(first.a), line_dir)));
+        let slide_check = |q: &Joints| match cell.collides(q, gripper, Some(&sliding)) {
+            None => Ok(()),
+            Some(c) => Err(contact_text(&c)),
+        };
+        let pull_failure = |f| TransitionFailure {
+            grasp: hold.grasp,
+            phase: Phase::Pull,
+            why: describe(f),
+        };
+        let tcp_fed = fed.then(&hold.tcp_in_wire);
+        let mut path = linear_move(
             &cell.arm,
             start,
             &flange(&tcp_from),
+            &flange(&tcp_fed),
+            step,
+            reach,
+            max_joint,
+            slide_check,
+        )
+        .map_err(pull_failure)?;
+        let at_fed = *path.last().expect("a move has samples");
+        let twist = linear_move(
+            &cell.arm,
+            &at_fed,
+            &flange(&tcp_fed),
             &flange(&tcp_to),
             step,
             reach,
             max_joint,
-            check,
+            slide_check,
         )
-        .map_err(|f| TransitionFailure {
-            phase: Phase::Pull,
-            why: describe(f),
-        });
+        .map_err(pull_failure)?;
+        path.extend(twist.into_iter().skip(1));
+        return Ok(path);
     }
     let up = Vec3::new(0.0, 0.0, LIFT);
     let lifted_from = Frame::new(tcp_from.rot, tcp_from.pos + up);
@@ -123,6 +161,7 @@ pub fn transition(
         check,
     )
     .map_err(|f| TransitionFailure {
+        grasp: hold.grasp,
         phase: Phase::Lift,
         why: describe(f),
     })?;
@@ -151,6 +190,7 @@ pub fn transition(
     }
     if descents.is_empty() {
         return Err(TransitionFailure {
+            grasp: hold.grasp,
             phase: Phase::Place,
             why: last_failure.unwrap_or_else(|| "the placement has no IK solution".into()),
         });
@@ -158,6 +198,7 @@ pub fn transition(
     let goals: Vec<Joints> = descents.iter().map(|d| d[0]).collect();
     let valid = |q: &Joints| cell.collides(q, gripper, Some(&free)).is_none();
     let transit = rrt_connect(&top, &goals, rrt, valid).map_err(|f| TransitionFailure {
+        grasp: hold.grasp,
         phase: Phase::Transit,
         why: match f {
             MotionFailure::StartInvalid => "the lifted wire collides".into(),

@@ -19,6 +19,17 @@ pub struct HeldWire<'a> {
     /// Test the wire against the cell's solids too. Off while it rests in the rollers
     /// for a bend: those contacts belong to the bending simulator.
     pub against_cell: bool,
+    /// While the wire slides through the rollers (a pull), the stretch lying on their
+    /// pass line (world point, unit direction) is in the roller gap, not hitting it.
+    pub pass_line: Option<(Vec3, Vec3)>,
+}
+
+/// How far off the pass line a segment's ends may be and still count as on it (m).
+const ON_PASS_LINE: f64 = 0.3e-3;
+
+fn on_line(line: &(Vec3, Vec3), p: Vec3) -> bool {
+    let d = p - line.0;
+    (d - line.1 * d.dot(line.1)).length() < ON_PASS_LINE
 }
 
 /// What a configuration hits first.
@@ -42,6 +53,8 @@ pub struct Cell {
     /// Machine parts, rollers and extra obstacles in world coordinates.
     pub solids: Vec<(String, Shape)>,
     pub table: Obstacle,
+    /// Centre axis to punch axis (m), to move the punch.
+    punch_orbit: f64,
     solid_bounds: Vec<Bounded>,
     /// Robot part pairs tested for self-collision (indices into `robot_parts`).
     self_pairs: Vec<(usize, usize)>,
@@ -79,9 +92,12 @@ impl Cell {
             })
             .collect();
         let h = machine.roller_half_height();
+        // As in the simulator, rollers are tested a little thinner: the wire rests on
+        // them and slides along them.
+        let shrink = machine.collision_shrink();
         let roller = |x: f64, r: f64| Shape::Cylinder {
             pose: Frame::from_translation(Vec3::new(x, 0.0, 0.0)),
-            radius: r,
+            radius: r - shrink,
             half_height: h,
         };
         solids.push((
@@ -92,6 +108,18 @@ impl Cell {
             "die roller".into(),
             roller(machine.centre_distance(), machine.side_radius()).placed(&machine_pose),
         ));
+        // The robot moves only while the punch waits at its zero.
+        let zero = machine.punch.zero_deg.to_radians();
+        let c = machine.centre_distance();
+        solids.push((
+            "punch roller".into(),
+            Shape::Cylinder {
+                pose: Frame::from_translation(Vec3::new(c * zero.cos(), c * zero.sin(), 0.0)),
+                radius: machine.side_radius() - shrink,
+                half_height: h,
+            }
+            .placed(&machine_pose),
+        ));
         solids.extend(extra);
         let solid_bounds = solids.iter().map(|(_, s)| Bounded::new(*s)).collect();
         let mut cell = Cell {
@@ -101,9 +129,37 @@ impl Cell {
             solids,
             solid_bounds,
             table: Obstacle::new("table", Solid::Below { z: 0.0 }),
+            punch_orbit: c,
             self_pairs: Vec::new(),
         };
         cell.self_pairs = cell.find_self_pairs();
+        cell
+    }
+
+    /// The same cell with the punch roller at `angle` (rad from the die, bender frame)
+    /// instead of its zero: where it waits between two bends.
+    pub fn with_punch_at(&self, angle: f64) -> Cell {
+        let mut cell = self.clone();
+        for (k, (name, shape)) in cell.solids.iter_mut().enumerate() {
+            if name != "punch roller" {
+                continue;
+            }
+            if let Shape::Cylinder {
+                radius,
+                half_height,
+                ..
+            } = *shape
+            {
+                let c = cell.punch_orbit;
+                *shape = Shape::Cylinder {
+                    pose: Frame::from_translation(Vec3::new(c * angle.cos(), c * angle.sin(), 0.0)),
+                    radius,
+                    half_height,
+                }
+                .placed(&cell.machine_pose);
+                cell.solid_bounds[k] = Bounded::new(*shape);
+            }
+        }
         cell
     }
 
@@ -336,11 +392,11 @@ impl Cell {
         );
         // The stretch between the pads is held, not hit.
         let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
-        let mut others: Vec<(&Bounded, &str, bool)> = placed
+        let mut others: Vec<(&Bounded, &str, bool, bool)> = placed
             .iter()
             .zip(&parts)
             .filter(|(b, _)| b.boxes_meet(lo, hi))
-            .map(|(b, p)| (b, p.name, p.link == 6))
+            .map(|(b, p)| (b, p.name, p.link == 6, false))
             .collect();
         if held.against_cell {
             others.extend(
@@ -348,7 +404,7 @@ impl Cell {
                     .iter()
                     .zip(&self.solids)
                     .filter(|(b, _)| b.boxes_meet(lo, hi))
-                    .map(|(b, (name, _))| (b, name.as_str(), false)),
+                    .map(|(b, (name, _))| (b, name.as_str(), false, true)),
             );
         }
         for (g, w) in held.segments.iter().zip(&wire) {
@@ -360,8 +416,14 @@ impl Cell {
                 });
             }
             let gripped = g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad;
-            for &(other, name, on_gripper) in &others {
-                if gripped && on_gripper {
+            let sliding = held.pass_line.as_ref().is_some_and(|line| {
+                let Shape::Capsule { a, b, .. } = w.shape else {
+                    return false;
+                };
+                on_line(line, a) && on_line(line, b)
+            });
+            for &(other, name, on_gripper, of_cell) in &others {
+                if (gripped && on_gripper) || (sliding && of_cell) {
                     continue;
                 }
                 if w.intersects(other) {

@@ -73,6 +73,14 @@ pub struct MachineStep {
     pub motor_end_steps: i64,
 }
 
+impl MachineStep {
+    /// Where the punch waits after this bend while the robot moves the wire: backed off
+    /// from its first-contact angle by `clearance` (rad), on the side it came from.
+    pub fn park_angle(&self, clearance: f64) -> f64 {
+        (self.punch_start - self.direction.sign() * clearance).rem_euclid(std::f64::consts::TAU)
+    }
+}
+
 /// The sweep is refined until no wire point moves more than this between checks (m).
 const SWEEP_RESOLUTION: f64 = 0.1e-3;
 
