@@ -7,6 +7,7 @@
 pub mod bend;
 pub mod collide;
 pub mod error;
+pub mod export;
 pub mod geom;
 pub mod grasp;
 pub mod machine;

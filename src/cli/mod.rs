@@ -3,6 +3,7 @@ mod bench_motion;
 mod bendset;
 mod common;
 mod machine;
+mod plan;
 mod reach;
 mod search;
 mod simulate;
@@ -33,6 +34,9 @@ enum Command {
     Bench(bench::Args),
     /// Print a reachability map of grasp poses around the machine's centre roller.
     Reach(reach::Args),
+    /// Plan a curve end to end: bend order, grasp, robot motions; writes plan.json,
+    /// bends.csv, robot.script and machine.txt.
+    Plan(plan::Args),
     /// Simulate the bends of a curve or bend set in an order, printing machine angles.
     Simulate(simulate::Args),
 }
@@ -54,6 +58,7 @@ pub fn run() -> ExitCode {
         Command::Reach(args) => reach::run(args),
         Command::Bench(args) => bench::run(args),
         Command::Search(args) => search::run(args),
+        Command::Plan(args) => plan::run(args),
     };
     match result {
         Ok(code) => code,

@@ -29,7 +29,7 @@ pub struct Args {
     pub svg: Option<PathBuf>,
 }
 
-fn load_cell(path: &Option<PathBuf>) -> Result<CellFile> {
+pub fn load_cell(path: &Option<PathBuf>) -> Result<CellFile> {
     match path {
         None => Ok(CellFile::default()),
         Some(p) => {

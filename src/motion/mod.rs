@@ -9,8 +9,8 @@ mod transition;
 
 pub use linear::{LinearFailure, linear_move};
 pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
-pub use timing::{Trajectory, time_parameterise};
-pub use transition::{Hold, LIFT, Phase, TransitionFailure, transition};
+pub use timing::{CORNER, Trajectory, time_parameterise, time_parameterise_smooth};
+pub use transition::{Hold, LIFT, Phase, TransitionFailure, descend, retreat, transition};
 
 use crate::robot::Joints;
 

@@ -1,7 +1,7 @@
 use super::*;
 use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
-use crate::robot::{Arm, HandE};
+use crate::robot::{Arm, HandE, Joints};
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::time::Duration;
 
@@ -133,4 +133,49 @@ fn trapezoid_and_triangle_profiles_meet_their_limits() {
     // Same path, no motion: nothing to do.
     let still = time_parameterise(&[[0.0; 6], [0.0; 6]], &arm.limits, 0.01);
     assert_eq!(still.duration(), 0.0);
+}
+
+#[test]
+fn smooth_timing_flows_through_dense_waypoints_and_stops_at_corners() {
+    let arm = Arm::ur3e();
+    // A dense arc in joints 1 and 2 (1000 waypoints, 1° turn between neighbours at most).
+    let arc: Vec<Joints> = (0..=1000)
+        .map(|k| {
+            let u = k as f64 / 1000.0 * FRAC_PI_2;
+            [u.sin(), 1.0 - u.cos(), 0.0, 0.0, 0.0, 0.0]
+        })
+        .collect();
+    let smooth = time_parameterise_smooth(&arc, &arm.limits, 3f64.to_radians());
+    let stop = time_parameterise(&arc, &arm.limits, f64::INFINITY);
+    assert_eq!(smooth.q.len(), arc.len());
+    assert!(
+        smooth.duration() * 10.0 < stop.duration(),
+        "{} s vs {} s rest to rest",
+        smooth.duration(),
+        stop.duration()
+    );
+    // Never faster than a joint's limit on any segment; the path speed at rest at the ends.
+    for k in 1..smooth.t.len() {
+        let dt = smooth.t[k] - smooth.t[k - 1];
+        for i in 0..6 {
+            let v = (smooth.q[k][i] - smooth.q[k - 1][i]).abs() / dt;
+            assert!(v <= arm.limits.velocity[i] * (1.0 + 1e-9), "joint {i}: {v}");
+        }
+    }
+    // Joint 1 travels 1 rad from rest to rest: no faster than 2√(1/a) at its limit a.
+    assert!(smooth.duration() >= 2.0 * (1.0 / arm.limits.acceleration[0]).sqrt() - 1e-9);
+    // A right-angle corner: the arm stops there, so the time is two rest-to-rest moves.
+    let corner = [
+        [0.0; 6],
+        [0.5, 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.5, 0.5, 0.0, 0.0, 0.0, 0.0],
+    ];
+    let c = time_parameterise_smooth(&corner, &arm.limits, 3f64.to_radians());
+    let r = time_parameterise(&corner, &arm.limits, f64::INFINITY);
+    assert!(
+        (c.duration() - r.duration()).abs() < 1e-9,
+        "{} vs {}",
+        c.duration(),
+        r.duration()
+    );
 }

@@ -71,3 +71,82 @@ pub fn time_parameterise(path: &[Joints], limits: &JointLimits, dt: f64) -> Traj
     }
     out
 }
+
+/// Joint-space corners sharper than this (rad) stop the arm in the planner's timing.
+pub const CORNER: f64 = 0.05;
+
+/// Times a dense piecewise-linear joint path without stopping at every waypoint: the path
+/// speed (joint-space Euclidean) is capped on each segment by the joint velocity limits
+/// and changes at most as the acceleration limits allow (a forward and a backward pass).
+/// The arm comes to rest only at the ends and at corners sharper than `corner` (rad,
+/// the angle between neighbouring segments in joint space), where a finite speed would
+/// need an unbounded acceleration. Returns the waypoint times.
+pub fn time_parameterise_smooth(path: &[Joints], limits: &JointLimits, corner: f64) -> Trajectory {
+    let mut out = Trajectory::default();
+    let mut pts: Vec<Joints> = Vec::with_capacity(path.len());
+    for q in path {
+        if pts
+            .last()
+            .is_none_or(|p: &Joints| (0..6).any(|i| p[i] != q[i]))
+        {
+            pts.push(*q);
+        }
+    }
+    let Some(first) = pts.first() else {
+        return out;
+    };
+    let m = pts.len() - 1;
+    out.t.push(0.0);
+    out.q.push(*first);
+    if m == 0 {
+        return out;
+    }
+    let mut len = Vec::with_capacity(m);
+    let mut dir: Vec<Joints> = Vec::with_capacity(m);
+    let mut vlim = Vec::with_capacity(m);
+    let mut alim = Vec::with_capacity(m);
+    for k in 0..m {
+        let d: Joints = std::array::from_fn(|i| pts[k + 1][i] - pts[k][i]);
+        let l = d.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let u: Joints = std::array::from_fn(|i| d[i] / l);
+        let (mut v, mut a) = (f64::INFINITY, f64::INFINITY);
+        for (i, ui) in u.iter().enumerate() {
+            if ui.abs() > 0.0 {
+                v = v.min(limits.velocity[i] / ui.abs());
+                a = a.min(limits.acceleration[i] / ui.abs());
+            }
+        }
+        len.push(l);
+        dir.push(u);
+        vlim.push(v);
+        alim.push(a);
+    }
+    let cos_corner = corner.cos();
+    let mut w = vec![0.0; m + 1];
+    for k in 1..m {
+        let c: f64 = (0..6).map(|i| dir[k - 1][i] * dir[k][i]).sum();
+        w[k] = if c < cos_corner {
+            0.0
+        } else {
+            vlim[k - 1].min(vlim[k])
+        };
+    }
+    for k in 0..m {
+        w[k + 1] = w[k + 1].min((w[k] * w[k] + 2.0 * alim[k] * len[k]).sqrt());
+    }
+    for k in (0..m).rev() {
+        w[k] = w[k].min((w[k + 1] * w[k + 1] + 2.0 * alim[k] * len[k]).sqrt());
+    }
+    let mut t = 0.0;
+    for k in 0..m {
+        let (a0, a1, a, l) = (w[k], w[k + 1], alim[k], len[k]);
+        let peak = vlim[k].min(((2.0 * a * l + a0 * a0 + a1 * a1) / 2.0).sqrt());
+        let d_up = (peak * peak - a0 * a0) / (2.0 * a);
+        let d_down = (peak * peak - a1 * a1) / (2.0 * a);
+        let cruise = (l - d_up - d_down).max(0.0);
+        t += (peak - a0) / a + (peak - a1) / a + cruise / peak;
+        out.t.push(t);
+        out.q.push(pts[k + 1]);
+    }
+    out
+}

@@ -219,3 +219,60 @@ pub fn transition(
     path.extend(down.into_iter().skip(1));
     Ok(path)
 }
+
+/// The first placement: from `q` (a posture taking the grasp at `placement`, wire →
+/// world), the straight move down from `LIFT` above, as a path ending at `q`.
+pub fn descend(
+    cell: &Cell,
+    gripper: &HandE,
+    hold: &Hold,
+    q: &Joints,
+    placement: &Frame,
+) -> Result<Vec<Joints>, TransitionFailure> {
+    let mut up = vertical(cell, gripper, hold, q, placement, Phase::Place)?;
+    up.reverse();
+    Ok(up)
+}
+
+/// After the last bend: the straight move `LIFT` up out of the rollers from `q`.
+pub fn retreat(
+    cell: &Cell,
+    gripper: &HandE,
+    hold: &Hold,
+    q: &Joints,
+    placement: &Frame,
+) -> Result<Vec<Joints>, TransitionFailure> {
+    vertical(cell, gripper, hold, q, placement, Phase::Lift)
+}
+
+fn vertical(
+    cell: &Cell,
+    gripper: &HandE,
+    hold: &Hold,
+    q: &Joints,
+    placement: &Frame,
+    phase: Phase,
+) -> Result<Vec<Joints>, TransitionFailure> {
+    let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
+    let tcp = placement.then(&hold.tcp_in_wire);
+    let lifted = Frame::new(tcp.rot, tcp.pos + Vec3::new(0.0, 0.0, LIFT));
+    let held = hold.held(false, None);
+    linear_move(
+        &cell.arm,
+        q,
+        &flange(&tcp),
+        &flange(&lifted),
+        1e-3,
+        0.7,
+        0.1,
+        |q: &Joints| match cell.collides(q, gripper, Some(&held)) {
+            None => Ok(()),
+            Some(c) => Err(contact_text(&c)),
+        },
+    )
+    .map_err(|f| TransitionFailure {
+        grasp: hold.grasp,
+        phase,
+        why: describe(f),
+    })
+}

@@ -2,7 +2,10 @@
 //! (the motion level joins it with the grasp and motion modules), and the paper's
 //! sequence experiment.
 
+pub mod document;
 pub mod experiment;
+pub mod motion_level;
+pub mod planner;
 
 use crate::bend::BendSet;
 use crate::search::Checker;

@@ -24,7 +24,7 @@ use std::f64::consts::{PI, TAU};
 
 /// How the wire is presented for a bend: the punch turns counter-clockwise
 /// (positive) or the wire is flipped and the punch turns clockwise (negative).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Direction {
     Positive,

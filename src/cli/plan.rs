@@ -1,0 +1,240 @@
+use super::common::{CurveArgs, print_curve, write_file};
+use super::reach::load_cell;
+use super::simulate::load_machine;
+use anyhow::{Context, Result};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+use wirebend::export::{ScriptHooks, bends_csv, machine_program, plan_json, urscript};
+use wirebend::plan::document::{Plan, Status};
+use wirebend::plan::motion_level::LegKind;
+use wirebend::plan::planner::{HoldChoice, Settings, plan};
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub curve: CurveArgs,
+    #[command(flatten)]
+    pub options: PlanOptions,
+}
+
+#[derive(clap::Args, Clone)]
+pub struct PlanOptions {
+    /// Bending machine description (TOML); defaults to the compiled-in machine.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// Cell description (TOML); defaults to the compiled-in cell.
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// Gripper and machine hooks of the robot program (TOML, docs/machine-protocol.md).
+    #[arg(long)]
+    pub hooks: Option<PathBuf>,
+    /// Which end of the curve the robot holds.
+    #[arg(long, value_enum, default_value = "auto")]
+    pub hold: Hold,
+    /// Seed of every random choice (RRT-Connect).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Wall-time limit of the search (s).
+    #[arg(long, default_value_t = 60.0)]
+    pub time_limit: f64,
+    /// Search for the fewest pick-and-places (anytime, within the time limit).
+    #[arg(long)]
+    pub best: bool,
+    /// Grasps tried with motion planning per prefix before it counts as blocked.
+    #[arg(long, default_value_t = 8)]
+    pub motion_attempts: usize,
+    /// Output directory.
+    #[arg(short, long, default_value = "out")]
+    pub output: PathBuf,
+}
+
+#[derive(clap::ValueEnum, Clone, Copy, Debug)]
+pub enum Hold {
+    Start,
+    End,
+    Auto,
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    run_with(&args.curve, &args.options)
+}
+
+fn progress_bar() -> Option<ProgressBar> {
+    if !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let pb = ProgressBar::new_spinner();
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} {elapsed:>3} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    pb.enable_steady_tick(Duration::from_millis(100));
+    Some(pb)
+}
+
+pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
+    let started = Instant::now();
+    let machine = load_machine(&o.machine)?;
+    let cell = load_cell(&o.cell)?;
+    let hooks = match &o.hooks {
+        None => ScriptHooks::default(),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .with_context(|| format!("cannot read {}", p.display()))?;
+            ScriptHooks::from_toml(&text, &p.display().to_string())?
+        }
+    };
+    let params = curve_args.params()?;
+    if !(curve_args.tolerance.is_finite() && curve_args.tolerance > 0.0) {
+        anyhow::bail!("--tolerance must be a positive number of mm");
+    }
+    if !(o.time_limit.is_finite() && o.time_limit > 0.0) {
+        anyhow::bail!("--time-limit must be a positive number of seconds");
+    }
+    let t = Instant::now();
+    let curve = curve_args.read()?;
+    let read_time = t.elapsed().as_secs_f64();
+    print_curve(&curve, &curve_args.curve);
+    let settings = Settings {
+        tolerance: curve_args.tolerance * 1e-3,
+        wire_diameter: params.wire_diameter,
+        grip_allowance: params.grip_allowance,
+        merge_short: params.merge_short,
+        hold: match o.hold {
+            Hold::Start => HoldChoice::Start,
+            Hold::End => HoldChoice::End,
+            Hold::Auto => HoldChoice::Auto,
+        },
+        seed: o.seed,
+        time_limit: Duration::from_secs_f64(o.time_limit),
+        best: o.best,
+        motion_attempts: o.motion_attempts,
+    };
+    let pb = progress_bar();
+    let report = |m: &str| {
+        if let Some(pb) = &pb {
+            pb.set_message(m.to_string());
+        }
+    };
+    let result = plan(&curve, &machine, &cell, &settings, &report);
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    let mut plan = result.with_context(|| format!("cannot plan {}", curve_args.curve.display()))?;
+    plan.stats.phase_seconds.insert("read".into(), read_time);
+    write_outputs(&plan, &hooks, &o.output)?;
+    print_summary(&plan, &o.output);
+    println!("total: {:.2} s", started.elapsed().as_secs_f64());
+    Ok(match plan.status {
+        Status::Planned => ExitCode::SUCCESS,
+        _ => ExitCode::from(2),
+    })
+}
+
+fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_file(&dir.join("plan.json"), &plan_json(plan))?;
+    write_file(&dir.join("bends.csv"), &bends_csv(plan))?;
+    if plan.status == Status::Planned {
+        write_file(&dir.join("machine.txt"), &machine_program(plan))?;
+        write_file(&dir.join("robot.script"), &urscript(plan, hooks)?)?;
+    }
+    Ok(())
+}
+
+fn print_summary(plan: &Plan, dir: &Path) {
+    let set = &plan.bend_set;
+    println!(
+        "bend set: {} bends (RDP fit error {:.3} mm), holding the {:?} end",
+        set.bends.len(),
+        plan.input.fit_error * 1e3,
+        plan.input.held_end
+    );
+    let order: Vec<String> = plan
+        .sequence
+        .iter()
+        .map(|s| {
+            format!(
+                "{}{}",
+                s.bend + 1,
+                if s.direction == wirebend::sim::Direction::Negative {
+                    "−"
+                } else {
+                    "+"
+                }
+            )
+        })
+        .collect();
+    match plan.status {
+        Status::Planned => {
+            println!(
+                "order: {} (+/− = punch direction; every rotation by twist)",
+                order.join(" ")
+            );
+            if let Some(g) = &plan.grasp {
+                println!(
+                    "grasp: #{} at s = {:.1} mm, approach {:.0}°{}, arm posture {} — held throughout (no regrasp)",
+                    g.index,
+                    g.s * 1e3,
+                    g.roll.to_degrees(),
+                    if g.flipped { ", gripper turned" } else { "" },
+                    g.branch
+                );
+            }
+            let count = |k: LegKind| plan.motions.iter().filter(|m| m.kind == k).count();
+            println!(
+                "motions: {} pulls, {} pick-and-places (+ approach and retreat)",
+                count(LegKind::Pull),
+                count(LegKind::PickAndPlace)
+            );
+            println!("estimated cycle time: {:.1} s", plan.stats.cycle_time);
+            println!(
+                "final shape vs input: max {:.3} mm, mean {:.3} mm (bend-radius rounding up to {:.3} mm); simulator vs bend set {:.2e} mm",
+                plan.final_shape.deviation_max * 1e3,
+                plan.final_shape.deviation_mean * 1e3,
+                plan.final_shape.corner_rounding * 1e3,
+                plan.final_shape.vs_bend_set.unwrap_or(f64::NAN) * 1e3
+            );
+        }
+        Status::NoPlan | Status::LimitReached => {
+            println!(
+                "{}",
+                if plan.status == Status::NoPlan {
+                    "no plan exists: no bend order can be made"
+                } else {
+                    "no plan found within the time limit"
+                }
+            );
+            if !order.is_empty() {
+                println!("longest feasible start: {}", order.join(" "));
+            }
+            if let Some(b) = &plan.blocked {
+                println!("blocked at bend {}: {}", b.bend + 1, b.reason);
+                for (i, counts) in b.counts.iter().enumerate() {
+                    if counts.is_empty() {
+                        continue;
+                    }
+                    let parts: Vec<String> =
+                        counts.iter().map(|(k, v)| format!("{k} ×{v}")).collect();
+                    println!("  bend {}: {}", i + 1, parts.join(", "));
+                }
+            }
+        }
+    }
+    let phases: Vec<String> = plan
+        .stats
+        .phase_seconds
+        .iter()
+        .map(|(k, v)| format!("{k} {:.1} ms", v * 1e3))
+        .collect();
+    println!(
+        "planning: {} ({} prefixes, {} checks)",
+        phases.join(", "),
+        plan.stats.prefixes,
+        plan.stats.checks
+    );
+    println!("wrote: {}", dir.display());
+}

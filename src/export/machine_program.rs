@@ -1,0 +1,60 @@
+//! The bending machine's program (machine.txt, docs/machine-protocol.md): one line per
+//! bend in the order the robot presents them.
+
+use crate::plan::document::Plan;
+use std::fmt::Write;
+
+fn steps(plan: &Plan, angle: f64) -> i64 {
+    let zero = plan.machine.punch.zero_deg.to_radians();
+    ((angle - zero) * plan.machine.steps_per_radian()).round() as i64
+}
+
+pub fn machine_program(plan: &Plan) -> String {
+    let m = &plan.machine;
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "# wirebend machine program, format 1 ({})",
+        plan.generator
+    );
+    let _ = writeln!(out, "# source: {}", plan.input.source);
+    let _ = writeln!(
+        out,
+        "# Angles in degrees: punch angle in the bender frame, from the die roller, counter-clockwise seen from above."
+    );
+    let _ = writeln!(
+        out,
+        "# Motor positions in microsteps from the calibrated zero ({:.3} deg); speeds in deg/s.",
+        m.punch.zero_deg
+    );
+    let _ = writeln!(
+        out,
+        "# A STEP runs: punch from where it waits to start, start to end (the bend), end to park; then the machine replies DONE <step>."
+    );
+    let _ = writeln!(out, "ZERO angle={:.3} steps=0", m.punch.zero_deg);
+    let speed = m.drive.punch_speed_deg_per_s;
+    for (k, s) in plan.sequence.iter().enumerate() {
+        let b = &plan.bend_set.bends[s.bend];
+        let _ = writeln!(
+            out,
+            "STEP {} bend={} direction={} bend_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}",
+            k + 1,
+            s.bend + 1,
+            match s.direction {
+                crate::sim::Direction::Positive => "positive",
+                crate::sim::Direction::Negative => "negative",
+            },
+            b.angle.to_degrees(),
+            s.plate_angle.to_degrees(),
+            s.punch_start.to_degrees(),
+            s.punch_end.to_degrees(),
+            s.punch_park.to_degrees(),
+            s.motor_start_steps,
+            s.motor_end_steps,
+            steps(plan, s.punch_park),
+            speed
+        );
+    }
+    let _ = writeln!(out, "RETURN angle={:.3} steps=0", m.punch.zero_deg);
+    out
+}

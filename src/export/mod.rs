@@ -1,0 +1,20 @@
+//! Plan → files: the plan JSON, the LRA table, the robot's URScript program and the
+//! bending machine's program. Exporters read only the `Plan` document.
+
+pub mod machine_program;
+pub mod urscript;
+
+pub use machine_program::machine_program;
+pub use urscript::{ScriptHooks, urscript};
+
+use crate::plan::document::Plan;
+
+/// The plan as pretty JSON (docs/plan-format.md).
+pub fn plan_json(plan: &Plan) -> String {
+    serde_json::to_string_pretty(plan).expect("a plan serialises") + "\n"
+}
+
+/// The bend table (bends.csv) of the plan's bend set.
+pub fn bends_csv(plan: &Plan) -> String {
+    crate::bend::lra_csv(&plan.bend_set)
+}

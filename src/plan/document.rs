@@ -1,0 +1,177 @@
+//! The plan as data: what `plan.json` holds (docs/plan-format.md). Every exporter reads
+//! this, never the planner's internals. SI units throughout: m, rad, s.
+
+use super::motion_level::LegKind;
+use crate::bend::BendSet;
+use crate::geom::{Frame, Vec3};
+use crate::machine::Machine;
+use crate::robot::CellFile;
+use crate::sim::Direction;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+pub const PLAN_FORMAT: u32 = 1;
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Plan {
+    /// Always 1 for this layout.
+    pub format: u32,
+    /// The wirebend version that wrote it.
+    pub generator: String,
+    pub status: Status,
+    pub input: Input,
+    pub machine: Machine,
+    pub cell: CellFile,
+    pub bend_set: BendSet,
+    /// The bends in the order they are made.
+    pub sequence: Vec<PlanStep>,
+    /// The grasp held throughout (absent when no plan was found).
+    pub grasp: Option<GraspRecord>,
+    /// Robot motions in execution order: the approach, the move into each later bend,
+    /// the retreat.
+    pub motions: Vec<Motion>,
+    /// The wire after the last bend made.
+    pub final_shape: FinalShape,
+    /// For a failed plan: the bend that blocked the longest feasible start of the
+    /// free-end-first order, and how often each reason blocked each bend.
+    pub blocked: Option<BlockedReport>,
+    pub stats: PlanStats,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    Planned,
+    NoPlan,
+    LimitReached,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HeldEnd {
+    /// The robot holds the curve's first point's end.
+    Start,
+    /// The curve was reversed: the robot holds its last point's end.
+    End,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Input {
+    /// The curve file as given.
+    pub source: String,
+    pub point_count: usize,
+    /// RDP tolerance (m) and the simplified polyline's largest deviation from the input.
+    pub tolerance: f64,
+    pub fit_error: f64,
+    pub held_end: HeldEnd,
+    /// The simplified polyline (curve coordinates = wire coordinates, m).
+    pub polyline: Vec<[f64; 3]>,
+    /// The input curve, thinned to at most a few thousand points for display (m).
+    pub desired: Vec<[f64; 3]>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanStep {
+    /// Index into `bend_set.bends`.
+    pub bend: usize,
+    /// How the bend's rotation is made: "twist" (the robot turns the wire).
+    pub choice: String,
+    pub direction: Direction,
+    /// Wire coordinates → world while the bend is made (the held part does not move).
+    pub placement: Frame,
+    /// The wire in world coordinates before and after the bend (m), sampled.
+    pub wire_before: Vec<[f64; 3]>,
+    pub wire_after: Vec<[f64; 3]>,
+    /// Machine angles (rad, bender frame, from the die, counter-clockwise from above).
+    pub plate_angle: f64,
+    pub punch_start: f64,
+    pub punch_end: f64,
+    /// Where the punch waits afterwards while the robot moves (rad).
+    pub punch_park: f64,
+    /// Motor positions (microsteps from the calibrated zero).
+    pub motor_start_steps: i64,
+    pub motor_end_steps: i64,
+    /// Machine time for the bend: park → start → end → park (s).
+    pub duration: f64,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GraspRecord {
+    /// Index into the grasp list (docs/motion.md).
+    pub index: usize,
+    /// Arc length where the fingers close (m).
+    pub s: f64,
+    /// Approach about the wire axis (rad) and whether the gripper is turned by π.
+    pub roll: f64,
+    pub flipped: bool,
+    /// IK branch label at the first placement (shoulder, wrist, elbow bits).
+    pub branch: u8,
+    /// TCP frame in wire coordinates.
+    pub tcp_in_wire: Frame,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Motion {
+    pub kind: LegKind,
+    /// Bends already made while the robot moves (the held wire's shape).
+    pub bends_done: usize,
+    /// The step this motion leads into (absent for the retreat).
+    pub into_step: Option<usize>,
+    /// Times (s, from the motion's start) and joint positions (rad).
+    pub t: Vec<f64>,
+    pub q: Vec<[f64; 6]>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FinalShape {
+    /// Wire coordinates (= the curve's), m.
+    pub points: Vec<[f64; 3]>,
+    /// Distance of the input curve's points to the simulated wire (m).
+    pub deviation_max: f64,
+    pub deviation_mean: f64,
+    /// The part of that which the bend radius forces: max R·(sec(θ/2) − 1) (m).
+    pub corner_rounding: f64,
+    /// Simulated wire vs the bend set's exact forward model (m): the simulator's
+    /// fidelity; absent when not every bend was made.
+    pub vs_bend_set: Option<f64>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BlockedReport {
+    /// The blocking bend (index into `bend_set.bends`) and why.
+    pub bend: usize,
+    pub reason: String,
+    /// Per bend: reason → how many prefixes it blocked.
+    pub counts: Vec<BTreeMap<String, u64>>,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanStats {
+    pub prefixes: u64,
+    pub checks: u64,
+    pub trie_prunes: u64,
+    pub pulls: usize,
+    pub pick_and_places: usize,
+    /// Pick-and-places the order needs by the pull rule (a failed pull adds one more).
+    pub order_pick_and_places: usize,
+    /// Robot motion plus machine time (s).
+    pub cycle_time: f64,
+    /// Wall time per planning phase (s).
+    pub phase_seconds: BTreeMap<String, f64>,
+}
+
+pub fn arr(p: Vec3) -> [f64; 3] {
+    p.to_array()
+}
+
+pub fn vec3(a: &[f64; 3]) -> Vec3 {
+    Vec3::from_array(*a)
+}

@@ -1,0 +1,551 @@
+//! The motion level composed with the simulator (paper Algorithm 1): a prefix of bends
+//! is feasible when the simulator can make each bend *and* some grasp can hold the wire
+//! at every placement and move it between them (approach, pulls or pick-and-places, and
+//! the final lift out).
+//!
+//! Completeness (REFERENCE.md §4): a prefix is invalid only when *no* grasp can do it.
+//! Grasps are tracked as (grasp, arm posture at the first placement). Each track's legs
+//! (the motion into each placement) are planned lazily and cached by (track, prefix), so
+//! the first track that works costs one leg per prefix; a track that fails is dropped
+//! only for orders through that prefix. Pose-level checks (gripper collision, IK, arm
+//! collision) are exact over every track; motion planning is tried for at most
+//! `motion_attempts` tracks per prefix, so a prefix whose best tracks all fail to find a
+//! path within the RRT budget is reported as blocked with that reason.
+
+use super::Step;
+use crate::bend::BendSet;
+use crate::geom::Frame;
+use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally};
+use crate::motion::{Hold, Phase, RrtConfig, TransitionFailure, descend, retreat, transition};
+use crate::robot::{Cell, Contact, HandE, Joints};
+use crate::search::Checker;
+use crate::sim::{Direction, Infeasible, MachineStep, Simulator};
+use crate::wire::WireState;
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex};
+
+/// Motion-level settings.
+#[derive(Clone, Debug)]
+pub struct MotionConfig {
+    pub rrt: RrtConfig,
+    /// Tracks tried with motion planning per prefix before it is given up.
+    pub motion_attempts: usize,
+    /// How far the punch backs off from its first contact while the robot moves (rad).
+    pub park_clearance: f64,
+}
+
+/// A grasp held from the first placement on, with the arm posture (IK branch label)
+/// taken there.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Track {
+    pub grasp: usize,
+    pub branch: u8,
+}
+
+/// One bend as made: the wire before and after it, where it was placed, the machine.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    pub bend: usize,
+    pub direction: Direction,
+    pub before: Arc<WireState>,
+    pub after: Arc<WireState>,
+    /// Wire coordinates → world, throughout the bend.
+    pub placement: Frame,
+    pub machine: MachineStep,
+}
+
+#[derive(Clone, Debug)]
+pub struct PlanState {
+    pub steps: Vec<Arc<Placed>>,
+    /// Tracks not yet shown to fail, most promising first.
+    tracks: Arc<Vec<Track>>,
+}
+
+impl PlanState {
+    pub fn wire(&self) -> Option<&WireState> {
+        self.steps.last().map(|p| p.after.as_ref())
+    }
+}
+
+/// The robot's motion into a placement (or out after the last bend).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegKind {
+    /// Straight down into the first placement.
+    Approach,
+    /// Feed through the rollers, then twist.
+    Pull,
+    /// Lift out, transit, place down.
+    PickAndPlace,
+    /// Straight up out of the rollers after the last bend.
+    Retreat,
+}
+
+#[derive(Clone, Debug)]
+pub struct Leg {
+    pub kind: LegKind,
+    pub path: Vec<Joints>,
+}
+
+/// Why a track cannot make a leg.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LegFailure {
+    GripperCollides(Contact),
+    NoIk,
+    ArmCollides(Contact),
+    Motion(TransitionFailure),
+}
+
+impl LegFailure {
+    fn is_motion(&self) -> bool {
+        matches!(self, LegFailure::Motion(_))
+    }
+}
+
+/// Why a prefix is blocked.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Blocked {
+    /// The simulator cannot make the bend (in either direction).
+    Bend(Infeasible),
+    /// No grasp can take the wire at the placement: counts over all grasps.
+    NoGrasp(Tally),
+    /// Grasps exist at the placement but the robot cannot move the wire there (the
+    /// most promising track's failure, at the leg where it failed).
+    Motion {
+        track: Track,
+        leg: usize,
+        failure: TransitionFailure,
+    },
+}
+
+impl std::fmt::Display for Blocked {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Blocked::Bend(r) => write!(f, "{r}"),
+            Blocked::NoGrasp(t) => write!(
+                f,
+                "no grasp holds the wire at this placement ({} gripper collisions, {} without IK, {} with every arm posture colliding)",
+                t.gripper_collides, t.no_ik, t.arm_collides
+            ),
+            Blocked::Motion {
+                track,
+                leg,
+                failure,
+            } => write!(
+                f,
+                "the robot cannot move the wire into placement {} with grasp {} (posture {}): {} failed, {}",
+                leg + 1,
+                track.grasp,
+                track.branch,
+                phase_name(failure.phase),
+                failure.why
+            ),
+        }
+    }
+}
+
+pub fn phase_name(p: Phase) -> &'static str {
+    match p {
+        Phase::Pull => "pull",
+        Phase::Lift => "lift",
+        Phase::Transit => "transit",
+        Phase::Place => "place",
+    }
+}
+
+type LegKey = (Track, Vec<(usize, Direction)>, bool);
+type LegResult = Result<Arc<Leg>, LegFailure>;
+
+/// Drop the cache when it grows past this many legs (long searches).
+const CACHE_LIMIT: usize = 200_000;
+
+pub struct PlanChecker<'a> {
+    pub sim: &'a Simulator,
+    pub set: &'a BendSet,
+    pub cell: &'a Cell,
+    pub gripper: &'a HandE,
+    pub grasps: Vec<Grasp>,
+    pub config: MotionConfig,
+    cumulative: Vec<f64>,
+    tracks: Arc<Vec<Track>>,
+    cache: Mutex<HashMap<LegKey, LegResult>>,
+}
+
+impl<'a> PlanChecker<'a> {
+    /// Ranks the tracks by how many first placements (each bend made first, in either
+    /// direction) they can take: a track that no first placement admits is left out,
+    /// since every order starts with one of those placements.
+    pub fn new(
+        sim: &'a Simulator,
+        set: &'a BendSet,
+        cell: &'a Cell,
+        gripper: &'a HandE,
+        config: MotionConfig,
+    ) -> Self {
+        let grasps = GraspSpec::for_grip_allowance(set.grip_allowance).grasps();
+        let cumulative = set.cumulative_rotations();
+        let straight = WireState::straight(set);
+        let mut score: HashMap<Track, usize> = HashMap::new();
+        for (i, cum) in cumulative.iter().enumerate() {
+            for d in Direction::BOTH {
+                let Ok(o) = sim.apply(&straight, set, i, *cum, d) else {
+                    continue;
+                };
+                let placement = cell.machine_pose.then(&o.placement);
+                for (g, v) in reason(cell, gripper, &straight, &placement, &grasps)
+                    .into_iter()
+                    .enumerate()
+                {
+                    if let Verdict::Feasible(branches) = v {
+                        for (label, _) in branches {
+                            *score
+                                .entry(Track {
+                                    grasp: g,
+                                    branch: label,
+                                })
+                                .or_default() += 1;
+                        }
+                    }
+                }
+            }
+        }
+        let mut tracks: Vec<(Track, usize)> = score.into_iter().collect();
+        tracks.sort_by(|a, b| {
+            b.1.cmp(&a.1)
+                .then(a.0.grasp.cmp(&b.0.grasp))
+                .then(a.0.branch.cmp(&b.0.branch))
+        });
+        PlanChecker {
+            sim,
+            set,
+            cell,
+            gripper,
+            grasps,
+            config,
+            cumulative,
+            tracks: Arc::new(tracks.into_iter().map(|(t, _)| t).collect()),
+            cache: Mutex::new(HashMap::new()),
+        }
+    }
+
+    pub fn track_count(&self) -> usize {
+        self.tracks.len()
+    }
+
+    fn hold<'w>(&self, track: Track, wire: &'w WireState) -> Hold<'w> {
+        let g = self.grasps[track.grasp];
+        Hold {
+            grasp: track.grasp,
+            segments: &wire.segments,
+            radius: wire.diameter / 2.0,
+            tcp_in_wire: g.tcp_in_wire(wire),
+            grip_s: g.s,
+        }
+    }
+
+    /// The cell as the robot meets it moving into placement `j`: the punch at its zero
+    /// for the first, otherwise parked after the previous bend.
+    fn cell_for(&self, steps: &[Arc<Placed>], j: usize) -> Cell {
+        if j == 0 {
+            self.cell.clone()
+        } else {
+            self.cell
+                .with_punch_at(steps[j - 1].machine.park_angle(self.config.park_clearance))
+        }
+    }
+
+    fn compute_leg(
+        &self,
+        track: Track,
+        steps: &[Arc<Placed>],
+        j: usize,
+        start: Option<&Joints>,
+        is_retreat: bool,
+    ) -> LegResult {
+        let rrt = RrtConfig {
+            seed: self.config.rrt.seed.wrapping_add(j as u64),
+            ..self.config.rrt.clone()
+        };
+        if is_retreat {
+            let last = &steps[j];
+            let cell = self
+                .cell
+                .with_punch_at(last.machine.park_angle(self.config.park_clearance));
+            let hold = self.hold(track, &last.after);
+            let q = start.expect("a retreat follows a leg");
+            let path = retreat(&cell, self.gripper, &hold, q, &last.placement)
+                .map_err(LegFailure::Motion)?;
+            return Ok(Arc::new(Leg {
+                kind: LegKind::Retreat,
+                path,
+            }));
+        }
+        let placed = &steps[j];
+        let cell = self.cell_for(steps, j);
+        let hold = self.hold(track, &placed.before);
+        let tcp = placed.placement.then(&hold.tcp_in_wire);
+        let in_rollers = crate::robot::HeldWire {
+            segments: hold.segments,
+            radius: hold.radius,
+            to_tcp: hold.tcp_in_wire.inverse(),
+            grip_s: hold.grip_s,
+            against_cell: false,
+            pass_line: None,
+        };
+        if let Some(c) = cell.gripper_contact(&tcp, self.gripper, Some(&in_rollers)) {
+            return Err(LegFailure::GripperCollides(c));
+        }
+        let Some(start) = start else {
+            let Some((_, q)) = cell
+                .ik_tcp_labelled(&tcp)
+                .into_iter()
+                .find(|(label, _)| *label == track.branch)
+            else {
+                return Err(LegFailure::NoIk);
+            };
+            if let Some(c) = cell.collides(&q, self.gripper, Some(&in_rollers)) {
+                return Err(LegFailure::ArmCollides(c));
+            }
+            let path = descend(&cell, self.gripper, &hold, &q, &placed.placement)
+                .map_err(LegFailure::Motion)?;
+            return Ok(Arc::new(Leg {
+                kind: LegKind::Approach,
+                path,
+            }));
+        };
+        if cell.ik_tcp(&tcp).is_empty() {
+            return Err(LegFailure::NoIk);
+        }
+        let from = &steps[j - 1].placement;
+        let pull = steps[..j].iter().all(|p| placed.bend < p.bend);
+        let hold_prev = self.hold(track, &steps[j - 1].after);
+        let mut failure = None;
+        for (try_pull, kind) in [(true, LegKind::Pull), (false, LegKind::PickAndPlace)] {
+            if try_pull && !pull {
+                continue;
+            }
+            match transition(
+                &cell,
+                self.gripper,
+                &hold_prev,
+                start,
+                from,
+                &placed.placement,
+                try_pull,
+                &rrt,
+            ) {
+                Ok(path) => return Ok(Arc::new(Leg { kind, path })),
+                Err(f) => {
+                    failure.get_or_insert(f);
+                }
+            }
+        }
+        Err(LegFailure::Motion(failure.expect("some move was tried")))
+    }
+
+    fn leg(
+        &self,
+        track: Track,
+        steps: &[Arc<Placed>],
+        j: usize,
+        start: Option<&Joints>,
+        is_retreat: bool,
+    ) -> (LegResult, bool) {
+        let key: LegKey = (
+            track,
+            steps[..=j].iter().map(|p| (p.bend, p.direction)).collect(),
+            is_retreat,
+        );
+        if let Some(r) = self.cache.lock().expect("cache lock").get(&key) {
+            return (r.clone(), true);
+        }
+        let r = self.compute_leg(track, steps, j, start, is_retreat);
+        let mut cache = self.cache.lock().expect("cache lock");
+        if cache.len() >= CACHE_LIMIT {
+            cache.clear();
+        }
+        cache.insert(key, r.clone());
+        (r, false)
+    }
+
+    /// Every leg of `track` through `steps` (and the retreat when the order is
+    /// complete), or the index of the failing leg and why. `fresh_motion` reports whether
+    /// the failure came from motion planning just done (for the attempt cap).
+    fn verify(
+        &self,
+        track: Track,
+        steps: &[Arc<Placed>],
+    ) -> Result<Vec<Arc<Leg>>, (usize, LegFailure, bool)> {
+        let mut legs: Vec<Arc<Leg>> = Vec::with_capacity(steps.len() + 1);
+        let complete = steps.len() == self.set.bends.len();
+        let count = steps.len() + usize::from(complete);
+        for k in 0..count {
+            let is_retreat = k == steps.len();
+            let j = if is_retreat { k - 1 } else { k };
+            let start = legs
+                .last()
+                .map(|l| *l.path.last().expect("legs have samples"));
+            match self.leg(track, steps, j, start.as_ref(), is_retreat) {
+                (Ok(leg), _) => legs.push(leg),
+                (Err(f), cached) => {
+                    let fresh = !cached && f.is_motion();
+                    return Err((j, f, fresh));
+                }
+            }
+        }
+        Ok(legs)
+    }
+
+    /// The first surviving track's legs for a complete state.
+    pub fn legs(&self, state: &PlanState) -> Option<(Track, Vec<Arc<Leg>>)> {
+        state
+            .tracks
+            .iter()
+            .find_map(|&t| self.verify(t, &state.steps).ok().map(|legs| (t, legs)))
+    }
+
+    fn motion_level(
+        &self,
+        state: &PlanState,
+        steps: Vec<Arc<Placed>>,
+    ) -> Result<PlanState, Blocked> {
+        let j = steps.len() - 1;
+        let mut alive = Vec::with_capacity(state.tracks.len());
+        let mut attempts = 0;
+        let mut best: Option<(usize, Track, TransitionFailure)> = None;
+        let mut found = false;
+        for &t in state.tracks.iter() {
+            if found || attempts >= self.config.motion_attempts {
+                // Not shown to fail: kept for other orders through this prefix.
+                alive.push(t);
+                continue;
+            }
+            match self.verify(t, &steps) {
+                Ok(_) => {
+                    found = true;
+                    alive.push(t);
+                }
+                Err((leg, f, fresh)) => {
+                    if fresh {
+                        attempts += 1;
+                    }
+                    if let LegFailure::Motion(m) = f
+                        && best.as_ref().is_none_or(|(l, _, _)| leg > *l)
+                    {
+                        best = Some((leg, t, m));
+                    }
+                }
+            }
+        }
+        if found {
+            return Ok(PlanState {
+                steps,
+                tracks: Arc::new(alive),
+            });
+        }
+        if let Some((leg, track, failure)) = best {
+            return Err(Blocked::Motion {
+                track,
+                leg,
+                failure,
+            });
+        }
+        let placed = &steps[j];
+        let cell = self.cell_for(&steps, j);
+        let verdicts = reason(
+            &cell,
+            self.gripper,
+            &placed.before,
+            &placed.placement,
+            &self.grasps,
+        );
+        Err(Blocked::NoGrasp(tally(&verdicts)))
+    }
+}
+
+impl Checker for PlanChecker<'_> {
+    type State = PlanState;
+    type Reason = Blocked;
+    type Choice = Step;
+
+    fn bend_count(&self) -> usize {
+        self.set.bends.len()
+    }
+
+    fn initial(&self) -> PlanState {
+        PlanState {
+            steps: Vec::new(),
+            tracks: self.tracks.clone(),
+        }
+    }
+
+    fn check(&self, state: &PlanState, bend: usize) -> Result<(PlanState, Step), Blocked> {
+        let straight;
+        let wire = match state.wire() {
+            Some(w) => w,
+            None => {
+                straight = WireState::straight(self.set);
+                &straight
+            }
+        };
+        let before = state
+            .steps
+            .last()
+            .map(|p| p.after.clone())
+            .unwrap_or_else(|| Arc::new(wire.clone()));
+        let mut first_bend_failure = None;
+        let mut first_motion_failure = None;
+        for d in Direction::BOTH {
+            let o = match self
+                .sim
+                .apply(wire, self.set, bend, self.cumulative[bend], d)
+            {
+                Ok(o) => o,
+                Err(r) => {
+                    first_bend_failure.get_or_insert(r);
+                    continue;
+                }
+            };
+            let step = Step {
+                direction: d,
+                punch_travel: (o.machine.punch_end - o.machine.punch_start).abs(),
+            };
+            let mut steps = state.steps.clone();
+            steps.push(Arc::new(Placed {
+                bend,
+                direction: d,
+                before: before.clone(),
+                after: Arc::new(o.state),
+                placement: self.cell.machine_pose.then(&o.placement),
+                machine: o.machine,
+            }));
+            match self.motion_level(state, steps) {
+                Ok(next) => return Ok((next, step)),
+                Err(b) => {
+                    first_motion_failure.get_or_insert(b);
+                }
+            }
+        }
+        Err(first_motion_failure
+            .or(first_bend_failure.map(Blocked::Bend))
+            .expect("some direction was tried"))
+    }
+
+    fn reason_kind(reason: &Blocked) -> &'static str {
+        match reason {
+            Blocked::Bend(r) => r.kind(),
+            Blocked::NoGrasp(_) => "no grasp at the placement",
+            Blocked::Motion { failure, .. } => match failure.phase {
+                Phase::Pull => "pull blocked",
+                Phase::Lift => "lift blocked",
+                Phase::Transit => "transit blocked",
+                Phase::Place => "place blocked",
+            },
+        }
+    }
+
+    fn future_depends_on_set_only(&self) -> bool {
+        // Which grasps survive, and the arm's posture, depend on the order.
+        false
+    }
+}

@@ -1,0 +1,443 @@
+//! `wirebend plan`: curve → bend set → search with the simulator and the motion level
+//! composed → the `Plan` document.
+
+use super::document::*;
+use super::motion_level::{Blocked, LegKind, MotionConfig, PlanChecker, PlanState};
+use super::{Step, pick_and_places, regrasp_then_travel};
+use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
+use crate::geom::{Vec3, deviation};
+use crate::machine::Machine;
+use crate::motion::{CORNER, RrtConfig, time_parameterise_smooth};
+use crate::robot::{CellFile, HandE};
+use crate::search::{Answer, Checker, Limits, PrefixTrie, search, search_best};
+use crate::shape::Curve;
+use crate::sim::Simulator;
+use crate::wire::Segment;
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::time::{Duration, Instant};
+
+/// Which end of the curve the robot holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HoldChoice {
+    Start,
+    End,
+    /// The start, or the end when holding the start gives no plan.
+    Auto,
+}
+
+#[derive(Clone, Debug)]
+pub struct Settings {
+    /// RDP tolerance (m).
+    pub tolerance: f64,
+    pub wire_diameter: f64,
+    pub grip_allowance: f64,
+    pub merge_short: bool,
+    pub hold: HoldChoice,
+    pub seed: u64,
+    pub time_limit: Duration,
+    /// Search for the fewest pick-and-places (anytime, within the time limit).
+    pub best: bool,
+    pub motion_attempts: usize,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            tolerance: 1e-3,
+            wire_diameter: 1.6e-3,
+            grip_allowance: 0.1,
+            merge_short: false,
+            hold: HoldChoice::Auto,
+            seed: 1,
+            time_limit: Duration::from_secs(60),
+            best: false,
+            motion_attempts: 8,
+        }
+    }
+}
+
+/// At most this many input points are kept in the plan for display.
+const DESIRED_POINTS: usize = 4000;
+/// Chord error of the wire shapes written into the plan (m).
+const SHAPE_CHORD: f64 = 0.5e-3;
+
+pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
+    RrtConfig {
+        seed,
+        step: 0.3,
+        resolution: 2e-3,
+        reach: 0.8,
+        max_iterations: 5_000,
+        time: Duration::from_millis(500),
+        lower: cell.arm.limits.lower.map(|v| v.max(-PI)),
+        upper: cell.arm.limits.upper.map(|v| v.min(PI)),
+    }
+}
+
+/// Plans `curve`. Errors are problems with the input (the curve cannot be made into a
+/// bend set); "no plan exists" is an answer, in the plan's status.
+pub fn plan(
+    curve: &Curve,
+    machine: &Machine,
+    cell_file: &CellFile,
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Plan> {
+    let ends: &[HeldEnd] = match settings.hold {
+        HoldChoice::Start => &[HeldEnd::Start],
+        HoldChoice::End => &[HeldEnd::End],
+        HoldChoice::Auto => &[HeldEnd::Start, HeldEnd::End],
+    };
+    let mut last = None;
+    for &end in ends {
+        let p = plan_holding(curve, machine, cell_file, settings, end, progress)?;
+        if p.status == Status::Planned {
+            return Ok(p);
+        }
+        last.get_or_insert(p);
+    }
+    Ok(last.expect("at least one end is tried"))
+}
+
+fn plan_holding(
+    curve: &Curve,
+    machine: &Machine,
+    cell_file: &CellFile,
+    settings: &Settings,
+    end: HeldEnd,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Plan> {
+    let mut phases = BTreeMap::new();
+    let t = Instant::now();
+    let mut oriented = curve.clone();
+    if end == HeldEnd::End {
+        oriented.points.reverse();
+        oriented.lines.reverse();
+    }
+    let d = settings.wire_diameter;
+    let params = BendParams {
+        wire_diameter: d,
+        bend_radius: machine.bend_radius(d),
+        grip_allowance: settings.grip_allowance,
+        min_flange: machine.min_flange(d),
+        merge_short: settings.merge_short,
+    };
+    progress(&format!(
+        "simplifying and building the bend set (holding the {end:?} end)"
+    ));
+    let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
+    let set = fc.built.bend_set.clone();
+    phases.insert("bend set".into(), t.elapsed().as_secs_f64());
+
+    let t = Instant::now();
+    let sim = Simulator::new(machine.clone(), d);
+    let cell = cell_file.build(machine);
+    let gripper = HandE::closed_on(d);
+    let config = MotionConfig {
+        rrt: default_rrt(&cell, settings.seed),
+        motion_attempts: settings.motion_attempts.max(1),
+        park_clearance: machine.punch.clearance_deg.to_radians(),
+    };
+    progress("ranking grasps");
+    let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config);
+    phases.insert("grasps".into(), t.elapsed().as_secs_f64());
+
+    let t = Instant::now();
+    progress(&format!(
+        "searching bend orders ({} bends, {} grasp tracks)",
+        set.bends.len(),
+        checker.track_count()
+    ));
+    let limits = Limits {
+        time: Some(settings.time_limit),
+        nodes: None,
+        cancel: None,
+    };
+    let (answer, stats) = if settings.best {
+        let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
+        let many = search_best(&checker, &limits, &cost);
+        let answer = match many.solutions.last() {
+            Some(s) => Answer::Found {
+                order: s.order.clone(),
+                choices: s.choices.clone(),
+            },
+            None if many.complete => Answer::NoOrder {
+                blocked: vec![BTreeMap::new(); set.bends.len()],
+                examples: vec![None; set.bends.len()],
+            },
+            None => Answer::LimitReached,
+        };
+        (answer, many.stats)
+    } else {
+        let out = search(&checker, &limits, &mut PrefixTrie::default());
+        (out.answer, out.stats)
+    };
+    phases.insert("search".into(), t.elapsed().as_secs_f64());
+
+    let t = Instant::now();
+    progress("assembling the plan");
+    let desired = thin(&oriented.points, DESIRED_POINTS);
+    let input = Input {
+        source: curve.source.clone(),
+        point_count: curve.points.len(),
+        tolerance: settings.tolerance,
+        fit_error: fc.simplified.max_deviation,
+        held_end: end,
+        polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
+        desired: desired.iter().map(|&p| arr(p)).collect(),
+    };
+    let (status, state, blocked) = match &answer {
+        Answer::Found { order, .. } => {
+            let mut state = checker.initial();
+            for &b in order {
+                state = checker
+                    .check(&state, b)
+                    .map_err(|r| {
+                        crate::Error::Invalid(format!(
+                            "internal: the found order does not re-check at bend {}: {r}",
+                            b + 1
+                        ))
+                    })?
+                    .0;
+            }
+            (Status::Planned, state, None)
+        }
+        Answer::NoOrder { blocked, examples } => {
+            let (state, bend, reason) = longest_start(&checker);
+            let counts = blocked
+                .iter()
+                .map(|m| m.iter().map(|(k, v)| ((*k).to_string(), *v)).collect())
+                .collect();
+            let reason = reason
+                .or_else(|| examples.get(bend).cloned().flatten())
+                .map(|r| r.to_string())
+                .unwrap_or_else(|| "no order makes every bend".into());
+            (
+                Status::NoPlan,
+                state,
+                Some(BlockedReport {
+                    bend,
+                    reason,
+                    counts,
+                }),
+            )
+        }
+        Answer::LimitReached => {
+            let (state, bend, reason) = longest_start(&checker);
+            (
+                Status::LimitReached,
+                state,
+                Some(BlockedReport {
+                    bend,
+                    reason: format!(
+                        "the search stopped at its time limit ({:.0} s) before deciding; the longest start found is blocked at bend {} by: {}",
+                        settings.time_limit.as_secs_f64(),
+                        bend + 1,
+                        reason.map(|r| r.to_string()).unwrap_or_default()
+                    ),
+                    counts: Vec::new(),
+                }),
+            )
+        }
+    };
+    let mut plan = assemble(
+        &checker, &state, machine, cell_file, &set, input, status, blocked,
+    );
+    plan.stats.prefixes = stats.nodes;
+    plan.stats.checks = stats.checks;
+    plan.stats.trie_prunes = stats.trie_prunes;
+    phases.insert("assembly".into(), t.elapsed().as_secs_f64());
+    plan.stats.phase_seconds = phases;
+    Ok(plan)
+}
+
+/// Greedy: from the straight wire, keep making the first feasible bend in free-end-first
+/// order. The state reached, the first bend it cannot make next, and why.
+fn longest_start(checker: &PlanChecker) -> (PlanState, usize, Option<Blocked>) {
+    let n = checker.bend_count();
+    let mut state = checker.initial();
+    let mut done = vec![false; n];
+    loop {
+        let mut first_failure: Option<(usize, Blocked)> = None;
+        let mut advanced = false;
+        for b in (0..n).rev().filter(|&b| !done[b]) {
+            match checker.check(&state, b) {
+                Ok((next, _)) => {
+                    state = next;
+                    done[b] = true;
+                    advanced = true;
+                    break;
+                }
+                Err(r) => {
+                    first_failure.get_or_insert((b, r));
+                }
+            }
+        }
+        if !advanced {
+            let (b, r) = first_failure
+                .map(|(b, r)| (b, Some(r)))
+                .unwrap_or((0, None));
+            return (state, b, r);
+        }
+    }
+}
+
+fn world_points(segments: &[Segment], placement: &crate::geom::Frame) -> Vec<[f64; 3]> {
+    let mut out: Vec<[f64; 3]> = segments.iter().map(|g| arr(placement.point(g.a))).collect();
+    if let Some(last) = segments.last() {
+        out.push(arr(placement.point(last.b)));
+    }
+    out
+}
+
+fn thin(points: &[Vec3], max: usize) -> Vec<Vec3> {
+    if points.len() <= max {
+        return points.to_vec();
+    }
+    let step = points.len().div_ceil(max);
+    let mut out: Vec<Vec3> = points.iter().step_by(step).copied().collect();
+    if let Some(&l) = points.last()
+        && out.last() != Some(&l)
+    {
+        out.push(l);
+    }
+    out
+}
+
+/// Punch travel (rad) between two angles in [0, 2π): it cannot pass the die at 0.
+fn punch_travel(a: f64, b: f64) -> f64 {
+    (a - b).abs()
+}
+
+#[allow(clippy::too_many_arguments)]
+fn assemble(
+    checker: &PlanChecker,
+    state: &PlanState,
+    machine: &Machine,
+    cell_file: &CellFile,
+    set: &BendSet,
+    input: Input,
+    status: Status,
+    blocked: Option<BlockedReport>,
+) -> Plan {
+    let speed = machine.drive.punch_speed_deg_per_s.to_radians();
+    let clearance = machine.punch.clearance_deg.to_radians();
+    let zero = machine.punch.zero_deg.to_radians();
+    let mut sequence = Vec::new();
+    let mut park_before = zero;
+    for p in &state.steps {
+        let park = p.machine.park_angle(clearance);
+        let travel = punch_travel(park_before, p.machine.punch_start)
+            + punch_travel(p.machine.punch_start, p.machine.punch_end)
+            + punch_travel(p.machine.punch_end, park);
+        sequence.push(PlanStep {
+            bend: p.bend,
+            choice: "twist".into(),
+            direction: p.direction,
+            placement: p.placement,
+            wire_before: world_points(&p.before.segments, &p.placement),
+            wire_after: world_points(&p.after.segments, &p.placement),
+            plate_angle: p.machine.plate_angle,
+            punch_start: p.machine.punch_start,
+            punch_end: p.machine.punch_end,
+            punch_park: park,
+            motor_start_steps: p.machine.motor_start_steps,
+            motor_end_steps: p.machine.motor_end_steps,
+            duration: travel / speed,
+        });
+        park_before = park;
+    }
+    let legs = if status == Status::Planned {
+        checker.legs(state)
+    } else {
+        None
+    };
+    let limits = &checker.cell.arm.limits;
+    let mut motions = Vec::new();
+    let mut grasp = None;
+    if let Some((track, legs)) = &legs {
+        let g = checker.grasps[track.grasp];
+        let straight = crate::wire::WireState::straight(set);
+        grasp = Some(GraspRecord {
+            index: track.grasp,
+            s: g.s,
+            roll: g.roll,
+            flipped: g.flipped,
+            branch: track.branch,
+            tcp_in_wire: g.tcp_in_wire(&straight),
+        });
+        for (k, leg) in legs.iter().enumerate() {
+            // One sample per waypoint: each segment is a rest-to-rest trapezoid.
+            let traj = time_parameterise_smooth(&leg.path, limits, CORNER);
+            motions.push(Motion {
+                kind: leg.kind,
+                bends_done: k.min(state.steps.len()),
+                into_step: (leg.kind != LegKind::Retreat).then_some(k),
+                t: traj.t,
+                q: traj.q,
+            });
+        }
+    }
+    let final_wire = state
+        .wire()
+        .cloned()
+        .unwrap_or_else(|| crate::wire::WireState::straight(set));
+    let shape: Vec<Vec3> = final_wire.chain.sample_points(SHAPE_CHORD.min(1e-4));
+    let desired: Vec<Vec3> = input.desired.iter().map(vec3).collect();
+    let dev = deviation(&desired, &shape);
+    let exact = forward_chain(set).sample_points(1e-6);
+    let vs_set = (state.steps.len() == set.bends.len()).then(|| deviation(&shape, &exact).max);
+    let r = set.bend_radius;
+    let corner = set
+        .bends
+        .iter()
+        .map(|b| r * (1.0 / (b.angle.abs() / 2.0).cos() - 1.0))
+        .fold(0.0, f64::max);
+    let pulls = motions.iter().filter(|m| m.kind == LegKind::Pull).count();
+    let cycle: f64 = motions
+        .iter()
+        .map(|m| m.t.last().copied().unwrap_or(0.0))
+        .sum::<f64>()
+        + sequence.iter().map(|s| s.duration).sum::<f64>();
+    let order: Vec<usize> = sequence.iter().map(|s| s.bend).collect();
+    let picks = motions
+        .iter()
+        .filter(|m| m.kind == LegKind::PickAndPlace)
+        .count();
+    Plan {
+        format: PLAN_FORMAT,
+        generator: format!("wirebend {}", env!("CARGO_PKG_VERSION")),
+        status,
+        input,
+        machine: machine.clone(),
+        cell: cell_file.clone(),
+        bend_set: set.clone(),
+        sequence,
+        grasp,
+        motions,
+        final_shape: FinalShape {
+            points: final_wire
+                .chain
+                .sample_points(SHAPE_CHORD)
+                .into_iter()
+                .map(arr)
+                .collect(),
+            deviation_max: dev.max,
+            deviation_mean: dev.mean,
+            corner_rounding: corner,
+            vs_bend_set: vs_set,
+        },
+        blocked,
+        stats: PlanStats {
+            prefixes: 0,
+            checks: 0,
+            trie_prunes: 0,
+            pulls,
+            pick_and_places: picks,
+            order_pick_and_places: pick_and_places(&order),
+            cycle_time: cycle,
+            phase_seconds: BTreeMap::new(),
+        },
+    }
+}
