@@ -1,7 +1,9 @@
 mod bench;
 mod bench_motion;
 mod bendset;
+mod check;
 mod common;
+mod demo;
 mod machine;
 mod plan;
 mod reach;
@@ -37,6 +39,10 @@ enum Command {
     /// Plan a curve end to end: bend order, grasp, robot motions; writes plan.json,
     /// bends.csv, robot.script and machine.txt.
     Plan(plan::Args),
+    /// Plan the bundled 3D polygon with every default into out/.
+    Demo(demo::Args),
+    /// Re-validate a plan.json independently: bends, trajectories, limits, final shape.
+    Check(check::Args),
     /// Simulate the bends of a curve or bend set in an order, printing machine angles.
     Simulate(simulate::Args),
 }
@@ -59,6 +65,8 @@ pub fn run() -> ExitCode {
         Command::Bench(args) => bench::run(args),
         Command::Search(args) => search::run(args),
         Command::Plan(args) => plan::run(args),
+        Command::Demo(args) => demo::run(args),
+        Command::Check(args) => check::run(args),
     };
     match result {
         Ok(code) => code,

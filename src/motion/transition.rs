@@ -170,7 +170,9 @@ pub fn transition(
     // the transit can end on whichever descends cleanly.
     let mut descents = Vec::new();
     let mut last_failure = None;
-    for q in cell.ik_tcp(&tcp_to) {
+    // One posture per IK branch: 2π twins place every link alike, and the transit
+    // samples joints within (−π, π] anyway.
+    for q in cell.ik_tcp_branches(&tcp_to) {
         match linear_move(
             &cell.arm,
             &q,
@@ -208,7 +210,7 @@ pub fn transition(
             }
         },
     })?;
-    let transit = shortcut(&transit, rrt, 200, valid);
+    let transit = shortcut(&transit, rrt, 60, valid);
     let end = *transit.last().expect("a path has samples");
     let down = descents
         .into_iter()

@@ -6,6 +6,7 @@ pub mod document;
 pub mod experiment;
 pub mod motion_level;
 pub mod planner;
+pub mod verify;
 
 use crate::bend::BendSet;
 use crate::search::Checker;

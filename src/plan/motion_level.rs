@@ -96,12 +96,6 @@ pub enum LegFailure {
     Motion(TransitionFailure),
 }
 
-impl LegFailure {
-    fn is_motion(&self) -> bool {
-        matches!(self, LegFailure::Motion(_))
-    }
-}
-
 /// Why a prefix is blocked.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Blocked {
@@ -155,6 +149,9 @@ pub fn phase_name(p: Phase) -> &'static str {
 
 type LegKey = (Track, Vec<(usize, Direction)>, bool);
 type LegResult = Result<Arc<Leg>, LegFailure>;
+/// A track's legs, or the failing leg's index and why.
+type Verified = Result<Vec<Arc<Leg>>, (usize, LegFailure)>;
+type PoseKey = (usize, Option<u8>, Vec<(usize, Direction)>);
 
 /// Drop the cache when it grows past this many legs (long searches).
 const CACHE_LIMIT: usize = 200_000;
@@ -169,6 +166,7 @@ pub struct PlanChecker<'a> {
     cumulative: Vec<f64>,
     tracks: Arc<Vec<Track>>,
     cache: Mutex<HashMap<LegKey, LegResult>>,
+    poses: Mutex<HashMap<PoseKey, Result<(), LegFailure>>>,
 }
 
 impl<'a> PlanChecker<'a> {
@@ -225,6 +223,7 @@ impl<'a> PlanChecker<'a> {
             cumulative,
             tracks: Arc::new(tracks.into_iter().map(|(t, _)| t).collect()),
             cache: Mutex::new(HashMap::new()),
+            poses: Mutex::new(HashMap::new()),
         }
     }
 
@@ -359,7 +358,17 @@ impl<'a> PlanChecker<'a> {
         if let Some(r) = self.cache.lock().expect("cache lock").get(&key) {
             return (r.clone(), true);
         }
+        let t0 = std::time::Instant::now();
         let r = self.compute_leg(track, steps, j, start, is_retreat);
+        if std::env::var_os("WIREBEND_TRACE").is_some() {
+            eprintln!(
+                "leg {j} track {track:?} retreat {is_retreat}: {:.1} ms {:?}",
+                t0.elapsed().as_secs_f64() * 1e3,
+                r.as_ref()
+                    .map(|l| l.kind)
+                    .map_err(|e| format!("{e:?}").chars().take(150).collect::<String>())
+            );
+        }
         let mut cache = self.cache.lock().expect("cache lock");
         if cache.len() >= CACHE_LIMIT {
             cache.clear();
@@ -368,14 +377,72 @@ impl<'a> PlanChecker<'a> {
         (r, false)
     }
 
+    /// Whether the grasp can be taken at placement `j` at all: the gripper alone is
+    /// free, and some arm posture (for the first placement, the track's own) reaches it
+    /// without collision. Cheap, cached, and checked for every placement before any
+    /// motion is planned (the paper's common-grasp filter).
+    fn pose(&self, track: Track, steps: &[Arc<Placed>], j: usize) -> Result<(), LegFailure> {
+        let key: PoseKey = (
+            track.grasp,
+            (j == 0).then_some(track.branch),
+            steps[..=j].iter().map(|p| (p.bend, p.direction)).collect(),
+        );
+        if let Some(r) = self.poses.lock().expect("pose cache").get(&key) {
+            return r.clone();
+        }
+        let placed = &steps[j];
+        let cell = self.cell_for(steps, j);
+        let hold = self.hold(track, &placed.before);
+        let tcp = placed.placement.then(&hold.tcp_in_wire);
+        let held = crate::robot::HeldWire {
+            segments: hold.segments,
+            radius: hold.radius,
+            to_tcp: hold.tcp_in_wire.inverse(),
+            grip_s: hold.grip_s,
+            against_cell: false,
+            pass_line: None,
+        };
+        let r = (|| {
+            if let Some(c) = cell.gripper_contact(&tcp, self.gripper, Some(&held)) {
+                return Err(LegFailure::GripperCollides(c));
+            }
+            let branches: Vec<_> = cell
+                .ik_tcp_labelled(&tcp)
+                .into_iter()
+                .filter(|(label, _)| j > 0 || *label == track.branch)
+                .collect();
+            if branches.is_empty() {
+                return Err(LegFailure::NoIk);
+            }
+            let mut first = None;
+            for (_, q) in &branches {
+                match cell.collides(q, self.gripper, Some(&held)) {
+                    None => return Ok(()),
+                    Some(c) => {
+                        first.get_or_insert(c);
+                    }
+                }
+            }
+            Err(LegFailure::ArmCollides(first.expect("a branch collided")))
+        })();
+        let mut cache = self.poses.lock().expect("pose cache");
+        if cache.len() >= CACHE_LIMIT {
+            cache.clear();
+        }
+        cache.insert(key, r.clone());
+        r
+    }
+
     /// Every leg of `track` through `steps` (and the retreat when the order is
-    /// complete), or the index of the failing leg and why. `fresh_motion` reports whether
-    /// the failure came from motion planning just done (for the attempt cap).
-    fn verify(
-        &self,
-        track: Track,
-        steps: &[Arc<Placed>],
-    ) -> Result<Vec<Arc<Leg>>, (usize, LegFailure, bool)> {
+    /// complete), or the index of the failing leg and why; and whether any motion was
+    /// planned afresh (for the attempt cap).
+    fn verify(&self, track: Track, steps: &[Arc<Placed>]) -> (Verified, bool) {
+        for j in 0..steps.len() {
+            if let Err(f) = self.pose(track, steps, j) {
+                return (Err((j, f)), false);
+            }
+        }
+        let mut fresh = false;
         let mut legs: Vec<Arc<Leg>> = Vec::with_capacity(steps.len() + 1);
         let complete = steps.len() == self.set.bends.len();
         let count = steps.len() + usize::from(complete);
@@ -385,15 +452,14 @@ impl<'a> PlanChecker<'a> {
             let start = legs
                 .last()
                 .map(|l| *l.path.last().expect("legs have samples"));
-            match self.leg(track, steps, j, start.as_ref(), is_retreat) {
-                (Ok(leg), _) => legs.push(leg),
-                (Err(f), cached) => {
-                    let fresh = !cached && f.is_motion();
-                    return Err((j, f, fresh));
-                }
+            let (r, cached) = self.leg(track, steps, j, start.as_ref(), is_retreat);
+            fresh |= !cached;
+            match r {
+                Ok(leg) => legs.push(leg),
+                Err(f) => return (Err((j, f)), fresh),
             }
         }
-        Ok(legs)
+        (Ok(legs), fresh)
     }
 
     /// The first surviving track's legs for a complete state.
@@ -401,7 +467,7 @@ impl<'a> PlanChecker<'a> {
         state
             .tracks
             .iter()
-            .find_map(|&t| self.verify(t, &state.steps).ok().map(|legs| (t, legs)))
+            .find_map(|&t| self.verify(t, &state.steps).0.ok().map(|legs| (t, legs)))
     }
 
     fn motion_level(
@@ -420,12 +486,13 @@ impl<'a> PlanChecker<'a> {
                 alive.push(t);
                 continue;
             }
-            match self.verify(t, &steps) {
+            let (r, fresh) = self.verify(t, &steps);
+            match r {
                 Ok(_) => {
                     found = true;
                     alive.push(t);
                 }
-                Err((leg, f, fresh)) => {
+                Err((leg, f)) => {
                     if fresh {
                         attempts += 1;
                     }

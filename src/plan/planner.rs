@@ -59,6 +59,8 @@ impl Default for Settings {
 
 /// At most this many input points are kept in the plan for display.
 const DESIRED_POINTS: usize = 4000;
+/// Chord error of the final shape when its deviation is measured (m); `check` uses the same.
+pub const MEASURE_CHORD: f64 = 1e-5;
 /// Chord error of the wire shapes written into the plan (m).
 const SHAPE_CHORD: f64 = 0.5e-3;
 
@@ -383,7 +385,7 @@ fn assemble(
         .wire()
         .cloned()
         .unwrap_or_else(|| crate::wire::WireState::straight(set));
-    let shape: Vec<Vec3> = final_wire.chain.sample_points(SHAPE_CHORD.min(1e-4));
+    let shape: Vec<Vec3> = final_wire.chain.sample_points(MEASURE_CHORD);
     let desired: Vec<Vec3> = input.desired.iter().map(vec3).collect();
     let dev = deviation(&desired, &shape);
     let exact = forward_chain(set).sample_points(1e-6);
