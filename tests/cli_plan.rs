@@ -1,0 +1,183 @@
+//! `wirebend plan`, `check` and `demo` end to end, as a user runs them.
+mod common;
+use common::{stderr, stdout, temp_file, wirebend};
+use std::path::{Path, PathBuf};
+use wirebend::plan::document::{Plan, Status};
+use wirebend::plan::motion_level::LegKind;
+use wirebend::robot::Arm;
+
+fn out_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("wirebend-plan-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn read_plan(dir: &Path) -> Plan {
+    serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap()
+}
+
+fn plan_and_check(curve: &str, name: &str) -> Plan {
+    let dir = out_dir(name);
+    let o = wirebend(&["plan", curve, "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    for f in ["plan.json", "bends.csv", "robot.script", "machine.txt"] {
+        assert!(dir.join(f).is_file(), "{f} written");
+    }
+    let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+    assert!(stdout(&c).contains("ok: no violations"));
+    let plan = read_plan(&dir);
+    assert_eq!(plan.status, Status::Planned);
+    // Every bend made once.
+    let mut bends: Vec<usize> = plan.sequence.iter().map(|s| s.bend).collect();
+    bends.sort();
+    assert_eq!(bends, (0..plan.bend_set.bends.len()).collect::<Vec<_>>());
+    // The final shape: within the tolerance of the input plus what the bend radius forces,
+    // and the simulated wire equal to the bend set's own forward model.
+    let f = &plan.final_shape;
+    assert!(
+        f.deviation_max <= plan.input.tolerance + f.corner_rounding + 1e-6,
+        "{} mm",
+        f.deviation_max * 1e3
+    );
+    assert!(f.vs_bend_set.unwrap() < 1e-6);
+    // Joint trajectories within position and velocity limits at every waypoint.
+    let arm = Arm::ur3e();
+    assert_eq!(plan.motions.first().unwrap().kind, LegKind::Approach);
+    assert_eq!(plan.motions.last().unwrap().kind, LegKind::Retreat);
+    for m in &plan.motions {
+        for (k, q) in m.q.iter().enumerate() {
+            assert!(arm.limits.contains(q));
+            if k > 0 {
+                let dt = m.t[k] - m.t[k - 1];
+                for (i, (a, b)) in q.iter().zip(&m.q[k - 1]).enumerate() {
+                    assert!((a - b).abs() / dt <= arm.limits.velocity[i] * (1.0 + 1e-9));
+                }
+            }
+        }
+    }
+    plan
+}
+
+#[test]
+fn bundled_shapes_plan_and_check() {
+    let square = plan_and_check("examples/square.csv", "square");
+    assert_eq!(square.sequence.len(), 3);
+    let arch = plan_and_check("examples/arch.json", "arch");
+    assert_eq!(arch.sequence.len(), 7);
+    // The arch is made free end first, pulling the wire through between bends.
+    assert!(arch.stats.pulls >= 1, "{:?}", arch.stats);
+}
+
+#[test]
+fn demo_writes_every_file_and_checks() {
+    let dir = out_dir("demo");
+    let o = wirebend(&["demo", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+    let plan = read_plan(&dir);
+    assert_eq!(plan.sequence.len(), 5);
+    let script = std::fs::read_to_string(dir.join("robot.script")).unwrap();
+    // Joint targets only: no pose moves the controller could solve on another branch.
+    assert!(!script.contains("movel") && !script.contains("p["));
+    assert_eq!(script.matches("wb_machine(\"STEP ").count(), 5);
+    let machine = std::fs::read_to_string(dir.join("machine.txt")).unwrap();
+    assert_eq!(
+        machine.lines().filter(|l| l.starts_with("STEP ")).count(),
+        5
+    );
+}
+
+#[test]
+fn an_impossible_shape_exits_2_with_reasons_per_bend() {
+    // Held part 60 mm, then a U whose last leg folds back over the rollers.
+    let curve = temp_file(
+        "u-turn.csv",
+        "0,0,0\n60,0,0\n60,25,0\n35,25,0\n35,0,0\n35,0,25\n",
+    );
+    let dir = out_dir("impossible");
+    let o = wirebend(&["plan", curve.to_str().unwrap(), "-o", dir.to_str().unwrap()]);
+    let text = stdout(&o);
+    assert_eq!(o.status.code(), Some(2), "{text}{}", stderr(&o));
+    assert!(text.contains("no plan exists"), "{text}");
+    assert!(text.contains("blocked at bend"), "{text}");
+    assert!(text.contains("  bend 1: "), "{text}");
+    let plan = read_plan(&dir);
+    assert_eq!(plan.status, Status::NoPlan);
+    let blocked = plan.blocked.unwrap();
+    assert_eq!(blocked.counts.len(), plan.bend_set.bends.len());
+    assert!(
+        !dir.join("robot.script").exists(),
+        "no robot program without a plan"
+    );
+}
+
+#[test]
+fn corrupted_plans_are_reported_not_panicked_on() {
+    let dir = out_dir("corrupt");
+    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let good = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+
+    // Truncated: a parse error with its position, exit 1.
+    let cut = temp_file("cut.json", &good[..good.len() / 2]);
+    let c = wirebend(&["check", cut.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(1));
+    assert!(
+        stderr(&c).contains("not a wirebend plan") && stderr(&c).contains("line"),
+        "{}",
+        stderr(&c)
+    );
+
+    let mut plan: serde_json::Value = serde_json::from_str(&good).unwrap();
+    // A bend that does not exist.
+    let mut bad = plan.clone();
+    bad["sequence"][0]["bend"] = 99.into();
+    let f = temp_file("bad-bend.json", &bad.to_string());
+    let c = wirebend(&["check", f.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2));
+    assert!(stdout(&c).contains("no such bend"), "{}", stdout(&c));
+    // A joint moved far off: the gripper no longer meets the wire, or the arm moves too
+    // fast; either way a violation.
+    let q = &mut plan["motions"][1]["q"];
+    let last = q.as_array().unwrap().len() - 1;
+    q[last][0] = (q[last][0].as_f64().unwrap() + 0.5).into();
+    let f = temp_file("moved.json", &plan.to_string());
+    let c = wirebend(&["check", f.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
+    // Another format.
+    let mut other: serde_json::Value = serde_json::from_str(&good).unwrap();
+    other["format"] = 7.into();
+    let f = temp_file("format.json", &other.to_string());
+    let c = wirebend(&["check", f.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(1));
+    assert!(stderr(&c).contains("format 7"), "{}", stderr(&c));
+    assert!(!stderr(&c).contains("panicked"));
+}
+
+/// The square's robot program, byte for byte (all pulls, so no random transit is in
+/// it). Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test cli_plan` after a
+/// deliberate change, and review the diff.
+#[test]
+fn the_square_robot_program_matches_its_snapshot() {
+    let dir = out_dir("snapshot");
+    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    for (file, snap) in [
+        ("robot.script", "tests/snapshots/square.robot.script"),
+        ("machine.txt", "tests/snapshots/square.machine.txt"),
+    ] {
+        let got = std::fs::read_to_string(dir.join(file)).unwrap();
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(snap);
+        if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
+            std::fs::write(&path, &got).unwrap();
+        }
+        let want = std::fs::read_to_string(&path).expect("snapshot exists");
+        assert!(
+            got == want,
+            "{file} differs from {snap}; rerun with UPDATE_SNAPSHOTS=1 and review"
+        );
+    }
+}
