@@ -157,17 +157,17 @@ fn corrupted_plans_are_reported_not_panicked_on() {
     assert!(!stderr(&c).contains("panicked"));
 }
 
-/// The square's robot program, byte for byte (all pulls, so no random transit is in
-/// it). Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test cli_plan` after a
+/// The pentagon's robot program and machine program, byte for byte (all pulls, so no
+/// random transit is in them). Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test cli_plan` after a
 /// deliberate change, and review the diff.
 #[test]
-fn the_square_robot_program_matches_its_snapshot() {
+fn the_pentagon_programs_match_their_snapshots() {
     let dir = out_dir("snapshot");
-    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
+    let o = wirebend(&["plan", "examples/pentagon.csv", "-o", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0));
     for (file, snap) in [
-        ("robot.script", "tests/snapshots/square.robot.script"),
-        ("machine.txt", "tests/snapshots/square.machine.txt"),
+        ("robot.script", "tests/snapshots/pentagon.robot.script"),
+        ("machine.txt", "tests/snapshots/pentagon.machine.txt"),
     ] {
         let got = std::fs::read_to_string(dir.join(file)).unwrap();
         let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(snap);

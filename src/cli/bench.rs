@@ -24,6 +24,8 @@ pub enum Which {
     Sequence(SequenceArgs),
     /// Grasp reasoning over an 8-bend sequence and RRT-Connect transits in the default cell.
     Motion(MotionArgs),
+    /// Full plans (search + grasps + motion) on the bundled shapes and random 3–8 bend sets.
+    Plan(super::bench_plan::PlanArgs),
 }
 
 #[derive(clap::Args)]
@@ -95,6 +97,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let a = match args.which {
         Which::Sequence(a) => a,
         Which::Motion(m) => return super::bench_motion::run(m),
+        Which::Plan(p) => return super::bench_plan::run(p),
     };
     if a.min_bends < 2 || a.max_bends < a.min_bends || a.max_bends > 60 || a.sets == 0 {
         bail!("need 2 ≤ --min-bends ≤ --max-bends ≤ 60 and --sets ≥ 1");

@@ -1,5 +1,6 @@
 mod bench;
 mod bench_motion;
+mod bench_plan;
 mod bendset;
 mod check;
 mod common;

@@ -10,7 +10,9 @@ mod transition;
 pub use linear::{LinearFailure, linear_move};
 pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
 pub use timing::{CORNER, Trajectory, time_parameterise, time_parameterise_smooth};
-pub use transition::{Hold, LIFT, Phase, TransitionFailure, descend, retreat, transition};
+pub use transition::{
+    Hold, LIFT, Phase, TransitionFailure, connect, descend, lift_and_descents, retreat, transition,
+};
 
 use crate::robot::Joints;
 

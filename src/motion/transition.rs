@@ -89,12 +89,6 @@ pub fn transition(
     let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
     let tcp_from = from.then(&hold.tcp_in_wire);
     let tcp_to = to.then(&hold.tcp_in_wire);
-    let in_rollers = hold.held(false, None);
-    let free = hold.held(true, None);
-    let check = |q: &Joints| match cell.collides(q, gripper, Some(&in_rollers)) {
-        None => Ok(()),
-        Some(c) => Err(contact_text(&c)),
-    };
     let step = 1e-3;
     let reach = 0.7;
     let max_joint = 0.1;
@@ -147,6 +141,31 @@ pub fn transition(
         path.extend(twist.into_iter().skip(1));
         return Ok(path);
     }
+    let (lift, descents) = lift_and_descents(cell, gripper, hold, start, from, to)?;
+    connect(cell, gripper, hold, lift, descents, rrt)
+}
+
+/// The straight parts of a pick-and-place: the lift out of the rollers from `start`,
+/// and every clean straight descent into the next placement (each from `LIFT` above,
+/// one per IK branch). The transit between them is [`connect`]'s.
+pub fn lift_and_descents(
+    cell: &Cell,
+    gripper: &HandE,
+    hold: &Hold,
+    start: &Joints,
+    from: &Frame,
+    to: &Frame,
+) -> Result<(Vec<Joints>, Vec<Vec<Joints>>), TransitionFailure> {
+    let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
+    let tcp_from = from.then(&hold.tcp_in_wire);
+    let tcp_to = to.then(&hold.tcp_in_wire);
+    let in_rollers = hold.held(false, None);
+    let free = hold.held(true, None);
+    let check = |q: &Joints| match cell.collides(q, gripper, Some(&in_rollers)) {
+        None => Ok(()),
+        Some(c) => Err(contact_text(&c)),
+    };
+    let (step, reach, max_joint) = (1e-3, 0.7, 0.1);
     let up = Vec3::new(0.0, 0.0, LIFT);
     let lifted_from = Frame::new(tcp_from.rot, tcp_from.pos + up);
     let lifted_to = Frame::new(tcp_to.rot, tcp_to.pos + up);
@@ -166,8 +185,13 @@ pub fn transition(
         why: describe(f),
     })?;
     let top = *lift.last().expect("a move has samples");
-    // Place down: plan it backwards from every posture that reaches the placement, so
-    // the transit can end on whichever descends cleanly.
+    if let Some(c) = cell.collides(&top, gripper, Some(&free)) {
+        return Err(TransitionFailure {
+            grasp: hold.grasp,
+            phase: Phase::Lift,
+            why: format!("lifted out, {}", contact_text(&c)),
+        });
+    }
     let mut descents = Vec::new();
     let mut last_failure = None;
     // One posture per IK branch: 2π twins place every link alike, and the transit
@@ -185,7 +209,12 @@ pub fn transition(
         ) {
             Ok(mut down) => {
                 down.reverse();
-                descents.push(down);
+                match cell.collides(&down[0], gripper, Some(&free)) {
+                    None => descents.push(down),
+                    Some(c) => {
+                        last_failure = Some(format!("above the placement, {}", contact_text(&c)))
+                    }
+                }
             }
             Err(f) => last_failure = Some(describe(f)),
         }
@@ -197,6 +226,21 @@ pub fn transition(
             why: last_failure.unwrap_or_else(|| "the placement has no IK solution".into()),
         });
     }
+    Ok((lift, descents))
+}
+
+/// The transit of a pick-and-place: RRT-Connect from the lift's top to any descent's
+/// top while holding the wire clear of everything, shortcut, then the whole path.
+pub fn connect(
+    cell: &Cell,
+    gripper: &HandE,
+    hold: &Hold,
+    lift: Vec<Joints>,
+    descents: Vec<Vec<Joints>>,
+    rrt: &RrtConfig,
+) -> Result<Vec<Joints>, TransitionFailure> {
+    let free = hold.held(true, None);
+    let top = *lift.last().expect("a move has samples");
     let goals: Vec<Joints> = descents.iter().map(|d| d[0]).collect();
     let valid = |q: &Joints| cell.collides(q, gripper, Some(&free)).is_none();
     let transit = rrt_connect(&top, &goals, rrt, valid).map_err(|f| TransitionFailure {

@@ -16,7 +16,10 @@ use super::Step;
 use crate::bend::BendSet;
 use crate::geom::Frame;
 use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally};
-use crate::motion::{Hold, Phase, RrtConfig, TransitionFailure, descend, retreat, transition};
+use crate::motion::{
+    Hold, Phase, RrtConfig, TransitionFailure, connect, descend, joint_distance, lift_and_descents,
+    retreat, transition,
+};
 use crate::robot::{Cell, Contact, HandE, Joints};
 use crate::search::Checker;
 use crate::sim::{Direction, Infeasible, MachineStep, Simulator};
@@ -85,6 +88,9 @@ pub enum LegKind {
 pub struct Leg {
     pub kind: LegKind,
     pub path: Vec<Joints>,
+    /// A pick-and-place whose transit is not planned yet: it goes between
+    /// `path[i - 1]` (the lift's top) and `path[i]` (the chosen descent's top).
+    pub pending_transit: Option<usize>,
 }
 
 /// Why a track cannot make a leg.
@@ -277,6 +283,7 @@ impl<'a> PlanChecker<'a> {
             return Ok(Arc::new(Leg {
                 kind: LegKind::Retreat,
                 path,
+                pending_transit: None,
             }));
         }
         let placed = &steps[j];
@@ -310,6 +317,7 @@ impl<'a> PlanChecker<'a> {
             return Ok(Arc::new(Leg {
                 kind: LegKind::Approach,
                 path,
+                pending_transit: None,
             }));
         };
         if cell.ik_tcp(&tcp).is_empty() {
@@ -319,10 +327,7 @@ impl<'a> PlanChecker<'a> {
         let pull = steps[..j].iter().all(|p| placed.bend < p.bend);
         let hold_prev = self.hold(track, &steps[j - 1].after);
         let mut failure = None;
-        for (try_pull, kind) in [(true, LegKind::Pull), (false, LegKind::PickAndPlace)] {
-            if try_pull && !pull {
-                continue;
-            }
+        if pull {
             match transition(
                 &cell,
                 self.gripper,
@@ -330,16 +335,113 @@ impl<'a> PlanChecker<'a> {
                 start,
                 from,
                 &placed.placement,
-                try_pull,
+                true,
                 &rrt,
             ) {
-                Ok(path) => return Ok(Arc::new(Leg { kind, path })),
-                Err(f) => {
-                    failure.get_or_insert(f);
+                Ok(path) => {
+                    return Ok(Arc::new(Leg {
+                        kind: LegKind::Pull,
+                        path,
+                        pending_transit: None,
+                    }));
                 }
+                Err(f) => failure = Some(f),
             }
         }
-        Err(LegFailure::Motion(failure.expect("some move was tried")))
+        // Pick-and-place, lazily: the straight lift and descent now (cheap, and they
+        // fix where the arm ends up); the transit between them only once a whole order
+        // is found (`complete_transits`), as in lazy collision checking.
+        match lift_and_descents(
+            &cell,
+            self.gripper,
+            &hold_prev,
+            start,
+            from,
+            &placed.placement,
+        ) {
+            Ok((lift, descents)) => {
+                let top = *lift.last().expect("a move has samples");
+                let down = descents
+                    .into_iter()
+                    .min_by(|a, b| {
+                        joint_distance(&a[0], &top).total_cmp(&joint_distance(&b[0], &top))
+                    })
+                    .expect("at least one descent");
+                let at = lift.len();
+                let mut path = lift;
+                path.extend(down);
+                Ok(Arc::new(Leg {
+                    kind: LegKind::PickAndPlace,
+                    path,
+                    pending_transit: Some(at),
+                }))
+            }
+            Err(f) => Err(LegFailure::Motion(failure.unwrap_or(f))),
+        }
+    }
+
+    /// Plans the transits left pending along `state`'s first tracks, replacing each
+    /// cached leg by its full path or by its failure. The first track whose every leg
+    /// is complete, or `None` when the first `motion_attempts` tracks with pending
+    /// transits all fail (the search then runs again and, seeing those failures in the
+    /// cache, finds other orders or tracks).
+    pub fn complete_transits(&self, state: &PlanState) -> Option<(Track, Vec<Arc<Leg>>)> {
+        let mut attempts = 0;
+        for &track in state.tracks.iter() {
+            if attempts >= self.config.motion_attempts {
+                return None;
+            }
+            let (Ok(legs), _) = self.verify(track, &state.steps) else {
+                continue;
+            };
+            if legs.iter().all(|l| l.pending_transit.is_none()) {
+                return Some((track, legs));
+            }
+            attempts += 1;
+            let mut ok = true;
+            for (j, leg) in legs.iter().enumerate() {
+                let Some(at) = leg.pending_transit else {
+                    continue;
+                };
+                let cell = self.cell_for(&state.steps, j);
+                let hold = self.hold(track, &state.steps[j - 1].after);
+                let rrt = RrtConfig {
+                    seed: self.config.rrt.seed.wrapping_add(j as u64),
+                    ..self.config.rrt.clone()
+                };
+                let lift = leg.path[..at].to_vec();
+                let down = leg.path[at..].to_vec();
+                let result = connect(&cell, self.gripper, &hold, lift, vec![down], &rrt)
+                    .map(|path| {
+                        Arc::new(Leg {
+                            kind: LegKind::PickAndPlace,
+                            path,
+                            pending_transit: None,
+                        })
+                    })
+                    .map_err(LegFailure::Motion);
+                ok &= result.is_ok();
+                let key: LegKey = (
+                    track,
+                    state.steps[..=j]
+                        .iter()
+                        .map(|p| (p.bend, p.direction))
+                        .collect(),
+                    false,
+                );
+                self.cache.lock().expect("cache lock").insert(key, result);
+                if !ok {
+                    break;
+                }
+            }
+            if ok {
+                let (Ok(legs), _) = self.verify(track, &state.steps) else {
+                    continue;
+                };
+                return Some((track, legs));
+            }
+        }
+        None
     }
 
     fn leg(
@@ -486,14 +588,16 @@ impl<'a> PlanChecker<'a> {
                 alive.push(t);
                 continue;
             }
-            let (r, fresh) = self.verify(t, &steps);
+            let (r, _) = self.verify(t, &steps);
             match r {
                 Ok(_) => {
                     found = true;
                     alive.push(t);
                 }
                 Err((leg, f)) => {
-                    if fresh {
+                    // Counted whether planned now or found in the cache, so the
+                    // answer for a prefix does not depend on what was planned before.
+                    if matches!(f, LegFailure::Motion(_)) {
                         attempts += 1;
                     }
                     if let LegFailure::Motion(m) = f

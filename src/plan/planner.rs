@@ -2,7 +2,7 @@
 //! composed → the `Plan` document.
 
 use super::document::*;
-use super::motion_level::{Blocked, LegKind, MotionConfig, PlanChecker, PlanState};
+use super::motion_level::{Blocked, Leg, LegKind, MotionConfig, PlanChecker, PlanState, Track};
 use super::{Step, pick_and_places, regrasp_then_travel};
 use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{Vec3, deviation};
@@ -15,6 +15,7 @@ use crate::sim::Simulator;
 use crate::wire::Segment;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Which end of the curve the robot holds.
@@ -131,7 +132,35 @@ fn plan_holding(
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
     let set = fc.built.bend_set.clone();
     phases.insert("bend set".into(), t.elapsed().as_secs_f64());
+    let desired = thin(&oriented.points, DESIRED_POINTS);
+    let input = Input {
+        source: curve.source.clone(),
+        point_count: curve.points.len(),
+        tolerance: settings.tolerance,
+        fit_error: fc.simplified.max_deviation,
+        held_end: end,
+        polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
+        desired: desired.iter().map(|&p| arr(p)).collect(),
+    };
+    let mut plan = plan_bend_set(&set, input, machine, cell_file, settings, progress)?;
+    for (k, v) in phases {
+        plan.stats.phase_seconds.insert(k, v);
+    }
+    Ok(plan)
+}
 
+/// Plans a bend set directly; `input` describes the curve it came from.
+pub fn plan_bend_set(
+    set: &BendSet,
+    input: Input,
+    machine: &Machine,
+    cell_file: &CellFile,
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Plan> {
+    let set = set.clone();
+    let d = set.wire_diameter;
+    let mut phases = BTreeMap::new();
     let t = Instant::now();
     let sim = Simulator::new(machine.clone(), d);
     let cell = cell_file.build(machine);
@@ -151,59 +180,73 @@ fn plan_holding(
         set.bends.len(),
         checker.track_count()
     ));
-    let limits = Limits {
-        time: Some(settings.time_limit),
-        nodes: None,
-        cancel: None,
-    };
-    let (answer, stats) = if settings.best {
-        let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
-        let many = search_best(&checker, &limits, &cost);
-        let answer = match many.solutions.last() {
-            Some(s) => Answer::Found {
-                order: s.order.clone(),
-                choices: s.choices.clone(),
-            },
-            None if many.complete => Answer::NoOrder {
-                blocked: vec![BTreeMap::new(); set.bends.len()],
-                examples: vec![None; set.bends.len()],
-            },
-            None => Answer::LimitReached,
+    // Lazy motion: the search plans pick-and-place transits only for a complete order;
+    // a transit that fails is cached as a failure and the search runs again.
+    let deadline = Instant::now() + settings.time_limit;
+    let mut trie = PrefixTrie::default();
+    let mut stats = crate::search::Stats::default();
+    let mut completed = None;
+    let answer = loop {
+        let limits = Limits {
+            time: Some(deadline.saturating_duration_since(Instant::now())),
+            nodes: None,
+            cancel: None,
         };
-        (answer, many.stats)
-    } else {
-        let out = search(&checker, &limits, &mut PrefixTrie::default());
-        (out.answer, out.stats)
+        let (answer, round) = if settings.best {
+            let cost =
+                |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
+            let many = search_best(&checker, &limits, &cost);
+            let answer = match many.solutions.last() {
+                Some(s) => Answer::Found {
+                    order: s.order.clone(),
+                    choices: s.choices.clone(),
+                },
+                None if many.complete => Answer::NoOrder {
+                    blocked: vec![BTreeMap::new(); set.bends.len()],
+                    examples: vec![None; set.bends.len()],
+                },
+                None => Answer::LimitReached,
+            };
+            (answer, many.stats)
+        } else {
+            let out = search(&checker, &limits, &mut trie);
+            (out.answer, out.stats)
+        };
+        stats.nodes += round.nodes;
+        stats.checks += round.checks;
+        stats.trie_prunes += round.trie_prunes;
+        let Answer::Found { order, .. } = &answer else {
+            break answer;
+        };
+        let mut state = checker.initial();
+        for &b in order {
+            state = checker
+                .check(&state, b)
+                .map_err(|r| {
+                    crate::Error::Invalid(format!(
+                        "internal: the found order does not re-check at bend {}: {r}",
+                        b + 1
+                    ))
+                })?
+                .0;
+        }
+        progress("planning the transits of the order found");
+        if let Some(legs) = checker.complete_transits(&state) {
+            completed = Some((state, legs));
+            break answer;
+        }
+        if Instant::now() >= deadline {
+            break Answer::LimitReached;
+        }
     };
     phases.insert("search".into(), t.elapsed().as_secs_f64());
 
     let t = Instant::now();
     progress("assembling the plan");
-    let desired = thin(&oriented.points, DESIRED_POINTS);
-    let input = Input {
-        source: curve.source.clone(),
-        point_count: curve.points.len(),
-        tolerance: settings.tolerance,
-        fit_error: fc.simplified.max_deviation,
-        held_end: end,
-        polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
-        desired: desired.iter().map(|&p| arr(p)).collect(),
-    };
-    let (status, state, blocked) = match &answer {
-        Answer::Found { order, .. } => {
-            let mut state = checker.initial();
-            for &b in order {
-                state = checker
-                    .check(&state, b)
-                    .map_err(|r| {
-                        crate::Error::Invalid(format!(
-                            "internal: the found order does not re-check at bend {}: {r}",
-                            b + 1
-                        ))
-                    })?
-                    .0;
-            }
-            (Status::Planned, state, None)
+    let (status, state, legs, blocked) = match &answer {
+        Answer::Found { .. } => {
+            let (state, legs) = completed.take().expect("a found order has its transits");
+            (Status::Planned, state, Some(legs), None)
         }
         Answer::NoOrder { blocked, examples } => {
             let (state, bend, reason) = longest_start(&checker);
@@ -218,6 +261,7 @@ fn plan_holding(
             (
                 Status::NoPlan,
                 state,
+                None,
                 Some(BlockedReport {
                     bend,
                     reason,
@@ -230,6 +274,7 @@ fn plan_holding(
             (
                 Status::LimitReached,
                 state,
+                None,
                 Some(BlockedReport {
                     bend,
                     reason: format!(
@@ -244,7 +289,7 @@ fn plan_holding(
         }
     };
     let mut plan = assemble(
-        &checker, &state, machine, cell_file, &set, input, status, blocked,
+        &checker, &state, legs, machine, cell_file, &set, input, status, blocked,
     );
     plan.stats.prefixes = stats.nodes;
     plan.stats.checks = stats.checks;
@@ -316,6 +361,7 @@ fn punch_travel(a: f64, b: f64) -> f64 {
 fn assemble(
     checker: &PlanChecker,
     state: &PlanState,
+    legs: Option<(Track, Vec<Arc<Leg>>)>,
     machine: &Machine,
     cell_file: &CellFile,
     set: &BendSet,
@@ -350,11 +396,6 @@ fn assemble(
         });
         park_before = park;
     }
-    let legs = if status == Status::Planned {
-        checker.legs(state)
-    } else {
-        None
-    };
     let limits = &checker.cell.arm.limits;
     let mut motions = Vec::new();
     let mut grasp = None;
