@@ -10,6 +10,7 @@ mod plan;
 mod reach;
 mod search;
 mod simulate;
+mod view;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -44,6 +45,8 @@ enum Command {
     Demo(demo::Args),
     /// Re-validate a plan.json independently: bends, trajectories, limits, final shape.
     Check(check::Args),
+    /// Write the 3D viewer page (plan.html) of a plan.json.
+    View(view::Args),
     /// Simulate the bends of a curve or bend set in an order, printing machine angles.
     Simulate(simulate::Args),
 }
@@ -68,6 +71,7 @@ pub fn run() -> ExitCode {
         Command::Plan(args) => plan::run(args),
         Command::Demo(args) => demo::run(args),
         Command::Check(args) => check::run(args),
+        Command::View(args) => view::run(args),
     };
     match result {
         Ok(code) => code,

@@ -7,7 +7,7 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
-use wirebend::export::{ScriptHooks, bends_csv, machine_program, plan_json, urscript};
+use wirebend::export::{ScriptHooks, bends_csv, machine_program, plan_json, urscript, viewer_html};
 use wirebend::plan::document::{Plan, Status};
 use wirebend::plan::motion_level::LegKind;
 use wirebend::plan::planner::{HoldChoice, Settings, plan};
@@ -138,6 +138,7 @@ fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_file(&dir.join("plan.json"), &plan_json(plan))?;
     write_file(&dir.join("bends.csv"), &bends_csv(plan))?;
+    write_file(&dir.join("plan.html"), &viewer_html(plan)?)?;
     if plan.status == Status::Planned {
         write_file(&dir.join("machine.txt"), &machine_program(plan))?;
         write_file(&dir.join("robot.script"), &urscript(plan, hooks)?)?;

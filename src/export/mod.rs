@@ -3,9 +3,11 @@
 
 pub mod machine_program;
 pub mod urscript;
+pub mod viewer;
 
 pub use machine_program::machine_program;
 pub use urscript::{ScriptHooks, urscript};
+pub use viewer::viewer_html;
 
 use crate::plan::document::Plan;
 

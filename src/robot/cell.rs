@@ -222,6 +222,15 @@ impl Cell {
             .collect()
     }
 
+    /// Every robot part (links and gripper) placed in the world at `q`: for viewers.
+    pub fn placed_robot(&self, q: &Joints, gripper: &HandE) -> Vec<(&'static str, Shape)> {
+        let frames = self.frames(q);
+        self.robot_parts(gripper)
+            .iter()
+            .map(|p| (p.name, p.shape.placed(&frames[p.link])))
+            .collect()
+    }
+
     /// The TCP (grasp frame) in the world.
     pub fn tcp(&self, q: &Joints) -> Frame {
         self.base.then(&self.arm.fk(q)).then(&HandE::tcp())

@@ -1,0 +1,412 @@
+//! plan.html: one self-contained page (no network, no third-party code) that shows the
+//! cell and plays the plan. The page's WebGL2 code is `viewer.js`, included at build
+//! time; this module bakes the plan into a compact scene the page draws directly:
+//! static solids, a timeline of keyframes (robot parts, punch, which wire shape and its
+//! pose), the wire shapes (straight, partly bent during each bend, after each bend).
+
+use crate::collide::Shape;
+use crate::geom::{Frame, Vec3};
+use crate::machine::Machine;
+use crate::plan::document::{Plan, Status, vec3};
+use crate::robot::{CellFile, HandE, Joints};
+use crate::sim::Simulator;
+use crate::wire::WireState;
+use serde::Serialize;
+use std::f64::consts::TAU;
+
+/// Keyframes per second of plan time.
+const RATE: f64 = 15.0;
+/// Partial shapes shown while each bend winds.
+const BEND_STAGES: usize = 6;
+/// Chord error of the wire tubes drawn (m).
+const WIRE_CHORD: f64 = 0.4e-3;
+
+#[derive(Serialize)]
+struct Solid {
+    name: String,
+    /// "box" (half extents) or "cylinder" (radius, radius, half height), along `m`'s z.
+    kind: &'static str,
+    /// Column-major 4×4 pose (m).
+    m: [f64; 16],
+    size: [f64; 3],
+}
+
+#[derive(Serialize)]
+struct Keyframe {
+    t: f64,
+    /// Robot capsules: a, b, radius (m, world).
+    capsules: Vec<[f64; 7]>,
+    /// Gripper solids.
+    gripper: Vec<Solid>,
+    punch: [f64; 16],
+    wire: usize,
+    /// Wire coordinates → world.
+    wire_pose: [f64; 16],
+    step: Option<usize>,
+}
+
+#[derive(Serialize)]
+struct StepInfo {
+    t: f64,
+    title: String,
+    lines: Vec<String>,
+}
+
+#[derive(Serialize)]
+struct Scene {
+    status: String,
+    headline: String,
+    blocked: Option<String>,
+    /// The blocking bend's point (world), to mark.
+    blocked_at: Option<[f64; 3]>,
+    solids: Vec<Solid>,
+    punch_size: [f64; 3],
+    wires: Vec<Vec<[f32; 3]>>,
+    wire_radius: f64,
+    /// The desired curve in wire coordinates (drawn with each keyframe's wire pose).
+    desired: Vec<[f32; 3]>,
+    keyframes: Vec<Keyframe>,
+    steps: Vec<StepInfo>,
+    duration: f64,
+    /// Where the camera looks first: the bender frame's origin (m, world).
+    focus: [f64; 3],
+}
+
+fn mat(f: &Frame) -> [f64; 16] {
+    let c = f.rot.to_cols_array();
+    [
+        c[0], c[1], c[2], 0.0, c[3], c[4], c[5], 0.0, c[6], c[7], c[8], 0.0, f.pos.x, f.pos.y,
+        f.pos.z, 1.0,
+    ]
+}
+
+fn solid(name: &str, s: &Shape) -> Option<Solid> {
+    match *s {
+        Shape::Box { pose, half } => Some(Solid {
+            name: name.into(),
+            kind: "box",
+            m: mat(&pose),
+            size: half.to_array(),
+        }),
+        Shape::Cylinder {
+            pose,
+            radius,
+            half_height,
+        } => Some(Solid {
+            name: name.into(),
+            kind: "cylinder",
+            m: mat(&pose),
+            size: [radius, radius, half_height],
+        }),
+        Shape::Capsule { .. } => None,
+    }
+}
+
+fn points(w: &WireState) -> Vec<[f32; 3]> {
+    w.chain
+        .sample_points(WIRE_CHORD)
+        .into_iter()
+        .map(|p| [p.x as f32, p.y as f32, p.z as f32])
+        .collect()
+}
+
+fn lerp_q(t: &[f64], q: &[[f64; 6]], at: f64) -> Joints {
+    let k = t.partition_point(|&x| x <= at).clamp(1, t.len().max(2) - 1);
+    if t.len() < 2 {
+        return q[0];
+    }
+    let (t0, t1) = (t[k - 1], t[k]);
+    let u = if t1 > t0 {
+        ((at - t0) / (t1 - t0)).clamp(0.0, 1.0)
+    } else {
+        1.0
+    };
+    std::array::from_fn(|i| q[k - 1][i] + u * (q[k][i] - q[k - 1][i]))
+}
+
+/// The page for `plan`, or an error when the plan's machine or cell cannot be rebuilt.
+pub fn viewer_html(plan: &Plan) -> crate::Result<String> {
+    let scene = scene(plan)?;
+    let json = serde_json::to_string(&scene).expect("a scene serialises");
+    // Inside a <script> element only "</" could end it early.
+    let json = json.replace("</", "<\\/");
+    Ok(format!(
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>wirebend plan — {title}</title>\n<style>{css}</style></head>\n<body>\n{body}\n<script>const SCENE = {json};</script>\n<script>{js}</script>\n</body></html>\n",
+        title = html_escape(&plan.input.source),
+        css = include_str!("viewer.css"),
+        body = include_str!("viewer_body.html"),
+        js = include_str!("viewer.js"),
+    ))
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn scene(plan: &Plan) -> crate::Result<Scene> {
+    let machine = Machine::from_toml(&plan.machine.to_toml(), "the plan's machine")?;
+    let cell_file = CellFile::from_toml(&plan.cell.to_toml(), "the plan's cell")?;
+    let cell = cell_file.build(&machine);
+    let set = &plan.bend_set;
+    set.validate()?;
+    let gripper = HandE::closed_on(set.wire_diameter);
+    let sim = Simulator::new(machine.clone(), set.wire_diameter);
+    let cumulative = set.cumulative_rotations();
+    let orbit = machine.centre_distance();
+    let punch_at = |angle: f64| {
+        let p = cell
+            .machine_pose
+            .point(Vec3::new(orbit * angle.cos(), orbit * angle.sin(), 0.0));
+        mat(&Frame::new(cell.machine_pose.rot, p))
+    };
+    let solids: Vec<Solid> = cell
+        .solids
+        .iter()
+        .filter(|(n, _)| n != "punch roller")
+        .filter_map(|(n, s)| solid(n, s))
+        .collect();
+
+    // Wire shapes: straight, then per step the partial winds and the result.
+    let mut wires = Vec::new();
+    let mut state = WireState::straight(set);
+    wires.push(points(&state));
+    let mut after_index = vec![0usize];
+    let mut stage_index = Vec::new();
+    for step in &plan.sequence {
+        let Some(b) = set.bends.get(step.bend) else {
+            return Err(crate::Error::Invalid(format!(
+                "the plan's sequence names bend {}, which the set does not have",
+                step.bend + 1
+            )));
+        };
+        let mut stages = Vec::new();
+        for k in 1..BEND_STAGES {
+            let f = k as f64 / BEND_STAGES as f64;
+            let partial = state.with_bend(
+                b.s,
+                cumulative[step.bend],
+                b.angle * f,
+                b.lift,
+                set.bend_radius,
+            );
+            stages.push(wires.len());
+            wires.push(points(&partial));
+        }
+        let o = sim
+            .apply(
+                &state,
+                set,
+                step.bend,
+                cumulative[step.bend],
+                step.direction,
+            )
+            .map_err(|e| {
+                crate::Error::Invalid(format!(
+                    "bend {} cannot be re-simulated: {e}",
+                    step.bend + 1
+                ))
+            })?;
+        state = o.state;
+        stages.push(wires.len());
+        after_index.push(wires.len());
+        wires.push(points(&state));
+        stage_index.push(stages);
+    }
+
+    let zero = machine.punch.zero_deg.to_radians();
+    let speed = machine.drive.punch_speed_deg_per_s.to_radians();
+    let to_wire = plan.grasp.as_ref().map(|g| g.tcp_in_wire.inverse());
+    let mut keyframes = Vec::new();
+    let mut steps = Vec::new();
+    let mut t0 = 0.0;
+    let robot_at = |q: &Joints| {
+        let parts = cell.placed_robot(q, &gripper);
+        let mut capsules = Vec::new();
+        let mut grip = Vec::new();
+        for (name, s) in parts {
+            match s {
+                Shape::Capsule { a, b, radius } => {
+                    capsules.push([a.x, a.y, a.z, b.x, b.y, b.z, radius])
+                }
+                other => grip.extend(solid(name, &other)),
+            }
+        }
+        (capsules, grip)
+    };
+    let mut last_q: Option<Joints> = None;
+    let planned = plan.status == Status::Planned && !plan.motions.is_empty();
+    let mut park = zero;
+    for k in 0..=plan.sequence.len() {
+        // The motion into step k (or the retreat after the last).
+        if planned && let (Some(m), Some(to_wire)) = (plan.motions.get(k), to_wire.as_ref()) {
+            let d = m.t.last().copied().unwrap_or(0.0);
+            let count = ((d * RATE).ceil() as usize).max(1);
+            for i in 0..=count {
+                let at = d * i as f64 / count as f64;
+                let q = lerp_q(&m.t, &m.q, at);
+                let (capsules, gripper) = robot_at(&q);
+                keyframes.push(Keyframe {
+                    t: t0 + at,
+                    capsules,
+                    gripper,
+                    punch: punch_at(park),
+                    wire: after_index[m.bends_done.min(after_index.len() - 1)],
+                    wire_pose: mat(&cell.tcp(&q).then(to_wire)),
+                    step: m.into_step,
+                });
+                last_q = Some(q);
+            }
+            t0 += d;
+        }
+        let Some(step) = plan.sequence.get(k) else {
+            break;
+        };
+        // The bend: punch to its start, winding, back to where it waits.
+        let b = &set.bends[step.bend];
+        let travel = |a: f64, c: f64| (a - c).abs() / speed;
+        let (approach, wind, back) = (
+            travel(park, step.punch_start),
+            travel(step.punch_start, step.punch_end),
+            travel(step.punch_end, step.punch_park),
+        );
+        steps.push(StepInfo {
+            t: t0,
+            title: format!("{}. bend {}", k + 1, step.bend + 1),
+            lines: vec![
+                format!(
+                    "θ {:.1}°, rotation {:.1}°, {:?}",
+                    b.angle.to_degrees(),
+                    b.rotation.to_degrees(),
+                    step.direction
+                ),
+                format!(
+                    "at s = {:.1} mm; plate {:.2}°",
+                    b.s * 1e3,
+                    step.plate_angle.to_degrees()
+                ),
+                format!(
+                    "punch {:.2}° → {:.2}°, parks at {:.2}°",
+                    step.punch_start.to_degrees(),
+                    step.punch_end.to_degrees(),
+                    step.punch_park.to_degrees()
+                ),
+                format!(
+                    "motor {} → {} steps",
+                    step.motor_start_steps, step.motor_end_steps
+                ),
+            ],
+        });
+        let (capsules, gripper) = last_q.map(|q| robot_at(&q)).unwrap_or_default();
+        let stages = &stage_index[k];
+        let mut frame = |t: f64, punch: f64, wire: usize| {
+            keyframes.push(Keyframe {
+                t,
+                capsules: capsules.clone(),
+                gripper: gripper
+                    .iter()
+                    .map(|s| Solid {
+                        name: s.name.clone(),
+                        kind: s.kind,
+                        m: s.m,
+                        size: s.size,
+                    })
+                    .collect(),
+                punch: punch_at(punch.rem_euclid(TAU)),
+                wire,
+                wire_pose: mat(&step.placement),
+                step: Some(k),
+            });
+        };
+        let before = after_index[k];
+        frame(t0, park, before);
+        frame(t0 + approach, step.punch_start, before);
+        for (i, &w) in stages.iter().enumerate() {
+            let f = (i + 1) as f64 / stages.len() as f64;
+            frame(
+                t0 + approach + wind * f,
+                step.punch_start + (step.punch_end - step.punch_start) * f,
+                w,
+            );
+        }
+        frame(
+            t0 + approach + wind + back,
+            step.punch_park,
+            after_index[k + 1],
+        );
+        t0 += approach + wind + back;
+        park = step.punch_park;
+    }
+    if keyframes.is_empty() {
+        keyframes.push(Keyframe {
+            t: 0.0,
+            capsules: Vec::new(),
+            gripper: Vec::new(),
+            punch: punch_at(zero),
+            wire: 0,
+            wire_pose: mat(&Frame::IDENTITY),
+            step: None,
+        });
+    }
+    let (blocked, blocked_at) = match &plan.blocked {
+        Some(b) => {
+            let at = set.bends.get(b.bend).map(|bend| {
+                let pose = plan
+                    .sequence
+                    .last()
+                    .map(|s| s.placement)
+                    .unwrap_or(Frame::IDENTITY);
+                pose.point(state.frame_at(bend.s).pos).to_array()
+            });
+            (
+                Some(format!("bend {} is blocked: {}", b.bend + 1, b.reason)),
+                at,
+            )
+        }
+        None => (None, None),
+    };
+    let headline = match plan.status {
+        Status::Planned => format!(
+            "{} bends · {} pulls, {} pick-and-places · cycle {:.1} s · shape within {:.2} mm",
+            plan.sequence.len(),
+            plan.stats.pulls,
+            plan.stats.pick_and_places,
+            plan.stats.cycle_time,
+            plan.final_shape.deviation_max * 1e3
+        ),
+        Status::NoPlan => format!(
+            "no plan exists · {} of {} bends can be made in the longest start",
+            plan.sequence.len(),
+            set.bends.len()
+        ),
+        Status::LimitReached => "no plan found within the time limit".into(),
+    };
+    Ok(Scene {
+        status: format!("{:?}", plan.status),
+        headline,
+        blocked,
+        blocked_at,
+        solids,
+        punch_size: [
+            machine.side_radius(),
+            machine.side_radius(),
+            machine.roller_half_height(),
+        ],
+        wires,
+        wire_radius: set.wire_diameter / 2.0,
+        desired: plan
+            .input
+            .desired
+            .iter()
+            .map(|p| {
+                let v = vec3(p);
+                [v.x as f32, v.y as f32, v.z as f32]
+            })
+            .collect(),
+        duration: t0,
+        focus: cell.machine_pose.pos.to_array(),
+        keyframes,
+        steps,
+    })
+}

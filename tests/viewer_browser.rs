@@ -1,0 +1,155 @@
+//! The viewer page in a real browser: headless Chromium opens plan.html, the page must
+//! set its ready flag after the first frame with no JavaScript error, and its screenshot
+//! must show the scene (not blank) with the wire's colour in it. Without Chromium the
+//! test says it was skipped, unless WIREBEND_REQUIRE_BROWSER is set (CI sets it).
+mod common;
+use common::{stderr, stdout, temp_file, wirebend};
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn chromium() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("WIREBEND_CHROMIUM") {
+        return Some(PathBuf::from(p));
+    }
+    ["chromium", "chromium-browser", "google-chrome"]
+        .iter()
+        .find(|name| {
+            Command::new(name)
+                .arg("--version")
+                .output()
+                .is_ok_and(|o| o.status.success())
+        })
+        .map(PathBuf::from)
+}
+
+fn browser(chrome: &Path, args: &[&str], page: &Path, hash: &str) -> std::process::Output {
+    let url = format!("file://{}{hash}", page.display());
+    Command::new(chrome)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--use-angle=swiftshader",
+            "--enable-unsafe-swiftshader",
+            "--window-size=1280,800",
+            "--virtual-time-budget=10000",
+            "--hide-scrollbars",
+        ])
+        .args(args)
+        .arg(url)
+        .output()
+        .expect("chromium runs")
+}
+
+fn assert_page_runs(chrome: &Path, page: &Path) -> String {
+    let dom = browser(chrome, &["--dump-dom"], page, "");
+    let html = String::from_utf8_lossy(&dom.stdout).into_owned();
+    let body = html
+        .split("<body")
+        .nth(1)
+        .unwrap_or("")
+        .split('>')
+        .next()
+        .unwrap_or("");
+    assert!(
+        body.contains("data-ready=\"1\""),
+        "the page never drew its first frame: <body{body}>\n{}",
+        String::from_utf8_lossy(&dom.stderr)
+    );
+    assert!(
+        !body.contains("data-errors"),
+        "JavaScript errors: {}",
+        html.split("id=\"errors\">")
+            .nth(1)
+            .unwrap_or("")
+            .split('<')
+            .next()
+            .unwrap_or("")
+    );
+    html
+}
+
+#[test]
+fn the_demo_page_draws_the_cell_and_the_wire() {
+    let Some(chrome) = chromium() else {
+        assert!(
+            std::env::var_os("WIREBEND_REQUIRE_BROWSER").is_none(),
+            "WIREBEND_REQUIRE_BROWSER is set but no chromium was found"
+        );
+        eprintln!("skipped: no chromium found (set WIREBEND_CHROMIUM to its path)");
+        return;
+    };
+    let dir = std::env::temp_dir().join(format!("wirebend-view-{}", std::process::id()));
+    let o = wirebend(&["demo", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let page = dir.join("plan.html");
+    let html = assert_page_runs(&chrome, &page);
+    assert!(html.contains("1. bend "), "the step list is filled");
+
+    // Mid-plan (#t=30: the robot holds the wire in the machine), as in the README.
+    let shot = dir.join("shot.png");
+    let s = browser(
+        &chrome,
+        &[&format!("--screenshot={}", shot.display())],
+        &page,
+        "#t=30",
+    );
+    assert!(
+        shot.is_file(),
+        "no screenshot: {}",
+        String::from_utf8_lossy(&s.stderr)
+    );
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&shot).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    let channels = info.color_type.samples();
+    let pixels: Vec<[u8; 3]> = buf[..info.buffer_size()]
+        .chunks(channels)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect();
+    let background = [237i32, 241, 244];
+    let drawn = pixels
+        .iter()
+        .filter(|p| {
+            (0..3)
+                .map(|i| (p[i] as i32 - background[i]).abs())
+                .sum::<i32>()
+                > 30
+        })
+        .count();
+    // The wire is magenta (0.9, 0.1, 0.55), shaded: red well above green, blue between.
+    let wire = pixels
+        .iter()
+        .filter(|p| {
+            let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
+            r > 80 && r > 3 * g && b > 2 * g && b < r
+        })
+        .count();
+    let total = pixels.len();
+    assert!(drawn * 4 > total, "only {drawn} of {total} pixels drawn");
+    assert!(wire > 30, "only {wire} wire-coloured pixels");
+    if std::env::var_os("UPDATE_SCREENSHOT").is_some() {
+        std::fs::copy(
+            &shot,
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/demo.png"),
+        )
+        .unwrap();
+    }
+    eprintln!("{drawn} of {total} pixels drawn, {wire} wire pixels");
+
+    // A failed plan: the page shows the last feasible state and names the blocking bend.
+    let curve = temp_file(
+        "u-turn-view.csv",
+        "0,0,0\n60,0,0\n60,25,0\n35,25,0\n35,0,0\n35,0,25\n",
+    );
+    let failed = dir.join("failed");
+    let o = wirebend(&[
+        "plan",
+        curve.to_str().unwrap(),
+        "-o",
+        failed.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let html = assert_page_runs(&chrome, &failed.join("plan.html"));
+    assert!(html.contains("is blocked:"), "the blocking bend is named");
+}
