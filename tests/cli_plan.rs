@@ -181,3 +181,23 @@ fn the_pentagon_programs_match_their_snapshots() {
         );
     }
 }
+
+#[test]
+fn figures_show_each_bend_and_each_step() {
+    let dir = out_dir("figures");
+    let o = wirebend(&["plan", "examples/pentagon.csv", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let f = wirebend(&["figures", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(f.status.code(), Some(0), "{}", stderr(&f));
+    let curve = std::fs::read_to_string(dir.join("curve.svg")).unwrap();
+    let sequence = std::fs::read_to_string(dir.join("sequence.svg")).unwrap();
+    assert!(curve.starts_with("<svg") && curve.trim_end().ends_with("</svg>"));
+    // Four bend labels, one panel and one red mark per step.
+    assert_eq!(curve.matches("font-weight=\"bold\"").count(), 4);
+    assert_eq!(sequence.matches("<rect").count(), 4);
+    assert_eq!(sequence.matches("fill=\"#d00\"").count(), 4);
+    // A plan that does not parse is an error, not a figure.
+    let bad = temp_file("not-a-plan.json", "{\"format\": 1}");
+    let f = wirebend(&["figures", bad.to_str().unwrap()]);
+    assert_eq!(f.status.code(), Some(1));
+}

@@ -25,6 +25,71 @@ pub struct PlanArgs {
     pub time_limit: f64,
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Write a plot of the random sets' plan times (median and max per n) as SVG.
+    #[arg(long)]
+    pub svg: Option<std::path::PathBuf>,
+}
+
+/// Median and max plan time per bend count, on a log scale, with the 1 s budget line.
+fn plot(rows: &[(usize, f64, f64)]) -> String {
+    use std::fmt::Write;
+    let (w, h, left, bottom) = (520.0, 300.0, 60.0, 40.0);
+    let (lo, hi) = (1.0f64.log10(), 100_000f64.log10());
+    let y = |ms: f64| h - bottom - (ms.max(1.0).log10() - lo) / (hi - lo) * (h - bottom - 20.0);
+    let x = |i: usize| left + 30.0 + i as f64 * 70.0;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" font-family=\"sans-serif\" font-size=\"11\">"
+    );
+    let _ = writeln!(
+        s,
+        "<text x=\"{left}\" y=\"14\">full plan time per random set (ms, log scale): median (bar) and max (tick); dashed: 1 s</text>"
+    );
+    for ms in [1.0, 10.0, 100.0, 1000.0, 10000.0, 100000.0] {
+        let _ = writeln!(
+            s,
+            "<line x1=\"{left}\" x2=\"{}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#eee\"/><text x=\"4\" y=\"{:.1}\">{ms}</text>",
+            w - 10.0,
+            y(ms),
+            y(ms),
+            y(ms) + 4.0
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<line x1=\"{left}\" x2=\"{}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#c00\" stroke-dasharray=\"4 3\"/>",
+        w - 10.0,
+        y(1000.0),
+        y(1000.0)
+    );
+    for (i, (n, median, max)) in rows.iter().enumerate() {
+        if median.is_finite() {
+            let _ = writeln!(
+                s,
+                "<rect x=\"{:.1}\" y=\"{:.1}\" width=\"36\" height=\"{:.1}\" fill=\"#1f5fbf\"/>",
+                x(i) - 18.0,
+                y(*median),
+                h - bottom - y(*median)
+            );
+            let _ = writeln!(
+                s,
+                "<line x1=\"{:.1}\" x2=\"{:.1}\" y1=\"{:.1}\" y2=\"{:.1}\" stroke=\"#333\" stroke-width=\"2\"/>",
+                x(i) - 18.0,
+                x(i) + 18.0,
+                y(*max),
+                y(*max)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">n = {n}</text>",
+            x(i),
+            h - bottom + 16.0
+        );
+    }
+    s.push_str("</svg>\n");
+    s
 }
 
 const BUNDLED: [&str; 4] = ["square.csv", "pentagon.csv", "polygon3d.csv", "arch.json"];
@@ -76,6 +141,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         "\nrandom sets (θ up to {:.0}°, {} per n, seed {}; limit {:.0} s)\n",
         args.max_angle, args.sets, args.seed, args.time_limit
     );
+    let mut rows = Vec::new();
     println!("| n | planned | no plan | limit | median (ms) | max (ms) |");
     println!("|---|---|---|---|---|---|");
     for n in 3..=8 {
@@ -110,10 +176,13 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             }
         }
         let max = times.iter().copied().fold(0.0, f64::max);
-        println!(
-            "| {n} | {planned} | {none} | {limit} | {:.1} | {max:.1} |",
-            median(&mut times)
-        );
+        let med = median(&mut times);
+        println!("| {n} | {planned} | {none} | {limit} | {med:.1} | {max:.1} |");
+        rows.push((n, med, max));
+    }
+    if let Some(path) = &args.svg {
+        super::common::write_file(path, &plot(&rows))?;
+        println!("\nwrote {}", path.display());
     }
     Ok(ExitCode::SUCCESS)
 }

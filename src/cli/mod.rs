@@ -5,6 +5,7 @@ mod bendset;
 mod check;
 mod common;
 mod demo;
+mod figures;
 mod machine;
 mod plan;
 mod reach;
@@ -45,6 +46,8 @@ enum Command {
     Demo(demo::Args),
     /// Re-validate a plan.json independently: bends, trajectories, limits, final shape.
     Check(check::Args),
+    /// Write SVG figures of a plan: the curve with its bends, the wire after each bend.
+    Figures(figures::Args),
     /// Write the 3D viewer page (plan.html) of a plan.json.
     View(view::Args),
     /// Simulate the bends of a curve or bend set in an order, printing machine angles.
@@ -72,6 +75,7 @@ pub fn run() -> ExitCode {
         Command::Demo(args) => demo::run(args),
         Command::Check(args) => check::run(args),
         Command::View(args) => view::run(args),
+        Command::Figures(args) => figures::run(args),
     };
     match result {
         Ok(code) => code,

@@ -1,6 +1,7 @@
 //! Plan → files: the plan JSON, the LRA table, the robot's URScript program and the
 //! bending machine's program. Exporters read only the `Plan` document.
 
+pub mod figures;
 pub mod machine_program;
 pub mod urscript;
 pub mod viewer;

@@ -1,0 +1,36 @@
+use super::common::write_file;
+use anyhow::{Context, Result};
+use std::path::PathBuf;
+use std::process::ExitCode;
+use wirebend::export::figures::{curve_figure, sequence_figure};
+use wirebend::plan::verify::parse;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A plan written by `wirebend plan` (plan.json).
+    pub plan: PathBuf,
+    /// Output directory (default: next to the plan).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let text = std::fs::read_to_string(&args.plan)
+        .with_context(|| format!("cannot read {}", args.plan.display()))?;
+    let plan = parse(&text, &args.plan.display().to_string())?;
+    let dir = args.output.unwrap_or_else(|| {
+        args.plan
+            .parent()
+            .map(|p| p.to_path_buf())
+            .unwrap_or_default()
+    });
+    std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    write_file(&dir.join("curve.svg"), &curve_figure(&plan))?;
+    write_file(&dir.join("sequence.svg"), &sequence_figure(&plan))?;
+    println!(
+        "wrote {} and {}",
+        dir.join("curve.svg").display(),
+        dir.join("sequence.svg").display()
+    );
+    Ok(ExitCode::SUCCESS)
+}
