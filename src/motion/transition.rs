@@ -141,13 +141,15 @@ pub fn transition(
         path.extend(twist.into_iter().skip(1));
         return Ok(path);
     }
-    let (lift, descents) = lift_and_descents(cell, gripper, hold, start, from, to)?;
+    let (lift, descents) = lift_and_descents(cell, gripper, hold, start, from, to, false)?;
     connect(cell, gripper, hold, lift, descents, rrt)
 }
 
 /// The straight parts of a pick-and-place: the lift out of the rollers from `start`,
 /// and every clean straight descent into the next placement (each from `LIFT` above,
-/// one per IK branch). The transit between them is [`connect`]'s.
+/// one per IK branch). The transit between them is [`connect`]'s. With `nearest_only`
+/// the postures are tried nearest the lift's top first (in joint space) and only the
+/// first clean descent is returned.
 pub fn lift_and_descents(
     cell: &Cell,
     gripper: &HandE,
@@ -155,6 +157,7 @@ pub fn lift_and_descents(
     start: &Joints,
     from: &Frame,
     to: &Frame,
+    nearest_only: bool,
 ) -> Result<(Vec<Joints>, Vec<Vec<Joints>>), TransitionFailure> {
     let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
     let tcp_from = from.then(&hold.tcp_in_wire);
@@ -165,7 +168,9 @@ pub fn lift_and_descents(
         None => Ok(()),
         Some(c) => Err(contact_text(&c)),
     };
-    let (step, reach, max_joint) = (1e-3, 0.7, 0.1);
+    // Lift and descent are pure translations of the TCP and the wire it holds, so a
+    // 2 mm step moves no wire point more than 2 mm.
+    let (step, reach, max_joint) = (2e-3, 0.7, 0.1);
     let up = Vec3::new(0.0, 0.0, LIFT);
     let lifted_from = Frame::new(tcp_from.rot, tcp_from.pos + up);
     let lifted_to = Frame::new(tcp_to.rot, tcp_to.pos + up);
@@ -196,7 +201,16 @@ pub fn lift_and_descents(
     let mut last_failure = None;
     // One posture per IK branch: 2π twins place every link alike, and the transit
     // samples joints within (−π, π] anyway.
-    for q in cell.ik_tcp_branches(&tcp_to) {
+    let mut postures = cell.ik_tcp_branches(&tcp_to);
+    if nearest_only {
+        postures.sort_by(|a, b| {
+            super::joint_distance(a, &top).total_cmp(&super::joint_distance(b, &top))
+        });
+    }
+    for q in postures {
+        if nearest_only && !descents.is_empty() {
+            break;
+        }
         match linear_move(
             &cell.arm,
             &q,

@@ -358,6 +358,7 @@ impl<'a> PlanChecker<'a> {
             start,
             from,
             &placed.placement,
+            true,
         ) {
             Ok((lift, descents)) => {
                 let top = *lift.last().expect("a move has samples");
