@@ -141,7 +141,7 @@ function main() {
   }
 
   // Camera: orbit about a target.
-  const cam = { yaw: -0.75, pitch: 0.55, dist: 0.8, target: [SCENE.focus[0] - 0.1, SCENE.focus[1] - 0.05, SCENE.focus[2] + 0.05] };
+  const cam = { yaw: -1.25, pitch: 0.32, dist: 0.75, target: [SCENE.focus[0] - 0.1, SCENE.focus[1] - 0.05, SCENE.focus[2] + 0.05] };
   function viewMatrix() {
     const cp = Math.cos(cam.pitch), eye = [cam.target[0] + cam.dist * cp * Math.cos(cam.yaw), cam.target[1] + cam.dist * cp * Math.sin(cam.yaw), cam.target[2] + cam.dist * Math.sin(cam.pitch)];
     let f = cam.target.map((t, i) => t - eye[i]); const fl = Math.hypot(...f); f = f.map((x) => x / fl);
