@@ -149,10 +149,13 @@ fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
 fn print_summary(plan: &Plan, dir: &Path) {
     let set = &plan.bend_set;
     println!(
-        "bend set: {} bends (RDP fit error {:.3} mm), holding the {:?} end",
+        "bend set: {} bends (RDP fit error {:.3} mm), the robot holding the curve's {}",
         set.bends.len(),
         plan.input.fit_error * 1e3,
-        plan.input.held_end
+        match plan.input.held_end {
+            wirebend::plan::document::HeldEnd::Start => "start",
+            wirebend::plan::document::HeldEnd::End => "end (the curve reversed)",
+        }
     );
     let order: Vec<String> = plan
         .sequence

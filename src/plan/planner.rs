@@ -92,9 +92,19 @@ pub fn plan(
         HoldChoice::End => &[HeldEnd::End],
         HoldChoice::Auto => &[HeldEnd::Start, HeldEnd::End],
     };
+    // The time limit covers every end tried.
+    let deadline = Instant::now() + settings.time_limit;
     let mut last = None;
     for &end in ends {
-        let p = plan_holding(curve, machine, cell_file, settings, end, progress)?;
+        let left = deadline.saturating_duration_since(Instant::now());
+        if left.is_zero() && last.is_some() {
+            break;
+        }
+        let settings = Settings {
+            time_limit: left,
+            ..settings.clone()
+        };
+        let p = plan_holding(curve, machine, cell_file, &settings, end, progress)?;
         if p.status == Status::Planned {
             return Ok(p);
         }
