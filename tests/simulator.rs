@@ -267,3 +267,46 @@ fn feasible_orders_reach_the_forward_model() {
         "only {feasible} of {cases} random sets were feasible"
     );
 }
+
+/// The punch's way to its start: from the die side it reaches the free flange at first
+/// contact; from its zero opposite the die it would have to cross the wire.
+#[test]
+fn the_punch_path_to_the_start_is_checked_against_the_placed_wire() {
+    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let set = set_of(
+        vec![Bend {
+            s: 0.15,
+            angle: FRAC_PI_2,
+            rotation: 0.0,
+            lift: 0.0,
+        }],
+        0.25,
+    );
+    let straight = WireState::straight(&set);
+    let o = sim
+        .apply(&straight, &set, 0, 0.0, Direction::Positive)
+        .unwrap();
+    let start = o.machine.punch_start;
+    let (lo, _) = Machine::default().punch_limits();
+    assert!(
+        sim.punch_path_clear(&straight, &o.placement, lo, start)
+            .is_ok()
+    );
+    assert!(
+        sim.punch_path_clear(&straight, &o.placement, start - 0.05, start)
+            .is_ok()
+    );
+    let zero = Machine::default().punch.zero_deg.to_radians();
+    assert_eq!(
+        sim.punch_path_clear(&straight, &o.placement, zero, start),
+        Err(Infeasible::PunchPathBlocked {
+            from: zero,
+            to: start
+        })
+    );
+    // Past the contact, the punch would be inside the flange.
+    assert!(
+        sim.punch_path_clear(&straight, &o.placement, start + 0.2, start)
+            .is_err()
+    );
+}

@@ -29,12 +29,19 @@ pub fn machine_program(plan: &Plan) -> String {
     );
     let _ = writeln!(
         out,
-        "# A STEP runs: punch from where it waits to start, start to end (the bend), end to park; then the machine replies DONE <step>."
+        "# READY k: turn the punch to where step k starts from (its park angle). STEP k: from there to start, start to end (the bend), end back to park. Each replies DONE <command>."
     );
     let _ = writeln!(out, "ZERO angle={:.3} steps=0", m.punch.zero_deg);
     let speed = m.drive.punch_speed_deg_per_s;
     for (k, s) in plan.sequence.iter().enumerate() {
         let b = &plan.bend_set.bends[s.bend];
+        let _ = writeln!(
+            out,
+            "READY {} angle={:.3} steps={}",
+            k + 1,
+            s.punch_park.to_degrees(),
+            steps(plan, s.punch_park)
+        );
         let _ = writeln!(
             out,
             "STEP {} bend={} direction={} bend_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}",

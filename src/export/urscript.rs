@@ -164,6 +164,14 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
         );
         let tcp: Vec<Vec3> = motion.q.iter().map(|q| arm.fk(q).pos).collect();
         let n = motion.q.len();
+        let ready = |o: &mut String, k: usize| {
+            if let (Some(at), Some(step)) = (motion.punch_ready_at, motion.into_step)
+                && at == k
+            {
+                let _ = writeln!(o, "  wb_machine(\"READY {}\")", step + 1);
+            }
+        };
+        ready(&mut o, 0);
         for k in 1..n {
             let dt = (motion.t[k] - motion.t[k - 1]).max(1e-3);
             let lead = (0..6)
@@ -187,6 +195,7 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
                 "  movej({}, a={a:.3}, v={v:.4}, r={r:.5})",
                 joints(&motion.q[k])
             );
+            ready(&mut o, k);
         }
         if let Some(step) = motion.into_step {
             let s = &plan.sequence[step];

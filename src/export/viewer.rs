@@ -243,15 +243,21 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         if planned && let (Some(m), Some(to_wire)) = (plan.motions.get(k), to_wire.as_ref()) {
             let d = m.t.last().copied().unwrap_or(0.0);
             let count = ((d * RATE).ceil() as usize).max(1);
+            let ready_time = m
+                .punch_ready_at
+                .and_then(|i| m.t.get(i).copied())
+                .unwrap_or(f64::INFINITY);
+            let next_park = plan.sequence.get(k).map_or(park, |s| s.punch_park);
             for i in 0..=count {
                 let at = d * i as f64 / count as f64;
                 let q = lerp_q(&m.t, &m.q, at);
+                let punch = if at >= ready_time { next_park } else { park };
                 let (capsules, gripper) = robot_at(&q);
                 keyframes.push(Keyframe {
                     t: t0 + at,
                     capsules,
                     gripper,
-                    punch: punch_at(park),
+                    punch: punch_at(punch),
                     wire: after_index[m.bends_done.min(after_index.len() - 1)],
                     wire_pose: mat(&cell.tcp(&q).then(to_wire)),
                     step: m.into_step,
@@ -266,6 +272,8 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         // The bend: punch to its start, winding, back to where it waits.
         let b = &set.bends[step.bend];
         let travel = |a: f64, c: f64| (a - c).abs() / speed;
+        // The punch is already where this bend starts from (it moved during the leg).
+        park = step.punch_park;
         let (approach, wind, back) = (
             travel(park, step.punch_start),
             travel(step.punch_start, step.punch_end),

@@ -122,6 +122,9 @@ pub struct Motion {
     pub bends_done: usize,
     /// The step this motion leads into (absent for the retreat).
     pub into_step: Option<usize>,
+    /// The waypoint after which the punch moves to where the next bend starts (the wire
+    /// is out of the machine, or already pulled into place); absent for the retreat.
+    pub punch_ready_at: Option<usize>,
     /// Times (s, from the motion's start) and joint positions (rad).
     pub t: Vec<f64>,
     pub q: Vec<[f64; 6]>,

@@ -91,6 +91,9 @@ pub struct Leg {
     /// A pick-and-place whose transit is not planned yet: it goes between
     /// `path[i - 1]` (the lift's top) and `path[i]` (the chosen descent's top).
     pub pending_transit: Option<usize>,
+    /// A pick-and-place's lift top (index into `path`): from there the wire is out of
+    /// the machine and the punch may move to the next bend's start.
+    pub lift_top: Option<usize>,
 }
 
 /// Why a track cannot make a leg.
@@ -248,14 +251,17 @@ impl<'a> PlanChecker<'a> {
         }
     }
 
-    /// The cell as the robot meets it moving into placement `j`: the punch at its zero
-    /// for the first, otherwise parked after the previous bend.
+    /// The cell as the robot meets it moving into placement `j`. Before the first
+    /// placement the punch has moved from its zero to where bend `j` starts (less the
+    /// clearance) while the wire was out; later, it moves from where it parked after the
+    /// previous bend to there during the leg, so both positions are obstacles.
     fn cell_for(&self, steps: &[Arc<Placed>], j: usize) -> Cell {
+        let ready = steps[j].machine.park_angle(self.config.park_clearance);
         if j == 0 {
-            self.cell.clone()
+            self.cell.with_punch_at(ready)
         } else {
-            self.cell
-                .with_punch_at(steps[j - 1].machine.park_angle(self.config.park_clearance))
+            let parked = steps[j - 1].machine.park_angle(self.config.park_clearance);
+            self.cell.with_punches_at(&[parked, ready])
         }
     }
 
@@ -284,6 +290,7 @@ impl<'a> PlanChecker<'a> {
                 kind: LegKind::Retreat,
                 path,
                 pending_transit: None,
+                lift_top: None,
             }));
         }
         let placed = &steps[j];
@@ -318,6 +325,7 @@ impl<'a> PlanChecker<'a> {
                 kind: LegKind::Approach,
                 path,
                 pending_transit: None,
+                lift_top: None,
             }));
         };
         if cell.ik_tcp(&tcp).is_empty() {
@@ -327,7 +335,32 @@ impl<'a> PlanChecker<'a> {
         let pull = steps[..j].iter().all(|p| placed.bend < p.bend);
         let hold_prev = self.hold(track, &steps[j - 1].after);
         let mut failure = None;
-        if pull {
+        // In a pull the wire stays in the rollers, so the punch turns from where it
+        // parked to the next start with the wire there.
+        let parked = steps[j - 1].machine.park_angle(self.config.park_clearance);
+        let in_bender = self.cell.machine_pose.inverse().then(&placed.placement);
+        let punch_clear = pull
+            && self
+                .sim
+                .punch_path_clear(
+                    &placed.before,
+                    &in_bender,
+                    parked,
+                    placed.machine.punch_start,
+                )
+                .is_ok();
+        if pull && !punch_clear {
+            failure = Some(TransitionFailure {
+                grasp: track.grasp,
+                phase: Phase::Pull,
+                why: format!(
+                    "after pulling, the punch cannot turn from {:.1}° to its start {:.1}° past the wire",
+                    parked.to_degrees(),
+                    placed.machine.punch_start.to_degrees()
+                ),
+            });
+        }
+        if punch_clear {
             match transition(
                 &cell,
                 self.gripper,
@@ -343,6 +376,7 @@ impl<'a> PlanChecker<'a> {
                         kind: LegKind::Pull,
                         path,
                         pending_transit: None,
+                        lift_top: None,
                     }));
                 }
                 Err(f) => failure = Some(f),
@@ -375,6 +409,7 @@ impl<'a> PlanChecker<'a> {
                     kind: LegKind::PickAndPlace,
                     path,
                     pending_transit: Some(at),
+                    lift_top: Some(at - 1),
                 }))
             }
             Err(f) => Err(LegFailure::Motion(failure.unwrap_or(f))),
@@ -418,6 +453,7 @@ impl<'a> PlanChecker<'a> {
                             kind: LegKind::PickAndPlace,
                             path,
                             pending_transit: None,
+                            lift_top: Some(at - 1),
                         })
                     })
                     .map_err(LegFailure::Motion);

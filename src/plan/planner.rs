@@ -309,6 +309,13 @@ pub fn plan_bend_set(
     Ok(plan)
 }
 
+/// Where path waypoint `i` landed in the timed waypoints (repeated points are dropped
+/// by the timing).
+fn waypoint_index(path: &[crate::robot::Joints], timed: &[[f64; 6]], i: usize) -> usize {
+    let q = path[i.min(path.len() - 1)];
+    timed.iter().position(|t| *t == q).unwrap_or(0)
+}
+
 /// Greedy: from the straight wire, keep making the first feasible bend in free-end-first
 /// order. The state reached, the first bend it cannot make next, and why.
 fn longest_start(checker: &PlanChecker) -> (PlanState, usize, Option<Blocked>) {
@@ -381,12 +388,11 @@ fn assemble(
 ) -> Plan {
     let speed = machine.drive.punch_speed_deg_per_s.to_radians();
     let clearance = machine.punch.clearance_deg.to_radians();
-    let zero = machine.punch.zero_deg.to_radians();
     let mut sequence = Vec::new();
-    let mut park_before = zero;
     for p in &state.steps {
         let park = p.machine.park_angle(clearance);
-        let travel = punch_travel(park_before, p.machine.punch_start)
+        // The punch reaches `park` (where this bend starts from) while the robot moves.
+        let travel = punch_travel(park, p.machine.punch_start)
             + punch_travel(p.machine.punch_start, p.machine.punch_end)
             + punch_travel(p.machine.punch_end, park);
         sequence.push(PlanStep {
@@ -404,7 +410,6 @@ fn assemble(
             motor_end_steps: p.machine.motor_end_steps,
             duration: travel / speed,
         });
-        park_before = park;
     }
     let limits = &checker.cell.arm.limits;
     let mut motions = Vec::new();
@@ -423,8 +428,17 @@ fn assemble(
         for (k, leg) in legs.iter().enumerate() {
             // One sample per waypoint: each segment is a rest-to-rest trapezoid.
             let traj = time_parameterise_smooth(&leg.path, limits, CORNER);
+            let punch_ready_at = match leg.kind {
+                LegKind::Approach => Some(0),
+                LegKind::Pull => Some(traj.q.len() - 1),
+                LegKind::PickAndPlace => {
+                    leg.lift_top.map(|i| waypoint_index(&leg.path, &traj.q, i))
+                }
+                LegKind::Retreat => None,
+            };
             motions.push(Motion {
                 kind: leg.kind,
+                punch_ready_at,
                 bends_done: k.min(state.steps.len()),
                 into_step: (leg.kind != LegKind::Retreat).then_some(k),
                 t: traj.t,

@@ -99,6 +99,17 @@ pub fn verify(plan: &Plan) -> Report {
             step.direction,
         ) {
             Ok(o) => {
+                // After a pull the wire is in the rollers while the punch turns from
+                // where it parked to this bend's start.
+                let pulled = plan.motions.get(k).is_some_and(|m| m.kind == LegKind::Pull);
+                if k > 0 && pulled {
+                    let parked = plan.sequence[k - 1].punch_park;
+                    if let Err(e) =
+                        sim.punch_path_clear(before, &o.placement, parked, o.machine.punch_start)
+                    {
+                        v.push(format!("{label}: {e}"));
+                    }
+                }
                 let placement = cell.machine_pose.then(&o.placement);
                 if !frames_close(&placement, &step.placement) {
                     v.push(format!(
@@ -271,13 +282,16 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         let start_z = cell.tcp(&motion.q[0]).pos.z;
         let end_z = cell.tcp(motion.q.last().expect("not empty")).pos.z;
         let base_z = start_z.min(end_z);
-        let punch_cell;
-        let cell_now = if m == 0 {
-            cell
-        } else {
-            punch_cell = cell.with_punch_at(plan.sequence[m - 1].punch_park);
-            &punch_cell
-        };
+        // The punch waits where it parked after the previous bend, and moves to where
+        // the next starts from during the motion: both are obstacles throughout.
+        let mut punches = Vec::new();
+        if m > 0 {
+            punches.push(plan.sequence[m - 1].punch_park);
+        }
+        if let Some(next) = plan.sequence.get(m) {
+            punches.push(next.punch_park);
+        }
+        let cell_now = &cell.with_punches_at(&punches);
         let pass_line = (motion.kind == LegKind::Pull)
             .then(|| {
                 let first = wire.segments.first()?;

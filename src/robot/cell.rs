@@ -163,6 +163,25 @@ impl Cell {
         cell
     }
 
+    /// The cell with the punch at each of `angles` at once: a conservative stand-in for a
+    /// punch that moves between them while the robot moves.
+    pub fn with_punches_at(&self, angles: &[f64]) -> Cell {
+        let Some((&first, rest)) = angles.split_first() else {
+            return self.clone();
+        };
+        let mut cell = self.with_punch_at(first);
+        let Some(punch) = cell.solids.iter().position(|(n, _)| n == "punch roller") else {
+            return cell;
+        };
+        for &a in rest {
+            let moved = self.with_punch_at(a);
+            let (name, shape) = moved.solids[punch].clone();
+            cell.solids.push((name, shape));
+            cell.solid_bounds.push(Bounded::new(shape));
+        }
+        cell
+    }
+
     fn robot_parts(&self, gripper: &HandE) -> Vec<RobotPart> {
         let mut parts: Vec<RobotPart> = self
             .arm

@@ -209,6 +209,52 @@ impl Simulator {
         )
     }
 
+    /// Whether the punch can turn from `from` to `to` (physical angles, rad; it cannot
+    /// pass the die, so it turns through the angles between them) with the wire placed
+    /// by `placement` (wire → bender frame), touching it at most at `to`, its first
+    /// contact. The path is sampled every 0.1 mm of punch travel, the punch tested
+    /// `collision_shrink` thinner as everywhere.
+    pub fn punch_path_clear(
+        &self,
+        wire: &WireState,
+        placement: &Frame,
+        from: f64,
+        to: f64,
+    ) -> Result<(), Infeasible> {
+        let reach = self.rho - self.machine.collision_shrink();
+        let (inner, outer) = (self.c - reach, self.c + reach);
+        let near: Vec<[Vec2; 2]> = in_slab(&wire.segments, placement, self.half_height)
+            .into_iter()
+            .filter(|[a, b]| {
+                // Segments wholly inside or outside the punch's ring cannot meet it.
+                let far = a.length().max(b.length());
+                let d =
+                    crate::geom::point_segment_distance(Vec3::ZERO, a.extend(0.0), b.extend(0.0));
+                far >= inner && d <= outer
+            })
+            .collect();
+        if near.is_empty() {
+            return Ok(());
+        }
+        let steps = ((to - from).abs() * self.c / 0.1e-3).ceil().max(1.0) as usize;
+        for k in 0..steps {
+            let psi = from + (to - from) * k as f64 / steps as f64;
+            let p = Vec2::new(self.c * psi.cos(), self.c * psi.sin());
+            for [a, b] in &near {
+                let ab = *b - *a;
+                let t = if ab.length_squared() > 0.0 {
+                    ((p - *a).dot(ab) / ab.length_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                if (*a + ab * t).distance(p) < reach {
+                    return Err(Infeasible::PunchPathBlocked { from, to });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Punch travel limits in the canonical frame for a direction (rad).
     fn canonical_limits(&self, direction: Direction) -> (f64, f64) {
         let (lo, hi) = self.machine.punch_limits();

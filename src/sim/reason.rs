@@ -39,6 +39,9 @@ pub enum Infeasible {
     PunchRange { needed: f64, limit: f64 },
     /// The wire (at arc length `s`) hits a named machine part, a roller or the table.
     Collision { phase: Phase, part: String, s: f64 },
+    /// The punch cannot turn from where it waits to its start without hitting the wire
+    /// (physical angles, rad).
+    PunchPathBlocked { from: f64, to: f64 },
     /// The free part (at `s_free`) passes through the held part (at `s_held`).
     SelfIntersection {
         phase: Phase,
@@ -58,6 +61,7 @@ impl Infeasible {
             Infeasible::PunchRange { .. } => "punch range",
             Infeasible::Collision { .. } => "collision",
             Infeasible::SelfIntersection { .. } => "wire through itself",
+            Infeasible::PunchPathBlocked { .. } => "punch path blocked",
         }
     }
 }
@@ -99,6 +103,12 @@ impl fmt::Display for Infeasible {
                 f,
                 "wire hits the {part} {phase} the bend (at s = {:.1} mm)",
                 s * 1e3
+            ),
+            Infeasible::PunchPathBlocked { from, to } => write!(
+                f,
+                "the punch cannot turn from where it waits ({:.2}°) to its start ({:.2}°) without hitting the placed wire",
+                from.to_degrees(),
+                to.to_degrees()
             ),
             Infeasible::SelfIntersection {
                 phase,
