@@ -4,9 +4,8 @@
 //! plan from it must pass the independent check.
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use wirebend::bend::forward_chain;
 use wirebend::machine::Machine;
-use wirebend::plan::document::{HeldEnd, Input, Status, arr};
+use wirebend::plan::document::{Input, Status};
 use wirebend::plan::experiment::experiment_set;
 use wirebend::plan::motion_level::{MotionConfig, PlanChecker};
 use wirebend::plan::planner::{Settings, default_rrt, plan_bend_set};
@@ -46,20 +45,7 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
         compared += 1;
 
         // The full plan (with its transits) passes the independent check.
-        let desired: Vec<[f64; 3]> = forward_chain(&set)
-            .sample_points(1e-4)
-            .into_iter()
-            .map(arr)
-            .collect();
-        let input = Input {
-            source: format!("case {case}"),
-            point_count: desired.len(),
-            tolerance: 1e-3,
-            fit_error: 0.0,
-            held_end: HeldEnd::Start,
-            polyline: Vec::new(),
-            desired,
-        };
+        let input = Input::of_bend_set(&set, &format!("case {case}"));
         let plan = plan_bend_set(
             &set,
             input,

@@ -3,9 +3,8 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
-use wirebend::bend::forward_chain;
 use wirebend::machine::Machine;
-use wirebend::plan::document::{HeldEnd, Input, Status, arr};
+use wirebend::plan::document::{Input, Status};
 use wirebend::plan::experiment::experiment_set;
 use wirebend::plan::planner::{HoldChoice, Settings, plan, plan_bend_set};
 use wirebend::robot::CellFile;
@@ -152,20 +151,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             else {
                 continue;
             };
-            let desired: Vec<[f64; 3]> = forward_chain(&set)
-                .sample_points(1e-4)
-                .into_iter()
-                .map(arr)
-                .collect();
-            let input = Input {
-                source: format!("random set, n = {n}"),
-                point_count: desired.len(),
-                tolerance: 1e-3,
-                fit_error: 0.0,
-                held_end: HeldEnd::Start,
-                polyline: Vec::new(),
-                desired,
-            };
+            let input = Input::of_bend_set(&set, &format!("random set, n = {n}"));
             let t = Instant::now();
             let p = plan_bend_set(&set, input, &machine, &cell, &settings, &quiet)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);

@@ -37,6 +37,12 @@ pub struct Hold<'a> {
 }
 
 impl Hold<'_> {
+    /// The held wire resting in the rollers: tested against the robot only, since its
+    /// contacts with the machine are the simulator's.
+    pub fn in_rollers(&self) -> HeldWire<'_> {
+        self.held(false, None)
+    }
+
     fn held(&self, against_cell: bool, pass_line: Option<(Vec3, Vec3)>) -> HeldWire<'_> {
         HeldWire {
             segments: self.segments,

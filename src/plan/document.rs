@@ -72,6 +72,27 @@ pub struct Input {
     pub desired: Vec<[f64; 3]>,
 }
 
+impl Input {
+    /// For a bend set planned directly (no curve file): the desired shape is the set's
+    /// own forward model.
+    pub fn of_bend_set(set: &BendSet, source: &str) -> Input {
+        let desired: Vec<[f64; 3]> = crate::bend::forward_chain(set)
+            .sample_points(1e-4)
+            .into_iter()
+            .map(arr)
+            .collect();
+        Input {
+            source: source.into(),
+            point_count: desired.len(),
+            tolerance: 1e-3,
+            fit_error: 0.0,
+            held_end: HeldEnd::Start,
+            polyline: Vec::new(),
+            desired,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanStep {

@@ -293,21 +293,11 @@ impl<'a> PlanChecker<'a> {
                 lift_top: None,
             }));
         }
+        // `pose` has already checked the gripper, IK and the arm at this placement.
         let placed = &steps[j];
         let cell = self.cell_for(steps, j);
         let hold = self.hold(track, &placed.before);
         let tcp = placed.placement.then(&hold.tcp_in_wire);
-        let in_rollers = crate::robot::HeldWire {
-            segments: hold.segments,
-            radius: hold.radius,
-            to_tcp: hold.tcp_in_wire.inverse(),
-            grip_s: hold.grip_s,
-            against_cell: false,
-            pass_line: None,
-        };
-        if let Some(c) = cell.gripper_contact(&tcp, self.gripper, Some(&in_rollers)) {
-            return Err(LegFailure::GripperCollides(c));
-        }
         let Some(start) = start else {
             let Some((_, q)) = cell
                 .ik_tcp_labelled(&tcp)
@@ -316,9 +306,6 @@ impl<'a> PlanChecker<'a> {
             else {
                 return Err(LegFailure::NoIk);
             };
-            if let Some(c) = cell.collides(&q, self.gripper, Some(&in_rollers)) {
-                return Err(LegFailure::ArmCollides(c));
-            }
             let path = descend(&cell, self.gripper, &hold, &q, &placed.placement)
                 .map_err(LegFailure::Motion)?;
             return Ok(Arc::new(Leg {
@@ -328,9 +315,6 @@ impl<'a> PlanChecker<'a> {
                 lift_top: None,
             }));
         };
-        if cell.ik_tcp(&tcp).is_empty() {
-            return Err(LegFailure::NoIk);
-        }
         let from = &steps[j - 1].placement;
         let pull = steps[..j].iter().all(|p| placed.bend < p.bend);
         let hold_prev = self.hold(track, &steps[j - 1].after);
@@ -533,14 +517,7 @@ impl<'a> PlanChecker<'a> {
         let cell = self.cell_for(steps, j);
         let hold = self.hold(track, &placed.before);
         let tcp = placed.placement.then(&hold.tcp_in_wire);
-        let held = crate::robot::HeldWire {
-            segments: hold.segments,
-            radius: hold.radius,
-            to_tcp: hold.tcp_in_wire.inverse(),
-            grip_s: hold.grip_s,
-            against_cell: false,
-            pass_line: None,
-        };
+        let held = hold.in_rollers();
         let r = (|| {
             if let Some(c) = cell.gripper_contact(&tcp, self.gripper, Some(&held)) {
                 return Err(LegFailure::GripperCollides(c));
