@@ -79,8 +79,8 @@ fn contact_text(c: &Contact) -> String {
 
 /// Joint path of a transition. `from`/`to` are the wire's placements (wire → world) at
 /// the two bends; `pull` chooses a pull through the rollers instead of pick-and-place.
-/// The wire is tested against the cell only while out of the rollers (lift, transit,
-/// place after its first millimetres); in the rollers its contacts are the simulator's.
+/// The held wire is tested against the whole cell throughout (the rollers 0.5 mm
+/// thinner, since it rests on them); in a pull, the stretch in the roller gap is not.
 #[allow(clippy::too_many_arguments)]
 pub fn transition(
     cell: &Cell,
@@ -168,7 +168,7 @@ pub fn lift_and_descents(
     let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
     let tcp_from = from.then(&hold.tcp_in_wire);
     let tcp_to = to.then(&hold.tcp_in_wire);
-    let in_rollers = hold.held(false, None);
+    let in_rollers = hold.held(true, None);
     let free = hold.held(true, None);
     let check = |q: &Joints| match cell.collides(q, gripper, Some(&in_rollers)) {
         None => Ok(()),
@@ -322,7 +322,7 @@ fn vertical(
     let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
     let tcp = placement.then(&hold.tcp_in_wire);
     let lifted = Frame::new(tcp.rot, tcp.pos + Vec3::new(0.0, 0.0, LIFT));
-    let held = hold.held(false, None);
+    let held = hold.held(true, None);
     linear_move(
         &cell.arm,
         q,

@@ -7,7 +7,7 @@ use super::document::{Plan, Status, vec3};
 use super::motion_level::LegKind;
 use crate::geom::{Frame, Vec3, deviation};
 use crate::machine::Machine;
-use crate::motion::{LIFT, RrtConfig, edge_steps, lerp};
+use crate::motion::{RrtConfig, edge_steps, lerp};
 use crate::robot::{Cell, CellFile, HandE, HeldWire, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
@@ -279,9 +279,6 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             }
         }
         // Limits and collisions, densely.
-        let start_z = cell.tcp(&motion.q[0]).pos.z;
-        let end_z = cell.tcp(motion.q.last().expect("not empty")).pos.z;
-        let base_z = start_z.min(end_z);
         // The punch waits where it parked after the previous bend, and moves to where
         // the next starts from during the motion: both are obstacles throughout.
         let mut punches = Vec::new();
@@ -315,15 +312,14 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                     reported = true;
                     break;
                 }
-                let z = cell.tcp(&q).pos.z;
-                let free_of_rollers =
-                    motion.kind == LegKind::PickAndPlace && z - base_z >= LIFT - 1e-3;
                 let held = HeldWire {
                     segments: &wire.segments,
                     radius: wire.diameter / 2.0,
                     to_tcp,
                     grip_s: grasp.s,
-                    against_cell: free_of_rollers || pass_line.is_some(),
+                    // Everywhere against the whole cell (rollers 0.5 mm thinner, as the
+                    // wire rests on them); in a pull, not the stretch in the roller gap.
+                    against_cell: true,
                     pass_line,
                 };
                 if let Some(c) = cell_now.collides(&q, gripper, Some(&held)) {
