@@ -93,7 +93,7 @@ fn ur(name: &'static str, [d1, a2, a3, d4, d5, d6]: [f64; 6], reach: f64) -> Arm
             acceleration: [1.4; 6],
         },
         reach,
-        capsules: super::geometry::ur_capsules(a2, a3, d4, d5, d6, a2 / -0.24355),
+        capsules: super::geometry::ur_capsules(d1, a2, a3, d4, d5, d6, a2 / -0.24355),
     }
 }
 

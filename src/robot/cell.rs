@@ -476,6 +476,24 @@ mod tests {
         Cell::default_with(&Machine::default())
     }
 
+    /// Every supported arm stands free in the default cell with its arm pointing up
+    /// (the UR5e's and UR10e's scaled shoulder once reached into the table).
+    #[test]
+    fn every_arm_stands_upright_free() {
+        let up = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
+        let g = HandE::closed_on(1.6e-3);
+        for name in ["ur3e", "ur5e", "ur10e"] {
+            let mut f = super::super::CellFile {
+                robot: name.into(),
+                ..Default::default()
+            };
+            // Far enough that the larger arms clear the machine.
+            f.machine.position_mm[0] = 1500.0;
+            let c = f.build(&Machine::default());
+            assert_eq!(c.collides(&up, &g, None), None, "{name}");
+        }
+    }
+
     #[test]
     fn hand_made_configurations() {
         let c = cell();

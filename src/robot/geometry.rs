@@ -30,11 +30,23 @@ impl LinkCapsule {
     }
 }
 
-/// The capsules of a UR arm with upper arm `a2`, forearm `a3` (both negative, DH) and
-/// wrist offsets `d4`, `d5`, `d6`; `scale` grows the UR3e's radii and offsets.
-pub fn ur_capsules(a2: f64, a3: f64, d4: f64, d5: f64, d6: f64, scale: f64) -> Vec<LinkCapsule> {
+/// The capsules of a UR arm with shoulder height `d1`, upper arm `a2`, forearm `a3`
+/// (both negative, DH) and wrist offsets `d4`, `d5`, `d6`; `scale` grows the UR3e's
+/// radii and offsets.
+pub fn ur_capsules(
+    d1: f64,
+    a2: f64,
+    a3: f64,
+    d4: f64,
+    d5: f64,
+    d6: f64,
+    scale: f64,
+) -> Vec<LinkCapsule> {
     let v = |x: f64, y: f64, z: f64| Vec3::new(x, y, z);
     let k = scale;
+    // The shoulder housing reaches down toward the base, but never below the base's
+    // top: scaled naively (UR5e, UR10e) it would reach into the table.
+    let shoulder_down = (0.06 * k).min(d1 - 0.050 * k - 0.005);
     let c = |link, name, a, b, radius: f64| LinkCapsule {
         link,
         name,
@@ -48,7 +60,7 @@ pub fn ur_capsules(a2: f64, a3: f64, d4: f64, d5: f64, d6: f64, scale: f64) -> V
         c(
             1,
             "shoulder",
-            v(0.0, -0.06 * k, 0.0),
+            v(0.0, -shoulder_down, 0.0),
             v(0.0, 0.02 * k, 0.0),
             0.050,
         ),
