@@ -37,6 +37,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
         time_limit: 60.0,
         best: false,
         motion_attempts: 8,
+        grasp_spacing: 20.0,
+        roll_step: 15.0,
         output: args.output,
     };
     run_with(&curve, &options)

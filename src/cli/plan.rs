@@ -46,6 +46,12 @@ pub struct PlanOptions {
     /// Grasps tried with motion planning per prefix before it counts as blocked.
     #[arg(long, default_value_t = 8)]
     pub motion_attempts: usize,
+    /// Spacing of the grasp positions along the grip allowance (mm).
+    #[arg(long, default_value_t = 20.0)]
+    pub grasp_spacing: f64,
+    /// Step of the grasp approach directions about the wire (deg).
+    #[arg(long, default_value_t = 15.0)]
+    pub roll_step: f64,
     /// Output directory.
     #[arg(short, long, default_value = "out")]
     pub output: PathBuf,
@@ -91,6 +97,12 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     if !(curve_args.tolerance.is_finite() && curve_args.tolerance > 0.0) {
         anyhow::bail!("--tolerance must be a positive number of mm");
     }
+    if !(o.grasp_spacing.is_finite() && o.grasp_spacing >= 1.0) {
+        anyhow::bail!("--grasp-spacing must be at least 1 mm");
+    }
+    if !(o.roll_step.is_finite() && o.roll_step >= 1.0 && o.roll_step <= 360.0) {
+        anyhow::bail!("--roll-step must be between 1 and 360 degrees");
+    }
     if !(o.time_limit.is_finite() && o.time_limit > 0.0) {
         anyhow::bail!("--time-limit must be a positive number of seconds");
     }
@@ -112,6 +124,8 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
         time_limit: Duration::from_secs_f64(o.time_limit),
         best: o.best,
         motion_attempts: o.motion_attempts,
+        grasp_spacing: o.grasp_spacing * 1e-3,
+        roll_step: o.roll_step.to_radians(),
     };
     let pb = progress_bar();
     let report = |m: &str| {

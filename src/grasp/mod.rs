@@ -24,15 +24,22 @@ impl GraspSpec {
     /// Positions every 20 mm along the grip allowance, keeping the 21 mm pads on it;
     /// approaches every 15° (the authors' step); both flips.
     pub fn for_grip_allowance(grip: f64) -> Self {
+        Self::along(grip, 0.02, 15f64.to_radians())
+    }
+
+    /// Positions every `spacing` (m) along the grip allowance `grip`, from 15 mm in so the
+    /// pads stay on the straight, and approaches every `roll_step` (rad); both flips.
+    pub fn along(grip: f64, spacing: f64, roll_step: f64) -> Self {
         let margin = 0.015;
-        let count = ((grip - 2.0 * margin) / 0.02 + 1e-9).floor().max(-1.0) as i64 + 1;
+        let spacing = spacing.max(1e-4);
+        let count = ((grip - 2.0 * margin) / spacing + 1e-9).floor().max(-1.0) as i64 + 1;
         // Whole micrometres, so the positions print and compare as written.
         let positions = (0..count.max(0))
-            .map(|k| ((margin + 0.02 * k as f64) * 1e6).round() / 1e6)
+            .map(|k| ((margin + spacing * k as f64) * 1e6).round() / 1e6)
             .collect();
         GraspSpec {
             positions,
-            roll_step: 15f64.to_radians(),
+            roll_step,
             flips: true,
         }
     }

@@ -35,6 +35,9 @@ pub struct MotionConfig {
     pub motion_attempts: usize,
     /// How far the punch backs off from its first contact while the robot moves (rad).
     pub park_clearance: f64,
+    /// Grasp positions' spacing along the grip allowance (m) and approach step (rad).
+    pub grasp_spacing: f64,
+    pub roll_step: f64,
 }
 
 /// A grasp held from the first placement on, with the arm posture (IK branch label)
@@ -189,7 +192,8 @@ impl<'a> PlanChecker<'a> {
         gripper: &'a HandE,
         config: MotionConfig,
     ) -> Self {
-        let grasps = GraspSpec::for_grip_allowance(set.grip_allowance).grasps();
+        let grasps =
+            GraspSpec::along(set.grip_allowance, config.grasp_spacing, config.roll_step).grasps();
         let cumulative = set.cumulative_rotations();
         let straight = WireState::straight(set);
         let mut score: HashMap<Track, usize> = HashMap::new();

@@ -40,6 +40,9 @@ pub struct Settings {
     /// Search for the fewest pick-and-places (anytime, within the time limit).
     pub best: bool,
     pub motion_attempts: usize,
+    /// Grasp positions' spacing along the grip allowance (m) and approach step (rad).
+    pub grasp_spacing: f64,
+    pub roll_step: f64,
 }
 
 impl Default for Settings {
@@ -54,6 +57,8 @@ impl Default for Settings {
             time_limit: Duration::from_secs(60),
             best: false,
             motion_attempts: 8,
+            grasp_spacing: 0.02,
+            roll_step: 15f64.to_radians(),
         }
     }
 }
@@ -179,6 +184,8 @@ pub fn plan_bend_set(
         rrt: default_rrt(&cell, settings.seed),
         motion_attempts: settings.motion_attempts.max(1),
         park_clearance: machine.punch.clearance_deg.to_radians(),
+        grasp_spacing: settings.grasp_spacing,
+        roll_step: settings.roll_step,
     };
     progress("ranking grasps");
     let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config);
