@@ -179,3 +179,38 @@ fn smooth_timing_flows_through_dense_waypoints_and_stops_at_corners() {
         r.duration()
     );
 }
+
+mod timing_properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
+        /// Any joint path: times increase, the ends are kept, every segment's average
+        /// joint speed is within the limits, and no path is slower than rest-to-rest.
+        #[test]
+        fn smooth_timing_respects_the_limits(
+            steps in proptest::collection::vec(proptest::array::uniform6(-0.05f64..0.05), 1..60),
+        ) {
+            let arm = Arm::ur3e();
+            let mut path: Vec<Joints> = vec![[0.0; 6]];
+            for d in &steps {
+                let last = *path.last().unwrap();
+                path.push(std::array::from_fn(|i| last[i] + d[i]));
+            }
+            let smooth = time_parameterise_smooth(&path, &arm.limits, CORNER);
+            let rest = time_parameterise(&path, &arm.limits, f64::INFINITY);
+            prop_assert_eq!(smooth.q.first(), path.first());
+            prop_assert_eq!(smooth.q.last(), path.last());
+            prop_assert!(smooth.duration() <= rest.duration() + 1e-9);
+            for k in 1..smooth.t.len() {
+                let dt = smooth.t[k] - smooth.t[k - 1];
+                prop_assert!(dt > 0.0);
+                for i in 0..6 {
+                    let v = (smooth.q[k][i] - smooth.q[k - 1][i]).abs() / dt;
+                    prop_assert!(v <= arm.limits.velocity[i] * (1.0 + 1e-9));
+                }
+            }
+        }
+    }
+}
