@@ -737,4 +737,10 @@ impl Checker for PlanChecker<'_> {
         // Which grasps survive, and the arm's posture, depend on the order.
         false
     }
+
+    fn reason_depends_on_set_only(&self, reason: &Blocked) -> bool {
+        // The simulator's verdict depends only on the wire's shape, which depends only on
+        // the bends done; the punch's way after a pull is part of the motion level.
+        matches!(reason, Blocked::Bend(_))
+    }
 }

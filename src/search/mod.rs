@@ -37,6 +37,13 @@ pub trait Checker {
     /// the kinematic simulator: the wire's shape does not depend on the order). When
     /// true, a set of bends found to be a dead end is never explored again.
     fn future_depends_on_set_only(&self) -> bool;
+    /// Whether this failure would happen after any order of the same bends (it depends
+    /// only on which bends are done). A subtree that fails only for such reasons makes
+    /// its set of done bends a dead end for every order, even when other reasons (say,
+    /// the robot's motion) depend on the order.
+    fn reason_depends_on_set_only(&self, _reason: &Self::Reason) -> bool {
+        self.future_depends_on_set_only()
+    }
 }
 
 #[derive(Clone, Debug, Default)]
@@ -104,7 +111,7 @@ pub fn search<K: Checker>(
     let candidates: Vec<usize> = (0..n).rev().collect();
     let mut order = Vec::with_capacity(n);
     let mut choices = Vec::with_capacity(n);
-    let found = s.dfs(
+    let (found, _) = s.dfs(
         &checker.initial(),
         &candidates,
         0u64,
@@ -157,6 +164,8 @@ impl<K: Checker> Search<'_, K> {
     }
 
     /// Extends `order` (whose state is `state`, done set `done`) in candidate order.
+    /// Returns whether an order was found, and whether this subtree failed for set-only
+    /// reasons alone (then `done` is dead for every order).
     fn dfs(
         &mut self,
         state: &K::State,
@@ -164,25 +173,28 @@ impl<K: Checker> Search<'_, K> {
         done: u64,
         order: &mut Vec<usize>,
         choices: &mut Vec<K::Choice>,
-    ) -> bool {
+    ) -> (bool, bool) {
         if order.len() == candidates.len() {
-            return true;
+            return (true, false);
         }
         let set_memo = self.checker.future_depends_on_set_only();
+        let mut pure = true;
         for &bend in candidates {
             if done & (1 << bend) != 0 {
                 continue;
             }
             if self.out_of_budget() {
-                return false;
+                return (false, false);
             }
             order.push(bend);
             if self.trie.is_invalid(order) {
+                // Recorded earlier, possibly for a reason that depends on the order.
                 self.stats.trie_prunes += 1;
+                pure = false;
                 order.pop();
                 continue;
             }
-            if set_memo && self.dead.contains(&(done | 1 << bend)) {
+            if self.dead.contains(&(done | 1 << bend)) {
                 // Another order already reached this set of bends and found no way on.
                 self.stats.dead_set_prunes += 1;
                 order.pop();
@@ -194,6 +206,7 @@ impl<K: Checker> Search<'_, K> {
             self.stats.checks += 1;
             match self.checker.check(state, bend) {
                 Err(reason) => {
+                    pure &= self.checker.reason_depends_on_set_only(&reason);
                     let kind = K::reason_kind(&reason);
                     *self.stats.prunes_by_reason.entry(kind).or_default() += 1;
                     *self.blocked[bend].entry(kind).or_default() += 1;
@@ -206,24 +219,28 @@ impl<K: Checker> Search<'_, K> {
                 Ok((next, choice)) => {
                     self.stats.nodes += 1;
                     choices.push(choice);
-                    if self.dfs(&next, candidates, done | (1 << bend), order, choices) {
-                        return true;
+                    let (found, sub_pure) =
+                        self.dfs(&next, candidates, done | (1 << bend), order, choices);
+                    if found {
+                        return (true, false);
                     }
+                    pure &= sub_pure;
                     choices.pop();
                     order.pop();
                 }
             }
         }
-        if !self.stopped {
-            if set_memo {
-                self.dead.insert(done);
-            }
-            // Every extension of this prefix failed: it is invalid itself.
-            if !order.is_empty() {
-                self.trie.insert(order);
-            }
+        if self.stopped {
+            return (false, false);
         }
-        false
+        if set_memo || pure {
+            self.dead.insert(done);
+        }
+        // Every extension of this prefix failed: it is invalid itself.
+        if !order.is_empty() {
+            self.trie.insert(order);
+        }
+        (false, pure)
     }
 }
 
