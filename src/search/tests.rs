@@ -60,6 +60,11 @@ impl Checker for Precedence {
     fn future_depends_on_set_only(&self) -> bool {
         self.set_only
     }
+    /// "Too early" depends only on the bends done, "bad neighbour" on the order: the
+    /// mixed case the planner's checker is.
+    fn reason_depends_on_set_only(&self, r: &&'static str) -> bool {
+        self.set_only || *r == "too early"
+    }
 }
 
 fn random_precedence(rng: &mut Xoshiro256PlusPlus, n: usize, neighbours: bool) -> Precedence {
@@ -84,10 +89,14 @@ fn random_precedence(rng: &mut Xoshiro256PlusPlus, n: usize, neighbours: bool) -
 fn search_agrees_with_brute_force_on_random_problems() {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(21);
     let (mut found, mut none) = (0, 0);
+    let mut mixed_dead_prunes = 0;
     for case in 0..300 {
         let n = rng.random_range(2..7);
         let p = random_precedence(&mut rng, n, case % 2 == 1);
         let out = search(&p, &Limits::default(), &mut PrefixTrie::new());
+        if !p.set_only {
+            mixed_dead_prunes += out.stats.dead_set_prunes;
+        }
         let (brute, _) = brute_force(&p);
         match (&out.answer, brute) {
             (Answer::Found { order, .. }, Some(b)) => {
@@ -107,6 +116,9 @@ fn search_agrees_with_brute_force_on_random_problems() {
         }
     }
     assert!(found > 50 && none > 50, "{found} found, {none} infeasible");
+    // With order-dependent reasons too, sets that failed for set-only reasons alone are
+    // still pruned, and the answers above still equal brute force.
+    assert!(mixed_dead_prunes > 0);
 }
 
 /// Every order fails at its last bend: without a set memo the search must walk
