@@ -201,3 +201,41 @@ fn figures_show_each_bend_and_each_step() {
     let f = wirebend(&["figures", bad.to_str().unwrap()]);
     assert_eq!(f.status.code(), Some(1));
 }
+
+/// `--max-lift`: a coarse helix whose bend planes turn by 6° makes those rotations by
+/// lifting the wire (the rest by twist), and the plan still passes the check.
+#[test]
+fn rotations_by_lift_where_the_lift_is_small() {
+    let curve = temp_file(
+        "coarse-helix.csv",
+        "-100,0,0\n0,0,0\n28.2843,11.7157,4\n40,40,8\n28.2843,68.2843,12\n0,80,16\n-28.2843,68.2843,20\n",
+    );
+    let dir = out_dir("lift");
+    let o = wirebend(&[
+        "plan",
+        curve.to_str().unwrap(),
+        "--max-lift",
+        "20",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stdout(&o).contains("rotations by lift at bends"),
+        "{}",
+        stdout(&o)
+    );
+    let plan = read_plan(&dir);
+    let lifted: Vec<_> = plan
+        .sequence
+        .iter()
+        .filter(|s| s.choice == "lift")
+        .collect();
+    assert!(lifted.len() >= 2, "{} lifted", lifted.len());
+    for s in &lifted {
+        let b = &plan.bend_set.bends[s.bend];
+        assert!(b.lift != 0.0 && b.lift.abs() <= 20f64.to_radians() + 1e-12);
+    }
+    let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+}

@@ -39,6 +39,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         motion_attempts: 8,
         grasp_spacing: 20.0,
         roll_step: 15.0,
+        max_lift: None,
         output: args.output,
     };
     run_with(&curve, &options)

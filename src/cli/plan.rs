@@ -52,6 +52,10 @@ pub struct PlanOptions {
     /// Step of the grasp approach directions about the wire (deg).
     #[arg(long, default_value_t = 15.0)]
     pub roll_step: f64,
+    /// Make rotations by lifting the wire instead of twisting it where the lift needed
+    /// is at most this (deg); default: always twist.
+    #[arg(long, value_name = "DEG")]
+    pub max_lift: Option<f64>,
     /// Output directory.
     #[arg(short, long, default_value = "out")]
     pub output: PathBuf,
@@ -103,6 +107,11 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     if !(o.roll_step.is_finite() && o.roll_step >= 1.0 && o.roll_step <= 360.0) {
         anyhow::bail!("--roll-step must be between 1 and 360 degrees");
     }
+    if let Some(l) = o.max_lift
+        && !(l.is_finite() && l > 0.0 && l < 90.0)
+    {
+        anyhow::bail!("--max-lift must be between 0 and 90 degrees");
+    }
     if !(o.time_limit.is_finite() && o.time_limit > 0.0) {
         anyhow::bail!("--time-limit must be a positive number of seconds");
     }
@@ -126,6 +135,7 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
         motion_attempts: o.motion_attempts,
         grasp_spacing: o.grasp_spacing * 1e-3,
         roll_step: o.roll_step.to_radians(),
+        max_lift: o.max_lift.map(f64::to_radians),
     };
     let pb = progress_bar();
     let report = |m: &str| {
@@ -188,9 +198,20 @@ fn print_summary(plan: &Plan, dir: &Path) {
         .collect();
     match plan.status {
         Status::Planned => {
+            let lifted: Vec<String> = plan
+                .sequence
+                .iter()
+                .filter(|s| s.choice == "lift")
+                .map(|s| (s.bend + 1).to_string())
+                .collect();
             println!(
-                "order: {} (+/− = punch direction; every rotation by twist)",
-                order.join(" ")
+                "order: {} (+/− = punch direction); rotations by {}",
+                order.join(" "),
+                if lifted.is_empty() {
+                    "twist".to_string()
+                } else {
+                    format!("lift at bends {}, twist elsewhere", lifted.join(", "))
+                }
             );
             if let Some(g) = &plan.grasp {
                 println!(

@@ -43,6 +43,23 @@ pub struct Settings {
     /// Grasp positions' spacing along the grip allowance (m) and approach step (rad).
     pub grasp_spacing: f64,
     pub roll_step: f64,
+    /// Make a bend's rotation by lifting the wire instead of twisting it wherever the
+    /// lift needed is at most this (rad); `None`: always twist.
+    pub max_lift: Option<f64>,
+}
+
+/// The bend set with every rotation that can be lifted within `max_lift` made by lift,
+/// from the held end on (each lift turns the next bend's plane).
+pub fn lift_where_possible(mut set: BendSet, max_lift: f64) -> BendSet {
+    for i in 0..set.bends.len() {
+        if set.bends[i].rotation == 0.0 || set.bends[i].lift != 0.0 {
+            continue;
+        }
+        if let Ok(lifted) = crate::bend::with_lift(&set, i, max_lift) {
+            set = lifted;
+        }
+    }
+    set
 }
 
 impl Default for Settings {
@@ -59,6 +76,7 @@ impl Default for Settings {
             motion_attempts: 8,
             grasp_spacing: 0.02,
             roll_step: 15f64.to_radians(),
+            max_lift: None,
         }
     }
 }
@@ -145,7 +163,10 @@ fn plan_holding(
         "simplifying and building the bend set (holding the {end:?} end)"
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
-    let set = fc.built.bend_set.clone();
+    let set = match settings.max_lift {
+        Some(max) => lift_where_possible(fc.built.bend_set.clone(), max),
+        None => fc.built.bend_set.clone(),
+    };
     phases.insert("bend set".into(), t.elapsed().as_secs_f64());
     let desired = thin(&oriented.points, DESIRED_POINTS);
     let input = Input {
@@ -404,7 +425,11 @@ fn assemble(
             + punch_travel(p.machine.punch_end, park);
         sequence.push(PlanStep {
             bend: p.bend,
-            choice: "twist".into(),
+            choice: if set.bends[p.bend].lift != 0.0 {
+                "lift".into()
+            } else {
+                "twist".into()
+            },
             direction: p.direction,
             placement: p.placement,
             wire_before: world_points(&p.before.segments, &p.placement),
