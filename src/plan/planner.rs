@@ -88,6 +88,8 @@ pub const MEASURE_CHORD: f64 = 1e-5;
 /// Chord error of the wire shapes written into the plan (m).
 const SHAPE_CHORD: f64 = 0.5e-3;
 
+/// The planner's RRT-Connect settings. The iteration budget binds, so a plan depends on
+/// its seed and not on how busy the machine is; the time cap only guards a very slow one.
 pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
     RrtConfig {
         seed,
@@ -95,7 +97,7 @@ pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
         resolution: 2e-3,
         reach: 0.8,
         max_iterations: 5_000,
-        time: Duration::from_millis(500),
+        time: Duration::from_secs(5),
         lower: cell.arm.limits.lower.map(|v| v.max(-PI)),
         upper: cell.arm.limits.upper.map(|v| v.min(PI)),
     }
