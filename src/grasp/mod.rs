@@ -111,43 +111,52 @@ pub fn reason(
     // Grasps are independent; on two cores this halves the wall time.
     grasps
         .par_iter()
-        .map(|g| {
-            let tcp_wire = g.tcp_in_wire(wire);
-            let tcp = placement.then(&tcp_wire);
-            let held = HeldWire {
-                segments: &wire.segments,
-                radius: wire.diameter / 2.0,
-                to_tcp: tcp_wire.inverse(),
-                grip_s: g.s,
-                // Resting in the rollers: the simulator owns those contacts.
-                against_cell: false,
-                pass_line: None,
-            };
-            if let Some(c) = cell.gripper_contact(&tcp, gripper, Some(&held)) {
-                return Verdict::GripperCollides(c);
-            }
-            let branches = cell.ik_tcp_labelled(&tcp);
-            if branches.is_empty() {
-                return Verdict::NoIk;
-            }
-            let mut first = None;
-            let free: Vec<(u8, Joints)> = branches
-                .into_iter()
-                .filter(|(_, q)| match cell.collides(q, gripper, Some(&held)) {
-                    None => true,
-                    Some(c) => {
-                        first.get_or_insert(c);
-                        false
-                    }
-                })
-                .collect();
-            if free.is_empty() {
-                Verdict::ArmCollides(first.expect("some branch collided"))
-            } else {
-                Verdict::Feasible(free)
+        .map(|g| verdict(cell, gripper, wire, placement, g))
+        .collect()
+}
+
+/// One grasp's verdict for the wire placed by `placement` (wire → world).
+pub fn verdict(
+    cell: &Cell,
+    gripper: &HandE,
+    wire: &WireState,
+    placement: &Frame,
+    g: &Grasp,
+) -> Verdict {
+    let tcp_wire = g.tcp_in_wire(wire);
+    let tcp = placement.then(&tcp_wire);
+    let held = HeldWire {
+        segments: &wire.segments,
+        radius: wire.diameter / 2.0,
+        to_tcp: tcp_wire.inverse(),
+        grip_s: g.s,
+        // Resting in the rollers: the simulator owns those contacts.
+        against_cell: false,
+        pass_line: None,
+    };
+    if let Some(c) = cell.gripper_contact(&tcp, gripper, Some(&held)) {
+        return Verdict::GripperCollides(c);
+    }
+    let branches = cell.ik_tcp_labelled(&tcp);
+    if branches.is_empty() {
+        return Verdict::NoIk;
+    }
+    let mut first = None;
+    let free: Vec<(u8, Joints)> = branches
+        .into_iter()
+        .filter(|(_, q)| match cell.collides(q, gripper, Some(&held)) {
+            None => true,
+            Some(c) => {
+                first.get_or_insert(c);
+                false
             }
         })
-        .collect()
+        .collect();
+    if free.is_empty() {
+        Verdict::ArmCollides(first.expect("some branch collided"))
+    } else {
+        Verdict::Feasible(free)
+    }
 }
 
 /// Counts of a pose's verdicts, for failure reports.

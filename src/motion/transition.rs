@@ -77,6 +77,19 @@ fn contact_text(c: &Contact) -> String {
     }
 }
 
+/// A straight move's validity test: the arm, gripper and `held` wire free in `cell`,
+/// or the first contact in words.
+fn free_of<'a>(
+    cell: &'a Cell,
+    gripper: &'a HandE,
+    held: &'a HeldWire<'a>,
+) -> impl Fn(&Joints) -> Result<(), String> + Copy + 'a {
+    move |q: &Joints| match cell.collides(q, gripper, Some(held)) {
+        None => Ok(()),
+        Some(c) => Err(contact_text(&c)),
+    }
+}
+
 /// Joint path of a transition. `from`/`to` are the wire's placements (wire → world) at
 /// the two bends; `pull` chooses a pull through the rollers instead of pick-and-place.
 /// The held wire is tested against the whole cell throughout (the rollers 0.5 mm
@@ -92,7 +105,7 @@ pub fn transition(
     pull: bool,
     rrt: &RrtConfig,
 ) -> Result<Vec<Joints>, TransitionFailure> {
-    let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
+    let flange = |tcp: &Frame| cell.flange_for(tcp);
     let tcp_from = from.then(&hold.tcp_in_wire);
     let tcp_to = to.then(&hold.tcp_in_wire);
     let step = 1e-3;
@@ -111,10 +124,7 @@ pub fn transition(
         let feed = (to.point(first.a) - from.point(first.a)).dot(line_dir);
         let fed = Frame::new(from.rot, from.pos + line_dir * feed);
         let sliding = hold.held(true, Some((fed.point(first.a), line_dir)));
-        let slide_check = |q: &Joints| match cell.collides(q, gripper, Some(&sliding)) {
-            None => Ok(()),
-            Some(c) => Err(contact_text(&c)),
-        };
+        let slide_check = free_of(cell, gripper, &sliding);
         let pull_failure = |f| TransitionFailure {
             grasp: hold.grasp,
             phase: Phase::Pull,
@@ -165,15 +175,12 @@ pub fn lift_and_descents(
     to: &Frame,
     nearest_only: bool,
 ) -> Result<(Vec<Joints>, Vec<Vec<Joints>>), TransitionFailure> {
-    let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
+    let flange = |tcp: &Frame| cell.flange_for(tcp);
     let tcp_from = from.then(&hold.tcp_in_wire);
     let tcp_to = to.then(&hold.tcp_in_wire);
     let in_rollers = hold.held(true, None);
     let free = hold.held(true, None);
-    let check = |q: &Joints| match cell.collides(q, gripper, Some(&in_rollers)) {
-        None => Ok(()),
-        Some(c) => Err(contact_text(&c)),
-    };
+    let check = free_of(cell, gripper, &in_rollers);
     // Lift and descent are pure translations of the TCP and the wire it holds, so a
     // 2 mm step moves no wire point more than 2 mm.
     let (step, reach, max_joint) = (2e-3, 0.7, 0.1);
@@ -319,7 +326,7 @@ fn vertical(
     placement: &Frame,
     phase: Phase,
 ) -> Result<Vec<Joints>, TransitionFailure> {
-    let flange = |tcp: &Frame| cell.base.inverse().then(tcp).then(&HandE::tcp().inverse());
+    let flange = |tcp: &Frame| cell.flange_for(tcp);
     let tcp = placement.then(&hold.tcp_in_wire);
     let lifted = Frame::new(tcp.rot, tcp.pos + Vec3::new(0.0, 0.0, LIFT));
     let held = hold.held(true, None);
@@ -331,10 +338,7 @@ fn vertical(
         1e-3,
         0.7,
         0.1,
-        |q: &Joints| match cell.collides(q, gripper, Some(&held)) {
-            None => Ok(()),
-            Some(c) => Err(contact_text(&c)),
-        },
+        free_of(cell, gripper, &held),
     )
     .map_err(|f| TransitionFailure {
         grasp: hold.grasp,

@@ -15,7 +15,7 @@
 use super::Step;
 use crate::bend::BendSet;
 use crate::geom::Frame;
-use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally};
+use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict};
 use crate::motion::{
     Hold, Phase, RrtConfig, TransitionFailure, connect, descend, joint_distance, lift_and_descents,
     retreat, transition,
@@ -58,6 +58,8 @@ pub struct Placed {
     /// Wire coordinates → world, throughout the bend.
     pub placement: Frame,
     pub machine: MachineStep,
+    /// The cell as the robot meets it moving into this placement (`PlanChecker::cell_for`).
+    pub cell: Arc<Cell>,
 }
 
 #[derive(Clone, Debug)]
@@ -105,6 +107,8 @@ pub enum LegFailure {
     GripperCollides(Contact),
     NoIk,
     ArmCollides(Contact),
+    /// The first placement is reachable, but not collision-free in the track's posture.
+    PostureUnavailable,
     Motion(TransitionFailure),
 }
 
@@ -160,10 +164,15 @@ pub fn phase_name(p: Phase) -> &'static str {
 }
 
 type LegKey = (Track, Vec<(usize, Direction)>, bool);
+
+/// The bends (with directions) of `steps[..=j]`: what a leg's or pose's result depends on.
+fn prefix_key(steps: &[Arc<Placed>], j: usize) -> Vec<(usize, Direction)> {
+    steps[..=j].iter().map(|p| (p.bend, p.direction)).collect()
+}
 type LegResult = Result<Arc<Leg>, LegFailure>;
 /// A track's legs, or the failing leg's index and why.
 type Verified = Result<Vec<Arc<Leg>>, (usize, LegFailure)>;
-type PoseKey = (usize, Option<u8>, Vec<(usize, Direction)>);
+type PoseKey = (usize, Vec<(usize, Direction)>);
 
 /// Drop the cache when it grows past this many legs (long searches).
 const CACHE_LIMIT: usize = 200_000;
@@ -178,7 +187,7 @@ pub struct PlanChecker<'a> {
     cumulative: Vec<f64>,
     tracks: Arc<Vec<Track>>,
     cache: Mutex<HashMap<LegKey, LegResult>>,
-    poses: Mutex<HashMap<PoseKey, Result<(), LegFailure>>>,
+    poses: Mutex<HashMap<PoseKey, Verdict>>,
 }
 
 impl<'a> PlanChecker<'a> {
@@ -255,17 +264,22 @@ impl<'a> PlanChecker<'a> {
         }
     }
 
-    /// The cell as the robot meets it moving into placement `j`. Before the first
-    /// placement the punch has moved from its zero to where bend `j` starts (less the
-    /// clearance) while the wire was out; later, it moves from where it parked after the
-    /// previous bend to there during the leg, so both positions are obstacles.
-    fn cell_for(&self, steps: &[Arc<Placed>], j: usize) -> Cell {
-        let ready = steps[j].machine.park_angle(self.config.park_clearance);
-        if j == 0 {
-            self.cell.with_punch_at(ready)
-        } else {
-            let parked = steps[j - 1].machine.park_angle(self.config.park_clearance);
-            self.cell.with_punches_at(&[parked, ready])
+    /// The cell as the robot meets it moving into a placement whose bend starts from
+    /// `ready`. Before the first placement the punch has moved from its zero to there
+    /// while the wire was out; later, it moves there from `parked` (where it waited
+    /// after the previous bend) during the leg, so both positions are obstacles.
+    fn cell_for(&self, parked: Option<f64>, ready: f64) -> Cell {
+        match parked {
+            None => self.cell.with_punch_at(ready),
+            Some(parked) => self.cell.with_punches_at(&[parked, ready]),
+        }
+    }
+
+    /// The seeded RRT-Connect settings of leg `j`.
+    fn leg_rrt(&self, j: usize) -> RrtConfig {
+        RrtConfig {
+            seed: self.config.rrt.seed.wrapping_add(j as u64),
+            ..self.config.rrt.clone()
         }
     }
 
@@ -277,10 +291,7 @@ impl<'a> PlanChecker<'a> {
         start: Option<&Joints>,
         is_retreat: bool,
     ) -> LegResult {
-        let rrt = RrtConfig {
-            seed: self.config.rrt.seed.wrapping_add(j as u64),
-            ..self.config.rrt.clone()
-        };
+        let rrt = self.leg_rrt(j);
         if is_retreat {
             let last = &steps[j];
             let cell = self
@@ -299,7 +310,7 @@ impl<'a> PlanChecker<'a> {
         }
         // `pose` has already checked the gripper, IK and the arm at this placement.
         let placed = &steps[j];
-        let cell = self.cell_for(steps, j);
+        let cell = &steps[j].cell;
         let hold = self.hold(track, &placed.before);
         let tcp = placed.placement.then(&hold.tcp_in_wire);
         let Some(start) = start else {
@@ -310,7 +321,7 @@ impl<'a> PlanChecker<'a> {
             else {
                 return Err(LegFailure::NoIk);
             };
-            let path = descend(&cell, self.gripper, &hold, &q, &placed.placement)
+            let path = descend(cell, self.gripper, &hold, &q, &placed.placement)
                 .map_err(LegFailure::Motion)?;
             return Ok(Arc::new(Leg {
                 kind: LegKind::Approach,
@@ -350,7 +361,7 @@ impl<'a> PlanChecker<'a> {
         }
         if punch_clear {
             match transition(
-                &cell,
+                cell,
                 self.gripper,
                 &hold_prev,
                 start,
@@ -374,7 +385,7 @@ impl<'a> PlanChecker<'a> {
         // fix where the arm ends up); the transit between them only once a whole order
         // is found (`complete_transits`), as in lazy collision checking.
         match lift_and_descents(
-            &cell,
+            cell,
             self.gripper,
             &hold_prev,
             start,
@@ -415,7 +426,7 @@ impl<'a> PlanChecker<'a> {
             if attempts >= self.config.motion_attempts {
                 return None;
             }
-            let (Ok(legs), _) = self.verify(track, &state.steps) else {
+            let Ok(legs) = self.verify(track, &state.steps) else {
                 continue;
             };
             if legs.iter().all(|l| l.pending_transit.is_none()) {
@@ -427,15 +438,12 @@ impl<'a> PlanChecker<'a> {
                 let Some(at) = leg.pending_transit else {
                     continue;
                 };
-                let cell = self.cell_for(&state.steps, j);
+                let cell = &state.steps[j].cell;
                 let hold = self.hold(track, &state.steps[j - 1].after);
-                let rrt = RrtConfig {
-                    seed: self.config.rrt.seed.wrapping_add(j as u64),
-                    ..self.config.rrt.clone()
-                };
+                let rrt = self.leg_rrt(j);
                 let lift = leg.path[..at].to_vec();
                 let down = leg.path[at..].to_vec();
-                let result = connect(&cell, self.gripper, &hold, lift, vec![down], &rrt)
+                let result = connect(cell, self.gripper, &hold, lift, vec![down], &rrt)
                     .map(|path| {
                         Arc::new(Leg {
                             kind: LegKind::PickAndPlace,
@@ -446,21 +454,14 @@ impl<'a> PlanChecker<'a> {
                     })
                     .map_err(LegFailure::Motion);
                 ok &= result.is_ok();
-                let key: LegKey = (
-                    track,
-                    state.steps[..=j]
-                        .iter()
-                        .map(|p| (p.bend, p.direction))
-                        .collect(),
-                    false,
-                );
+                let key: LegKey = (track, prefix_key(&state.steps, j), false);
                 self.cache.lock().expect("cache lock").insert(key, result);
                 if !ok {
                     break;
                 }
             }
             if ok {
-                let (Ok(legs), _) = self.verify(track, &state.steps) else {
+                let Ok(legs) = self.verify(track, &state.steps) else {
                     continue;
                 };
                 return Some((track, legs));
@@ -476,14 +477,10 @@ impl<'a> PlanChecker<'a> {
         j: usize,
         start: Option<&Joints>,
         is_retreat: bool,
-    ) -> (LegResult, bool) {
-        let key: LegKey = (
-            track,
-            steps[..=j].iter().map(|p| (p.bend, p.direction)).collect(),
-            is_retreat,
-        );
+    ) -> LegResult {
+        let key: LegKey = (track, prefix_key(steps, j), is_retreat);
         if let Some(r) = self.cache.lock().expect("cache lock").get(&key) {
-            return (r.clone(), true);
+            return r.clone();
         }
         let t0 = std::time::Instant::now();
         let r = self.compute_leg(track, steps, j, start, is_retreat);
@@ -501,68 +498,54 @@ impl<'a> PlanChecker<'a> {
             cache.clear();
         }
         cache.insert(key, r.clone());
-        (r, false)
+        r
     }
 
     /// Whether the grasp can be taken at placement `j` at all: the gripper alone is
     /// free, and some arm posture (for the first placement, the track's own) reaches it
-    /// without collision. Cheap, cached, and checked for every placement before any
-    /// motion is planned (the paper's common-grasp filter).
+    /// without collision. Cheap, cached per grasp and prefix, and checked for every
+    /// placement before any motion is planned (the paper's common-grasp filter).
     fn pose(&self, track: Track, steps: &[Arc<Placed>], j: usize) -> Result<(), LegFailure> {
-        let key: PoseKey = (
-            track.grasp,
-            (j == 0).then_some(track.branch),
-            steps[..=j].iter().map(|p| (p.bend, p.direction)).collect(),
-        );
-        if let Some(r) = self.poses.lock().expect("pose cache").get(&key) {
-            return r.clone();
-        }
-        let placed = &steps[j];
-        let cell = self.cell_for(steps, j);
-        let hold = self.hold(track, &placed.before);
-        let tcp = placed.placement.then(&hold.tcp_in_wire);
-        let held = hold.in_rollers();
-        let r = (|| {
-            if let Some(c) = cell.gripper_contact(&tcp, self.gripper, Some(&held)) {
-                return Err(LegFailure::GripperCollides(c));
+        let key: PoseKey = (track.grasp, prefix_key(steps, j));
+        let cached = self.poses.lock().expect("pose cache").get(&key).cloned();
+        let v = cached.unwrap_or_else(|| {
+            let placed = &steps[j];
+            let v = verdict(
+                &placed.cell,
+                self.gripper,
+                &placed.before,
+                &placed.placement,
+                &self.grasps[track.grasp],
+            );
+            let mut cache = self.poses.lock().expect("pose cache");
+            if cache.len() >= CACHE_LIMIT {
+                cache.clear();
             }
-            let branches: Vec<_> = cell
-                .ik_tcp_labelled(&tcp)
-                .into_iter()
-                .filter(|(label, _)| j > 0 || *label == track.branch)
-                .collect();
-            if branches.is_empty() {
-                return Err(LegFailure::NoIk);
-            }
-            let mut first = None;
-            for (_, q) in &branches {
-                match cell.collides(q, self.gripper, Some(&held)) {
-                    None => return Ok(()),
-                    Some(c) => {
-                        first.get_or_insert(c);
-                    }
+            cache.insert(key, v.clone());
+            v
+        });
+        match v {
+            Verdict::Feasible(branches) => {
+                if j > 0 || branches.iter().any(|(label, _)| *label == track.branch) {
+                    Ok(())
+                } else {
+                    Err(LegFailure::PostureUnavailable)
                 }
             }
-            Err(LegFailure::ArmCollides(first.expect("a branch collided")))
-        })();
-        let mut cache = self.poses.lock().expect("pose cache");
-        if cache.len() >= CACHE_LIMIT {
-            cache.clear();
+            Verdict::GripperCollides(c) => Err(LegFailure::GripperCollides(c)),
+            Verdict::NoIk => Err(LegFailure::NoIk),
+            Verdict::ArmCollides(c) => Err(LegFailure::ArmCollides(c)),
         }
-        cache.insert(key, r.clone());
-        r
     }
 
     /// Every leg of `track` through `steps` (and the retreat when the order is
-    /// complete), or the index of the failing leg and why; and whether any motion was
-    /// planned afresh (for the attempt cap).
-    fn verify(&self, track: Track, steps: &[Arc<Placed>]) -> (Verified, bool) {
+    /// complete), or the index of the failing leg and why.
+    fn verify(&self, track: Track, steps: &[Arc<Placed>]) -> Verified {
         for j in 0..steps.len() {
             if let Err(f) = self.pose(track, steps, j) {
-                return (Err((j, f)), false);
+                return Err((j, f));
             }
         }
-        let mut fresh = false;
         let mut legs: Vec<Arc<Leg>> = Vec::with_capacity(steps.len() + 1);
         let complete = steps.len() == self.set.bends.len();
         let count = steps.len() + usize::from(complete);
@@ -572,22 +555,12 @@ impl<'a> PlanChecker<'a> {
             let start = legs
                 .last()
                 .map(|l| *l.path.last().expect("legs have samples"));
-            let (r, cached) = self.leg(track, steps, j, start.as_ref(), is_retreat);
-            fresh |= !cached;
-            match r {
+            match self.leg(track, steps, j, start.as_ref(), is_retreat) {
                 Ok(leg) => legs.push(leg),
-                Err(f) => return (Err((j, f)), fresh),
+                Err(f) => return Err((j, f)),
             }
         }
-        (Ok(legs), fresh)
-    }
-
-    /// The first surviving track's legs for a complete state.
-    pub fn legs(&self, state: &PlanState) -> Option<(Track, Vec<Arc<Leg>>)> {
-        state
-            .tracks
-            .iter()
-            .find_map(|&t| self.verify(t, &state.steps).0.ok().map(|legs| (t, legs)))
+        Ok(legs)
     }
 
     fn motion_level(
@@ -606,8 +579,7 @@ impl<'a> PlanChecker<'a> {
                 alive.push(t);
                 continue;
             }
-            let (r, _) = self.verify(t, &steps);
-            match r {
+            match self.verify(t, &steps) {
                 Ok(_) => {
                     found = true;
                     alive.push(t);
@@ -640,9 +612,9 @@ impl<'a> PlanChecker<'a> {
             });
         }
         let placed = &steps[j];
-        let cell = self.cell_for(&steps, j);
+        let cell = &steps[j].cell;
         let verdicts = reason(
-            &cell,
+            cell,
             self.gripper,
             &placed.before,
             &placed.placement,
@@ -700,6 +672,9 @@ impl Checker for PlanChecker<'_> {
                 punch_travel: (o.machine.punch_end - o.machine.punch_start).abs(),
             };
             let mut steps = state.steps.clone();
+            let clearance = self.config.park_clearance;
+            let parked = state.steps.last().map(|p| p.machine.park_angle(clearance));
+            let cell = Arc::new(self.cell_for(parked, o.machine.park_angle(clearance)));
             steps.push(Arc::new(Placed {
                 bend,
                 direction: d,
@@ -707,6 +682,7 @@ impl Checker for PlanChecker<'_> {
                 after: Arc::new(o.state),
                 placement: self.cell.machine_pose.then(&o.placement),
                 machine: o.machine,
+                cell,
             }));
             match self.motion_level(state, steps) {
                 Ok(next) => return Ok((next, step)),

@@ -256,7 +256,7 @@ impl Cell {
     }
 
     /// The flange pose (base frame) that puts the TCP at `grasp` (world).
-    fn flange_for(&self, grasp: &Frame) -> Frame {
+    pub fn flange_for(&self, grasp: &Frame) -> Frame {
         self.base
             .inverse()
             .then(grasp)
