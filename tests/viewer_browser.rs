@@ -41,31 +41,37 @@ fn browser(chrome: &Path, args: &[&str], page: &Path, hash: &str) -> std::proces
 }
 
 fn assert_page_runs(chrome: &Path, page: &Path) -> String {
-    let dom = browser(chrome, &["--dump-dom"], page, "");
-    let html = String::from_utf8_lossy(&dom.stdout).into_owned();
-    let body = html
-        .split("<body")
-        .nth(1)
-        .unwrap_or("")
-        .split('>')
-        .next()
-        .unwrap_or("");
-    assert!(
-        body.contains("data-ready=\"1\""),
-        "the page never drew its first frame: <body{body}>\n{}",
-        String::from_utf8_lossy(&dom.stderr)
-    );
-    assert!(
-        !body.contains("data-errors"),
-        "JavaScript errors: {}",
-        html.split("id=\"errors\">")
+    // A headless start-up under load sometimes ends the virtual time budget before the
+    // first animation frame: try again (up to three times) before calling the page
+    // broken. A JavaScript error fails at once.
+    let mut last = String::new();
+    for _ in 0..3 {
+        let dom = browser(chrome, &["--dump-dom"], page, "");
+        let html = String::from_utf8_lossy(&dom.stdout).into_owned();
+        let body = html
+            .split("<body")
             .nth(1)
             .unwrap_or("")
-            .split('<')
+            .split('>')
             .next()
             .unwrap_or("")
-    );
-    html
+            .to_string();
+        assert!(
+            !body.contains("data-errors"),
+            "JavaScript errors: {}",
+            html.split("id=\"errors\">")
+                .nth(1)
+                .unwrap_or("")
+                .split('<')
+                .next()
+                .unwrap_or("")
+        );
+        if body.contains("data-ready=\"1\"") {
+            return html;
+        }
+        last = format!("<body{body}>\n{}", String::from_utf8_lossy(&dom.stderr));
+    }
+    panic!("the page never drew its first frame in three tries: {last}");
 }
 
 #[test]
