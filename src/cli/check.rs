@@ -1,8 +1,8 @@
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use wirebend::plan::document::Status;
-use wirebend::plan::verify::{CHECK_RESOLUTION, parse, verify};
+use wirebend::plan::verify::{CHECK_RESOLUTION, verify};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -12,9 +12,7 @@ pub struct Args {
 
 /// Exit 0 when the plan holds, 2 when it has violations, 1 when it cannot be read.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let text = std::fs::read_to_string(&args.plan)
-        .with_context(|| format!("cannot read {}", args.plan.display()))?;
-    let plan = parse(&text, &args.plan.display().to_string())?;
+    let plan = super::common::read_plan(&args.plan)?;
     let t = std::time::Instant::now();
     let report = verify(&plan);
     println!(

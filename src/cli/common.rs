@@ -119,3 +119,13 @@ pub fn print_curve(curve: &Curve, path: &Path) {
 pub fn write_file(path: &Path, text: &str) -> Result<()> {
     std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
 }
+
+/// A plan.json, parsed and version-checked; errors name the file (and line).
+pub fn read_plan(path: &Path) -> Result<wirebend::plan::document::Plan> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    Ok(wirebend::plan::verify::parse(
+        &text,
+        &path.display().to_string(),
+    )?)
+}

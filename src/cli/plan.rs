@@ -98,9 +98,6 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
         }
     };
     let params = curve_args.params()?;
-    if !(curve_args.tolerance.is_finite() && curve_args.tolerance > 0.0) {
-        anyhow::bail!("--tolerance must be a positive number of mm");
-    }
     if !(o.grasp_spacing.is_finite() && o.grasp_spacing >= 1.0) {
         anyhow::bail!("--grasp-spacing must be at least 1 mm");
     }

@@ -1,9 +1,8 @@
 use super::common::write_file;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use wirebend::export::viewer_html;
-use wirebend::plan::verify::parse;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -15,9 +14,7 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let text = std::fs::read_to_string(&args.plan)
-        .with_context(|| format!("cannot read {}", args.plan.display()))?;
-    let plan = parse(&text, &args.plan.display().to_string())?;
+    let plan = super::common::read_plan(&args.plan)?;
     let out = args
         .output
         .unwrap_or_else(|| args.plan.with_file_name("plan.html"));

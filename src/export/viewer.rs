@@ -21,7 +21,7 @@ const BEND_STAGES: usize = 6;
 /// Chord error of the wire tubes drawn (m).
 const WIRE_CHORD: f64 = 0.4e-3;
 
-#[derive(Serialize)]
+#[derive(Clone, Serialize)]
 struct Solid {
     name: String,
     /// "box" (half extents) or "cylinder" (radius, radius, half height), along `m`'s z.
@@ -312,15 +312,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
             keyframes.push(Keyframe {
                 t,
                 capsules: capsules.clone(),
-                gripper: gripper
-                    .iter()
-                    .map(|s| Solid {
-                        name: s.name.clone(),
-                        kind: s.kind,
-                        m: s.m,
-                        size: s.size,
-                    })
-                    .collect(),
+                gripper: gripper.clone(),
                 punch: punch_at(punch.rem_euclid(TAU)),
                 wire,
                 wire_pose: mat(&step.placement),
