@@ -96,12 +96,12 @@ fn rdp_only_1m_helix(bencher: divan::Bencher) {
 /// ten bends (issue 3's budget: median < 20 µs).
 #[divan::bench(sample_count = 200)]
 fn simulate_one_bend_after_ten(bencher: divan::Bencher) {
-    use wirebend::machine::Machine;
+    use wirebend::machine::Tooling;
     use wirebend::sim::{Direction, Simulator};
     use wirebend::wire::WireState;
     let set = evenly_bent_set(11);
     let cum = set.cumulative_rotations();
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     // Free end first: bends 10..1 made, bend 0 (nearest the gripper) is measured.
     let mut state = WireState::straight(&set);
     for i in (1..11).rev() {

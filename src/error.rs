@@ -1,11 +1,10 @@
 /// Every failure a user can act on. Messages name the file and line, or the bend.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    #[error("cannot read {path}: {source}")]
-    Io {
-        path: String,
-        source: std::io::Error,
-    },
+    /// The cause is part of the message and deliberately not a `source()`, so a chain
+    /// printer (`{:#}`) does not print it twice.
+    #[error("cannot read {path}: {cause}")]
+    Io { path: String, cause: std::io::Error },
     /// A problem at one line of an input file.
     #[error("{file}:{line}: {message}")]
     Parse {
@@ -22,6 +21,9 @@ pub enum Error {
     /// An invalid parameter or option.
     #[error("{0}")]
     Invalid(String),
+    /// A broken invariant: a bug in wirebend, not a problem with the input.
+    #[error("internal error (a bug in wirebend; please report it with the input): {0}")]
+    Internal(String),
 }
 
 pub type Result<T> = std::result::Result<T, Error>;

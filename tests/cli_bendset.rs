@@ -126,7 +126,7 @@ fn bad_inputs_exit_1_with_a_specific_message() {
         "conflict.json",
         r#"{"units":"m","points":[[0,0,0],[1,0,0]]}"#,
         &["--units", "mm"],
-        "the file says its units are m but --units mm was given",
+        "the file says its units are m but mm were asked for",
     );
     fails_with(
         "short.csv",

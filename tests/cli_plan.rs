@@ -36,7 +36,7 @@ fn plan_and_check(curve: &str, name: &str) -> Plan {
     // and the simulated wire equal to the bend set's own forward model.
     let f = &plan.final_shape;
     assert!(
-        f.deviation_max <= plan.input.tolerance + f.corner_rounding + 1e-6,
+        f.deviation_max <= plan.input.tolerance.unwrap() + f.corner_rounding + 1e-6,
         "{} mm",
         f.deviation_max * 1e3
     );
@@ -67,6 +67,14 @@ fn bundled_shapes_plan_and_check() {
     assert_eq!(arch.sequence.len(), 7);
     // The arch is made free end first, pulling the wire through between bends.
     assert!(arch.stats.pulls >= 1, "{:?}", arch.stats);
+}
+
+#[test]
+fn a_3d_bracket_plan_passes_check() {
+    // This plan once exited 0 with a pick-and-place descent that started in a posture
+    // whose wrist was in the table: straight moves did not check their first posture.
+    let bracket = plan_and_check("examples/parts/bracket3d.csv", "bracket");
+    assert_eq!(bracket.sequence.len(), 4);
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! `simulate` and `machine` as a user runs them.
 mod common;
 use common::{stderr, stdout, temp_file, wirebend};
+use wirebend::machine::Machine;
 
 #[test]
 fn polygon3d_prints_machine_angles_for_every_bend() {
@@ -192,4 +193,78 @@ fn bench_motion_smoke() {
         "{text}"
     );
     assert!(text.contains("RRT-Connect transits"), "{text}");
+}
+
+/// The number after `key` up to " mm" in `text`.
+fn mm_after(text: &str, key: &str) -> f64 {
+    let at = text
+        .find(key)
+        .unwrap_or_else(|| panic!("{key:?} in {text}"))
+        + key.len();
+    text[at..]
+        .trim_start()
+        .split(|c: char| !(c.is_ascii_digit() || c == '.'))
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap_or_else(|_| panic!("a number after {key:?} in {text}"))
+}
+
+#[test]
+fn a_machine_file_gives_the_same_tooling_to_every_command() {
+    // A 15 mm centre roller (the die moved out to keep the gap): the bend radius, the
+    // minimum flange and the final shape must follow the file in bendset, simulate,
+    // search and plan alike, and a plan must pass check against it.
+    let text = Machine::default()
+        .to_toml()
+        .replace("centre_radius_mm = 10.0", "centre_radius_mm = 15.0")
+        .replace("centre_distance_mm = 23.5", "centre_distance_mm = 28.5");
+    let machine = temp_file("roller15.toml", &text);
+    let m = machine.to_str().unwrap();
+    let curve = "examples/square.csv";
+    let bendset = stdout(&wirebend(&["bendset", curve, "--machine", m]));
+    assert!(
+        (mm_after(&bendset, "bend radius R =") - 15.8).abs() < 1e-9,
+        "{bendset}"
+    );
+    let flange = mm_after(&bendset, "minimum flange");
+    assert!((flange - 16.693).abs() < 1e-3, "{bendset}");
+    let dev_bendset = mm_after(&bendset, "final shape vs input: max");
+    let simulate = stdout(&wirebend(&["simulate", curve, "--machine", m]));
+    let dev_simulate = mm_after(&simulate, "final shape vs desired curve: max");
+    assert_eq!(dev_bendset, dev_simulate, "{simulate}");
+    // 15.8 mm corners round off more than 10.8 mm ones do.
+    assert!(dev_bendset > 6.0, "{bendset}");
+    let machine_out = stdout(&wirebend(&["machine", "--machine", m]));
+    assert!((mm_after(&machine_out, "minimum flange =") - flange).abs() < 1e-9);
+    let search = wirebend(&["search", curve, "--machine", m]);
+    assert_eq!(search.status.code(), Some(0), "{}", stdout(&search));
+    let dir = std::env::temp_dir().join(format!("wirebend-r15-{}", std::process::id()));
+    let plan = wirebend(&["plan", curve, "--machine", m, "-o", dir.to_str().unwrap()]);
+    let plan_text = stdout(&plan);
+    assert_eq!(plan.status.code(), Some(0), "{plan_text}{}", stderr(&plan));
+    let dev_plan = mm_after(&plan_text, "final shape vs input: max");
+    assert!((dev_plan - dev_bendset).abs() < 0.0015, "{plan_text}");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert!((json["bend_set"]["bend_radius"].as_f64().unwrap() - 15.8e-3).abs() < 1e-12);
+    let check = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(check.status.code(), Some(0), "{}", stdout(&check));
+    // A bend set written for this machine is refused by the default one.
+    let set_file = dir.join("r15.json");
+    let _ = wirebend(&[
+        "bendset",
+        curve,
+        "--machine",
+        m,
+        "--json",
+        set_file.to_str().unwrap(),
+    ]);
+    let refused = wirebend(&["simulate", set_file.to_str().unwrap()]);
+    assert_eq!(refused.status.code(), Some(1));
+    assert!(
+        stderr(&refused).contains("rebuild the bend set for this machine"),
+        "{}",
+        stderr(&refused)
+    );
 }

@@ -4,7 +4,7 @@
 //! plan from it must pass the independent check.
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use wirebend::machine::Machine;
+use wirebend::machine::{Machine, Tooling};
 use wirebend::plan::document::{Input, Status};
 use wirebend::plan::experiment::experiment_set;
 use wirebend::plan::motion_level::{MotionConfig, PlanChecker};
@@ -17,7 +17,7 @@ use wirebend::sim::Simulator;
 #[test]
 fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
     let machine = Machine::default();
-    let sim = Simulator::new(machine.clone(), 1.6e-3);
+    let sim = Simulator::new(Tooling::new(machine.clone(), 1.6e-3).unwrap());
     let cell_file = CellFile::default();
     let cell = cell_file.build(&machine);
     let gripper = HandE::closed_on(1.6e-3);
@@ -51,7 +51,7 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
         let plan = plan_bend_set(
             &set,
             input,
-            &machine,
+            &sim.tooling,
             &cell_file,
             &Settings::default(),
             &|_| {},

@@ -2,7 +2,9 @@
 //! force over every order does) and sound (its order re-simulates as feasible).
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
-use wirebend::machine::Machine;
+use wirebend::bend::build_bend_set;
+use wirebend::geom::Vec3;
+use wirebend::machine::Tooling;
 use wirebend::plan::TaskChecker;
 use wirebend::plan::experiment::experiment_set;
 use wirebend::search::{Answer, Checker, Limits, PrefixTrie, brute_force, search};
@@ -10,7 +12,7 @@ use wirebend::sim::Simulator;
 
 #[test]
 fn search_is_complete_and_sound_against_brute_force() {
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(4);
     let (mut found, mut none) = (0, 0);
     for case in 0..40 {
@@ -45,4 +47,27 @@ fn search_is_complete_and_sound_against_brute_force() {
         }
     }
     assert!(found >= 10, "{found} feasible, {none} infeasible");
+}
+
+#[test]
+fn a_66_bend_zigzag_is_made_free_end_first_at_once() {
+    // Past 64 bends the done set no longer fits a u64 mask; the search must not care.
+    let tooling = Tooling::default();
+    let points: Vec<Vec3> = (0..68)
+        .map(|i| Vec3::new(i as f64 * 30e-3, (i % 2) as f64 * 8e-3, 0.0))
+        .collect();
+    let set = build_bend_set(&points, &tooling.bend_params(0.1, false), None)
+        .unwrap()
+        .bend_set;
+    assert_eq!(set.bends.len(), 66);
+    let sim = Simulator::new(tooling);
+    let checker = TaskChecker::new(&sim, &set);
+    let out = search(&checker, &Limits::default(), &mut PrefixTrie::new());
+    let Answer::Found { order, .. } = out.answer else {
+        panic!("no order for the zigzag");
+    };
+    assert_eq!(order, (0..66).rev().collect::<Vec<_>>());
+    // At once: one check per bend, nothing undone.
+    assert_eq!(out.stats.checks, 66);
+    assert_eq!(out.stats.deepest, 66);
 }

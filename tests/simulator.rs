@@ -5,7 +5,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use std::f64::consts::FRAC_PI_2;
 use wirebend::bend::{BENDSET_FORMAT, Bend, BendParams, BendSet, build_bend_set, forward_chain};
 use wirebend::geom::{Frame, Vec3};
-use wirebend::machine::Machine;
+use wirebend::machine::{Machine, Tooling};
 use wirebend::sim::{Direction, Infeasible, Phase, Simulator};
 use wirebend::wire::WireState;
 
@@ -74,7 +74,7 @@ fn straight_flange_contacts_match_the_closed_form() {
     );
     let m = Machine::default();
     let home = m.punch_home_angle(1.6e-3);
-    let sim = Simulator::new(m, 1.6e-3);
+    let sim = Simulator::new(Tooling::new(m, 1.6e-3).unwrap());
     let o = sim
         .apply(
             &WireState::straight(&set),
@@ -114,7 +114,7 @@ fn a_free_end_shorter_than_the_minimum_flange_fails_for_that_reason() {
         }],
         0.15 + arc + 0.010,
     );
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     for d in Direction::BOTH {
         let e = sim
             .apply(&WireState::straight(&set), &set, 0, 0.0, d)
@@ -155,7 +155,7 @@ fn a_leg_bent_down_hits_the_body_in_one_order_but_not_the_other() {
         merge_short: false,
     };
     let set = build_bend_set(&pts, &params, None).unwrap().bend_set;
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     let final_state = run(&sim, &set, &[4, 3, 2, 1, 0]).expect("free end first works");
     let exact = forward_chain(&set);
     for k in 0..=100 {
@@ -195,7 +195,7 @@ fn closing_a_loop_through_the_held_part_is_caught() {
         })
         .collect();
     let set = set_of(bends, s0 + 3.0 * arc + 2.0 * gap + 0.06);
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     let (blocked, reasons) = run(&sim, &set, &[2, 1, 0]).unwrap_err();
     // After the last bend, winding the middle one swings the closing leg, in the
     // bending plane, through the held straight: either direction.
@@ -218,7 +218,7 @@ fn closing_a_loop_through_the_held_part_is_caught() {
 #[test]
 fn feasible_orders_reach_the_forward_model() {
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(11);
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     let r = 10.8e-3;
     let cases = 60;
     let mut feasible = 0;
@@ -272,7 +272,7 @@ fn feasible_orders_reach_the_forward_model() {
 /// contact; from its zero opposite the die it would have to cross the wire.
 #[test]
 fn the_punch_path_to_the_start_is_checked_against_the_placed_wire() {
-    let sim = Simulator::new(Machine::default(), 1.6e-3);
+    let sim = Simulator::new(Tooling::default());
     let set = set_of(
         vec![Bend {
             s: 0.15,

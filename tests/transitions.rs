@@ -1,10 +1,10 @@
 //! Transitions between two bends of the bundled square: a pull and a pick-and-place,
 //! with a common grasp, densely re-checked and timed within the arm's limits.
 use std::time::Duration;
-use wirebend::bend::{BendParams, build_bend_set};
+use wirebend::bend::build_bend_set;
 use wirebend::geom::Vec3;
 use wirebend::grasp::{GraspSpec, Verdict, common, reason};
-use wirebend::machine::Machine;
+use wirebend::machine::Tooling;
 use wirebend::motion::{Hold, RrtConfig, edge_steps, lerp, time_parameterise, transition};
 use wirebend::robot::{Cell, HandE, HeldWire};
 use wirebend::sim::{Direction, Simulator};
@@ -20,17 +20,12 @@ fn pull_and_pick_and_place_between_two_bends() {
         mm(0.0, 50.0),
         mm(0.0, 3.0),
     ];
-    let machine = Machine::default();
-    let params = BendParams {
-        wire_diameter: 1.6e-3,
-        bend_radius: machine.bend_radius(1.6e-3),
-        grip_allowance: 0.1,
-        min_flange: machine.min_flange(1.6e-3),
-        merge_short: false,
-    };
+    let tooling = Tooling::default();
+    let machine = tooling.machine.clone();
+    let params = tooling.bend_params(0.1, false);
     let set = build_bend_set(&pts, &params, None).unwrap().bend_set;
     let cum = set.cumulative_rotations();
-    let sim = Simulator::new(machine.clone(), 1.6e-3);
+    let sim = Simulator::new(tooling);
     let home_cell = Cell::default_with(&machine);
     let gripper = HandE::closed_on(1.6e-3);
 

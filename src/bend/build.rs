@@ -173,9 +173,9 @@ pub fn build_bend_set(
         let interior = e >= 1 && e + 1 < m;
         if !(params.merge_short && interior) {
             let hint = if interior {
-                "; loosen --tolerance, use a thinner wire or a smaller centre roller, or pass --merge-short"
+                "; loosen the tolerance, use a thinner wire or a smaller centre roller, or let such bends be merged"
             } else {
-                "; loosen --tolerance or move the curve's end point"
+                "; loosen the tolerance or move the curve's end point"
             };
             let (index, what) = if e == 0 {
                 (

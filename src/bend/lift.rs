@@ -98,6 +98,76 @@ pub fn with_lift(set: &BendSet, i: usize, max_lift: f64) -> Result<BendSet> {
     Ok(out)
 }
 
+/// What [`lift_where_possible`] did with one rotated bend.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LiftNote {
+    /// Made in the previous bend's plane, lifted by `lift` (rad), where it was rotated
+    /// by `rotation` (rad); the winding angle is now `angle` (rad).
+    Lifted {
+        bend: usize,
+        lift: f64,
+        rotation: f64,
+        angle: f64,
+    },
+    /// Still made by twisting, and why.
+    Twisted { bend: usize, why: String },
+}
+
+impl std::fmt::Display for LiftNote {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LiftNote::Lifted {
+                bend,
+                lift,
+                rotation,
+                angle,
+            } => write!(
+                f,
+                "bend {} made in the previous plane, lifted {:.3}° (was rotated {:.3}°), winding {:.3}°",
+                bend + 1,
+                lift.to_degrees(),
+                rotation.to_degrees(),
+                angle.to_degrees()
+            ),
+            LiftNote::Twisted { bend, why } => {
+                write!(f, "bend {}: {why}; twisted instead", bend + 1)
+            }
+        }
+    }
+}
+
+/// The bend set with every rotation that can be lifted within `max_lift` (rad) made by
+/// lift, from the held end on (each lift turns the next bend's plane), and what was done
+/// to each rotated bend. Bends already lifted, or not rotated, are left alone.
+pub fn lift_where_possible(mut set: BendSet, max_lift: f64) -> (BendSet, Vec<LiftNote>) {
+    let mut notes = Vec::new();
+    for i in 0..set.bends.len() {
+        let b = set.bends[i];
+        if b.rotation == 0.0 || b.lift != 0.0 {
+            continue;
+        }
+        match with_lift(&set, i, max_lift) {
+            Ok(lifted) => {
+                notes.push(LiftNote::Lifted {
+                    bend: i,
+                    lift: lifted.bends[i].lift,
+                    rotation: b.rotation,
+                    angle: lifted.bends[i].angle,
+                });
+                set = lifted;
+            }
+            Err(e) => notes.push(LiftNote::Twisted {
+                bend: i,
+                why: match e {
+                    Error::Bend { message, .. } => message,
+                    other => other.to_string(),
+                },
+            }),
+        }
+    }
+    (set, notes)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -14,7 +14,7 @@ mod lra;
 
 pub use build::{BendParams, Built, FromCurve, Merge, bend_set_from_curve, build_bend_set};
 pub use forward::{arc_piece, bend_screw, forward_chain, twisted_frame};
-pub use lift::with_lift;
+pub use lift::{LiftNote, lift_where_possible, with_lift};
 pub use lra::{LraRow, lra_csv, lra_rows, lra_table};
 
 use crate::geom::{Frame, Vec3};
@@ -59,7 +59,34 @@ pub struct BendSet {
     pub bends: Vec<Bend>,
 }
 
+impl Bend {
+    /// A bend in (or rotated from) the previous bend's plane, without lift (m, rad).
+    pub fn planar(s: f64, angle: f64, rotation: f64) -> Bend {
+        Bend {
+            s,
+            angle,
+            rotation,
+            lift: 0.0,
+        }
+    }
+}
+
 impl BendSet {
+    /// A bend set on `stock_length` (m) of wire with the parameters' wire, bend radius
+    /// and grip allowance, the held end at the origin (no trim allowance).
+    pub fn new(params: &BendParams, stock_length: f64, bends: Vec<Bend>) -> BendSet {
+        BendSet {
+            format: BENDSET_FORMAT,
+            wire_diameter: params.wire_diameter,
+            bend_radius: params.bend_radius,
+            grip_allowance: params.grip_allowance,
+            trim_allowance: 0.0,
+            stock_length,
+            start_frame: Frame::IDENTITY,
+            bends,
+        }
+    }
+
     /// Length of wire in bend `i`'s arc (helix) (m).
     pub fn arc_length(&self, i: usize) -> f64 {
         let b = &self.bends[i];

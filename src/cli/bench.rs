@@ -1,5 +1,4 @@
 use super::common::write_file;
-use super::simulate::load_machine;
 use anyhow::{Result, bail};
 use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
@@ -102,8 +101,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if a.min_bends < 2 || a.max_bends < a.min_bends || a.max_bends > 60 || a.sets == 0 {
         bail!("need 2 ≤ --min-bends ≤ --max-bends ≤ 60 and --sets ≥ 1");
     }
-    let machine = load_machine(&a.machine)?;
-    let sim = Simulator::new(machine, 1.6e-3);
+    let machine = wirebend::machine::Machine::load(a.machine.as_deref())?;
+    let sim = Simulator::new(wirebend::machine::Tooling::new(machine, 1.6e-3)?);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(a.seed);
     let limits = Limits {
         time: Some(Duration::from_secs_f64(a.time_limit)),

@@ -20,7 +20,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 
 pub fn run(args: MotionArgs) -> Result<ExitCode> {
     let machine = Machine::default();
-    let sim = Simulator::new(machine.clone(), 1.6e-3);
+    let sim = Simulator::new(wirebend::machine::Tooling::new(machine.clone(), 1.6e-3)?);
     let cell = Cell::default_with(&machine);
     let gripper = HandE::closed_on(1.6e-3);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);

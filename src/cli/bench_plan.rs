@@ -3,7 +3,7 @@ use rand::SeedableRng;
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::process::ExitCode;
 use std::time::{Duration, Instant};
-use wirebend::machine::Machine;
+use wirebend::machine::Tooling;
 use wirebend::plan::document::{Input, Status};
 use wirebend::plan::experiment::experiment_set;
 use wirebend::plan::planner::{HoldChoice, Settings, plan, plan_bend_set};
@@ -102,7 +102,7 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 pub fn run(args: PlanArgs) -> Result<ExitCode> {
-    let machine = Machine::default();
+    let tooling = Tooling::default();
     let cell = CellFile::default();
     let settings = Settings {
         time_limit: Duration::from_secs_f64(args.time_limit.max(0.1)),
@@ -123,7 +123,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             continue;
         };
         let t = Instant::now();
-        let p = plan(&curve, &machine, &cell, &settings, &quiet)?;
+        let p = plan(&curve, &tooling, &cell, &settings, &quiet)?;
         println!(
             "| {name} | {} | {:?} | {:.1} | {} | {} |",
             p.bend_set.bends.len(),
@@ -134,7 +134,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         );
     }
 
-    let sim = Simulator::new(machine.clone(), settings.wire_diameter);
+    let sim = Simulator::new(tooling.clone());
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     println!(
         "\nrandom sets (θ up to {:.0}°, {} per n, seed {}; limit {:.0} s)\n",
@@ -153,7 +153,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             };
             let input = Input::of_bend_set(&set, &format!("random set, n = {n}"));
             let t = Instant::now();
-            let p = plan_bend_set(&set, input, &machine, &cell, &settings, &quiet)?;
+            let p = plan_bend_set(&set, input, &tooling, &cell, &settings, &quiet)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
             match p.status {
                 Status::Planned => planned += 1,

@@ -18,7 +18,8 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let (curve, fc, params) = args.curve.bend_set()?;
+    let tooling = args.curve.tooling()?;
+    let (curve, fc, params) = args.curve.bend_set(&tooling)?;
     let set = &fc.built.bend_set;
     println!(
         "wire: d = {:.3} mm, bend radius R = {:.3} mm, grip allowance {:.3} mm, minimum flange {:.3} mm",

@@ -1,12 +1,13 @@
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
-use wirebend::bend::{BendParams, FromCurve, bend_set_from_curve};
-use wirebend::machine::{self, defaults};
+use wirebend::bend::{BendParams, BendSet, FromCurve, bend_set_from_curve, forward_chain};
+use wirebend::geom::Vec3;
+use wirebend::machine::{Machine, Tooling};
+use wirebend::plan::planner::defaults;
 use wirebend::shape::{Curve, Units, read_curve};
 
-/// Chord error of sampled shapes whose deviation from a curve is printed (m): deviations
-/// are exact to this much.
-pub const SHAPE_CHORD_ERROR: f64 = 1e-6;
+/// Chord error of sampled shapes whose deviation from a curve is printed (m).
+pub use wirebend::geom::MEASURE_CHORD as SHAPE_CHORD_ERROR;
 
 /// Options shared by every command that turns a curve into bends.
 #[derive(clap::Args, Clone, Debug)]
@@ -17,17 +18,29 @@ pub struct CurveArgs {
     #[arg(long, value_parser = parse_units)]
     pub units: Option<Units>,
     /// RDP simplification tolerance (mm).
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = defaults::TOLERANCE_MM)]
     pub tolerance: f64,
-    /// Wire diameter (mm).
-    #[arg(long, default_value_t = 1.6)]
+    /// Wire diameter (mm); a bend set file carries its own.
+    #[arg(long, default_value_t = defaults::WIRE_DIAMETER_MM)]
     pub wire_diameter: f64,
     /// Straight stock kept at the held end for the gripper (mm).
-    #[arg(long, default_value_t = 100.0)]
+    #[arg(long, default_value_t = defaults::GRIP_ALLOWANCE_MM)]
     pub grip_allowance: f64,
     /// Merge two bends whose straight is too short for both setbacks, instead of failing.
     #[arg(long)]
     pub merge_short: bool,
+    /// Bending machine description (TOML); defaults to the compiled-in machine. The
+    /// bend radius and the minimum flange of the bend set come from it.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+}
+
+/// Bends to make: a bend set, the tooling it is made with, and the shape it should give.
+pub struct Bends {
+    pub tooling: Tooling,
+    pub set: BendSet,
+    /// The desired shape: the input curve, or a bend set file's own forward model.
+    pub desired: Vec<Vec3>,
 }
 
 fn parse_units(s: &str) -> std::result::Result<Units, String> {
@@ -35,25 +48,54 @@ fn parse_units(s: &str) -> std::result::Result<Units, String> {
 }
 
 impl CurveArgs {
-    pub fn params(&self) -> Result<BendParams> {
+    /// The machine named by `--machine`, or the default.
+    pub fn machine(&self) -> Result<Machine> {
+        Ok(Machine::load(self.machine.as_deref())?)
+    }
+
+    /// The machine's tooling for `--wire-diameter`.
+    pub fn tooling(&self) -> Result<Tooling> {
         let d = self.wire_diameter * 1e-3;
         if !(d.is_finite() && d > 0.0) {
             anyhow::bail!("--wire-diameter must be a positive number of mm");
         }
+        Tooling::new(self.machine()?, d).context("--wire-diameter and --machine")
+    }
+
+    pub fn params(&self, tooling: &Tooling) -> Result<BendParams> {
         if !(self.grip_allowance.is_finite() && self.grip_allowance >= 0.0) {
             anyhow::bail!("--grip-allowance must be zero or a positive number of mm");
         }
-        Ok(BendParams {
-            wire_diameter: d,
-            bend_radius: machine::bend_radius(defaults::CENTRE_ROLLER_RADIUS, d),
-            grip_allowance: self.grip_allowance * 1e-3,
-            min_flange: machine::min_flange(
-                defaults::CENTRE_ROLLER_RADIUS,
-                defaults::SIDE_ROLLER_RADIUS,
-                defaults::ROLLER_DISTANCE,
-                d,
-            ),
-            merge_short: self.merge_short,
+        Ok(tooling.bend_params(self.grip_allowance * 1e-3, self.merge_short))
+    }
+
+    /// The bends of the input: a bend set file as written (checked against the
+    /// machine), or the curve simplified and converted with the machine's tooling.
+    pub fn bends(&self) -> Result<Bends> {
+        if let Some(set) = read_bend_set(&self.curve)? {
+            println!(
+                "bend set: {} ({} bends)",
+                self.curve.display(),
+                set.bends.len()
+            );
+            let tooling = Tooling::new(self.machine()?, set.wire_diameter)
+                .with_context(|| format!("{}", self.curve.display()))?;
+            tooling
+                .accepts(&set)
+                .with_context(|| format!("{}", self.curve.display()))?;
+            let desired = forward_chain(&set).sample_points(SHAPE_CHORD_ERROR);
+            return Ok(Bends {
+                tooling,
+                set,
+                desired,
+            });
+        }
+        let tooling = self.tooling()?;
+        let (curve, fc, _) = self.bend_set(&tooling)?;
+        Ok(Bends {
+            tooling,
+            set: fc.built.bend_set,
+            desired: curve.points,
         })
     }
 
@@ -62,9 +104,9 @@ impl CurveArgs {
     }
 
     /// Reads, simplifies and converts the curve, printing what was done to it.
-    pub fn bend_set(&self) -> Result<(Curve, FromCurve, BendParams)> {
+    pub fn bend_set(&self, tooling: &Tooling) -> Result<(Curve, FromCurve, BendParams)> {
         let curve = self.read()?;
-        let params = self.params()?;
+        let params = self.params(tooling)?;
         print_curve(&curve, &self.curve);
         let fc = bend_set_from_curve(&curve, self.tolerance * 1e-3, &params)
             .with_context(|| format!("cannot make a bend set of {}", self.curve.display()))?;
@@ -92,6 +134,29 @@ impl CurveArgs {
         }
         Ok((curve, fc, params))
     }
+}
+
+/// The bend set in `path`, if it is a JSON file with a "bends" key (read once).
+fn read_bend_set(path: &Path) -> Result<Option<BendSet>> {
+    if !path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
+    {
+        return Ok(None);
+    }
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Ok(None); // not JSON at all: the curve reader reports it
+    };
+    if value.get("bends").is_none() {
+        return Ok(None);
+    }
+    let set: BendSet = serde_json::from_value(value)
+        .with_context(|| format!("{}: not a valid bend set", path.display()))?;
+    set.validate()
+        .with_context(|| format!("{}: invalid bend set", path.display()))?;
+    Ok(Some(set))
 }
 
 pub fn print_curve(curve: &Curve, path: &Path) {

@@ -1,11 +1,19 @@
-use super::common::CurveArgs;
-use super::plan::{Hold, PlanOptions, run_with};
+use super::plan::run_with;
 use anyhow::Result;
+use clap::Parser;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// The bundled demo shape: a 3D polygon with five bends (mm).
 const DEMO_CURVE: &str = include_str!("../../examples/polygon3d.csv");
+
+/// `plan`'s own arguments, so the demo takes every default from the one place that
+/// defines them.
+#[derive(clap::Parser)]
+struct PlanCommand {
+    #[command(flatten)]
+    args: super::plan::Args,
+}
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -20,27 +28,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     std::fs::create_dir_all(&args.output)
         .map_err(|e| anyhow::anyhow!("cannot create {}: {e}", args.output.display()))?;
     super::common::write_file(&args.output.join("demo-curve.csv"), DEMO_CURVE)?;
-    let curve = CurveArgs {
-        curve: args.output.join("demo-curve.csv"),
-        units: None,
-        tolerance: 1.0,
-        wire_diameter: 1.6,
-        grip_allowance: 100.0,
-        merge_short: false,
-    };
-    let options = PlanOptions {
-        machine: None,
-        cell: None,
-        hooks: None,
-        hold: Hold::Auto,
-        seed: 1,
-        time_limit: 60.0,
-        best: false,
-        motion_attempts: 8,
-        grasp_spacing: 20.0,
-        roll_step: 15.0,
-        max_lift: None,
-        output: args.output,
-    };
+    let curve_path = args.output.join("demo-curve.csv");
+    let parsed = PlanCommand::try_parse_from([
+        "plan".as_ref(),
+        curve_path.as_os_str(),
+        "--output".as_ref(),
+        args.output.as_os_str(),
+    ])?;
+    let (curve, options) = (parsed.args.curve, parsed.args.options);
     run_with(&curve, &options)
 }

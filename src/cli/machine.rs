@@ -1,5 +1,4 @@
 use super::common::write_file;
-use super::simulate::load_machine;
 use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,12 +12,12 @@ pub struct Args {
     #[arg(long)]
     pub dump: Option<PathBuf>,
     /// Wire diameter for the derived quantities (mm).
-    #[arg(long, default_value_t = 1.6)]
+    #[arg(long, default_value_t = wirebend::plan::planner::defaults::WIRE_DIAMETER_MM)]
     pub wire_diameter: f64,
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let m = load_machine(&args.machine)?;
+    let m = wirebend::machine::Machine::load(args.machine.as_deref())?;
     if let Some(path) = &args.dump {
         write_file(path, &m.to_toml())?;
         println!("wrote {}", path.display());

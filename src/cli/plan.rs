@@ -1,6 +1,4 @@
 use super::common::{CurveArgs, print_curve, write_file};
-use super::reach::load_cell;
-use super::simulate::load_machine;
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -10,7 +8,9 @@ use std::time::{Duration, Instant};
 use wirebend::export::{ScriptHooks, bends_csv, machine_program, plan_json, urscript, viewer_html};
 use wirebend::plan::document::{Plan, Status};
 use wirebend::plan::motion_level::LegKind;
-use wirebend::plan::planner::{HoldChoice, Settings, plan};
+use wirebend::plan::planner::{HoldChoice, Settings, defaults, plan};
+use wirebend::robot::CellFile;
+use wirebend::search::{Progress, ProgressHook};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -22,9 +22,6 @@ pub struct Args {
 
 #[derive(clap::Args, Clone)]
 pub struct PlanOptions {
-    /// Bending machine description (TOML); defaults to the compiled-in machine.
-    #[arg(long)]
-    pub machine: Option<PathBuf>,
     /// Cell description (TOML); defaults to the compiled-in cell.
     #[arg(long)]
     pub cell: Option<PathBuf>,
@@ -35,27 +32,30 @@ pub struct PlanOptions {
     #[arg(long, value_enum, default_value = "auto")]
     pub hold: Hold,
     /// Seed of every random choice (RRT-Connect).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = defaults::SEED)]
     pub seed: u64,
     /// Wall-time limit of the search (s).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = defaults::TIME_LIMIT_S)]
     pub time_limit: f64,
     /// Search for the fewest pick-and-places (anytime, within the time limit).
     #[arg(long)]
     pub best: bool,
     /// Grasps tried with motion planning per prefix before it counts as blocked.
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = defaults::MOTION_ATTEMPTS)]
     pub motion_attempts: usize,
     /// Spacing of the grasp positions along the grip allowance (mm).
-    #[arg(long, default_value_t = 20.0)]
+    #[arg(long, default_value_t = defaults::GRASP_SPACING_MM)]
     pub grasp_spacing: f64,
     /// Step of the grasp approach directions about the wire (deg).
-    #[arg(long, default_value_t = 15.0)]
+    #[arg(long, default_value_t = defaults::ROLL_STEP_DEG)]
     pub roll_step: f64,
     /// Make rotations by lifting the wire instead of twisting it where the lift needed
     /// is at most this (deg); default: always twist.
     #[arg(long, value_name = "DEG")]
     pub max_lift: Option<f64>,
+    /// No progress lines on stderr.
+    #[arg(long)]
+    pub quiet: bool,
     /// Output directory.
     #[arg(short, long, default_value = "out")]
     pub output: PathBuf,
@@ -87,8 +87,8 @@ fn progress_bar() -> Option<ProgressBar> {
 
 pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     let started = Instant::now();
-    let machine = load_machine(&o.machine)?;
-    let cell = load_cell(&o.cell)?;
+    let tooling = curve_args.tooling()?;
+    let cell = CellFile::load(o.cell.as_deref())?;
     let hooks = match &o.hooks {
         None => ScriptHooks::default(),
         Some(p) => {
@@ -97,28 +97,75 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
             ScriptHooks::from_toml(&text, &p.display().to_string())?
         }
     };
-    let params = curve_args.params()?;
-    if !(o.grasp_spacing.is_finite() && o.grasp_spacing >= 1.0) {
-        anyhow::bail!("--grasp-spacing must be at least 1 mm");
-    }
-    if !(o.roll_step.is_finite() && o.roll_step >= 1.0 && o.roll_step <= 360.0) {
-        anyhow::bail!("--roll-step must be between 1 and 360 degrees");
-    }
-    if let Some(l) = o.max_lift
-        && !(l.is_finite() && l > 0.0 && l < 90.0)
-    {
-        anyhow::bail!("--max-lift must be between 0 and 90 degrees");
-    }
-    if !(o.time_limit.is_finite() && o.time_limit > 0.0) {
-        anyhow::bail!("--time-limit must be a positive number of seconds");
-    }
+    let settings = settings(curve_args, o, &tooling)?;
     let t = Instant::now();
     let curve = curve_args.read()?;
     let read_time = t.elapsed().as_secs_f64();
     print_curve(&curve, &curve_args.curve);
+    let pb = if o.quiet { None } else { progress_bar() };
+    let report = |m: &str| {
+        if let Some(pb) = &pb {
+            pb.set_message(m.to_string());
+        }
+    };
+    let mut settings = settings;
+    settings.progress = (!o.quiet).then(|| search_progress(pb.clone(), started));
+    let result = plan(&curve, &tooling, &cell, &settings, &report);
+    if let Some(pb) = &pb {
+        pb.finish_and_clear();
+    }
+    let mut plan = result.with_context(|| format!("cannot plan {}", curve_args.curve.display()))?;
+    plan.stats.phase_seconds.insert("read".into(), read_time);
+    write_outputs(&plan, &hooks, &o.output)?;
+    print_summary(&plan, &o.output);
+    println!("total: {:.2} s", started.elapsed().as_secs_f64());
+    Ok(match plan.status {
+        Status::Planned => ExitCode::SUCCESS,
+        Status::NoPlan => ExitCode::from(2),
+        Status::LimitReached => ExitCode::from(super::search::EXIT_LIMIT),
+    })
+}
+
+/// Progress of a long search: on a terminal the spinner's message, otherwise a line on
+/// stderr every few seconds (logs of unattended runs show it is alive and how deep).
+fn search_progress(pb: Option<ProgressBar>, started: Instant) -> ProgressHook {
+    let every = if pb.is_some() {
+        Duration::from_millis(200)
+    } else {
+        Duration::from_secs(5)
+    };
+    ProgressHook {
+        every,
+        report: std::sync::Arc::new(move |p: &Progress| {
+            let line = format!(
+                "searching: {:.0} s, {} prefixes, deepest {} bends{}",
+                started.elapsed().as_secs_f64(),
+                p.nodes,
+                p.deepest,
+                p.best_cost
+                    .map_or(String::new(), |c| format!(", best cost so far {c:.2}"))
+            );
+            match &pb {
+                Some(pb) => pb.set_message(line),
+                None => eprintln!("{line}"),
+            }
+        }),
+    }
+}
+
+/// The planner's settings from the command line: units converted and every number
+/// checked here, once; an error names the flag.
+pub fn settings(
+    curve_args: &CurveArgs,
+    o: &PlanOptions,
+    tooling: &wirebend::machine::Tooling,
+) -> Result<Settings> {
+    if !(o.time_limit.is_finite() && o.time_limit > 0.0 && o.time_limit < 1e7) {
+        anyhow::bail!("--time-limit must be a positive number of seconds");
+    }
+    let params = curve_args.params(tooling)?;
     let settings = Settings {
         tolerance: curve_args.tolerance * 1e-3,
-        wire_diameter: params.wire_diameter,
         grip_allowance: params.grip_allowance,
         merge_short: params.merge_short,
         hold: match o.hold {
@@ -133,26 +180,20 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
         grasp_spacing: o.grasp_spacing * 1e-3,
         roll_step: o.roll_step.to_radians(),
         max_lift: o.max_lift.map(f64::to_radians),
+        progress: None,
     };
-    let pb = progress_bar();
-    let report = |m: &str| {
-        if let Some(pb) = &pb {
-            pb.set_message(m.to_string());
-        }
-    };
-    let result = plan(&curve, &machine, &cell, &settings, &report);
-    if let Some(pb) = &pb {
-        pb.finish_and_clear();
-    }
-    let mut plan = result.with_context(|| format!("cannot plan {}", curve_args.curve.display()))?;
-    plan.stats.phase_seconds.insert("read".into(), read_time);
-    write_outputs(&plan, &hooks, &o.output)?;
-    print_summary(&plan, &o.output);
-    println!("total: {:.2} s", started.elapsed().as_secs_f64());
-    Ok(match plan.status {
-        Status::Planned => ExitCode::SUCCESS,
-        _ => ExitCode::from(2),
-    })
+    settings.validate().map_err(|e| {
+        let flag = match e.to_string() {
+            m if m.contains("tolerance") => "--tolerance",
+            m if m.contains("grip allowance") => "--grip-allowance",
+            m if m.contains("grasp spacing") => "--grasp-spacing",
+            m if m.contains("approach step") => "--roll-step",
+            m if m.contains("largest lift") => "--max-lift",
+            _ => "--time-limit",
+        };
+        anyhow::anyhow!("{flag}: {e}")
+    })?;
+    Ok(settings)
 }
 
 fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {

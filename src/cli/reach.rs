@@ -1,4 +1,3 @@
-use super::simulate::load_machine;
 use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -27,17 +26,6 @@ pub struct Args {
     /// Write the map as SVG too.
     #[arg(long)]
     pub svg: Option<PathBuf>,
-}
-
-pub fn load_cell(path: &Option<PathBuf>) -> Result<CellFile> {
-    match path {
-        None => Ok(CellFile::default()),
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| anyhow::anyhow!("cannot read {}: {e}", p.display()))?;
-            Ok(CellFile::from_toml(&text, &p.display().to_string())?)
-        }
-    }
 }
 
 /// Collision-free IK branches for every grasp distance and approach angle of a wire
@@ -84,8 +72,8 @@ pub fn grasp_frame(point: Vec3, tangent: Vec3, angle: f64) -> Frame {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let machine = load_machine(&args.machine)?;
-    let layout = load_cell(&args.cell)?;
+    let machine = wirebend::machine::Machine::load(args.machine.as_deref())?;
+    let layout = CellFile::load(args.cell.as_deref())?;
     if let Some(path) = &args.dump_cell {
         super::common::write_file(path, &layout.to_toml())?;
         println!("wrote {}", path.display());

@@ -1,11 +1,10 @@
 use super::common::CurveArgs;
-use super::simulate::{load_bends, load_machine};
+use super::simulate::load_bends;
 use anyhow::Result;
-use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 use wirebend::plan::{Step, TaskChecker, pick_and_places, regrasp_then_travel};
-use wirebend::search::{Answer, Limits, PrefixTrie, Stats, search, search_all, search_best};
+use wirebend::search::{Answer, Limits, Mode, PrefixTrie, Stats};
 use wirebend::sim::Simulator;
 
 #[derive(clap::Args)]
@@ -24,8 +23,6 @@ pub struct Args {
     /// Limit on prefixes extended.
     #[arg(long)]
     pub max_nodes: Option<u64>,
-    #[arg(long)]
-    pub machine: Option<PathBuf>,
 }
 
 fn order_text(order: &[usize], steps: &[Step]) -> String {
@@ -67,84 +64,74 @@ fn print_stats(s: &Stats) {
     }
 }
 
+/// Exit code of a search or plan stopped by a limit before an answer.
+pub const EXIT_LIMIT: u8 = 3;
+
 pub fn run(args: Args) -> Result<ExitCode> {
-    let machine = load_machine(&args.machine)?;
-    let (set, _) = load_bends(&args.curve, None)?;
-    let sim = Simulator::new(machine, set.wire_diameter);
+    let bends = load_bends(&args.curve, None)?;
+    let set = bends.set;
+    let sim = Simulator::new(bends.tooling);
     let checker = TaskChecker::new(&sim, &set);
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
+        anyhow::bail!("--time-limit must be a positive number of seconds");
+    }
     let limits = Limits {
-        time: Some(Duration::from_secs_f64(args.time_limit.max(0.0))),
+        time: Some(Duration::from_secs_f64(args.time_limit)),
         nodes: args.max_nodes,
-        cancel: None,
+        ..Limits::default()
     };
     println!(
         "{} bends; orders are bend numbers with their direction (+/−), free end first tried first",
         set.bends.len()
     );
-    if let Some(k) = args.all {
-        let many = search_all(&checker, &limits, k);
-        for (i, s) in many.solutions.iter().enumerate() {
-            println!(
-                "{:>3}: {}  ({} pick-and-place)",
-                i + 1,
-                order_text(&s.order, &s.choices),
-                pick_and_places(&s.order)
-            );
-        }
-        println!(
-            "{} orders{}",
-            many.solutions.len(),
-            if many.complete {
-                ""
-            } else {
-                " (limit reached)"
-            }
-        );
-        print_stats(&many.stats);
-        return Ok(if many.solutions.is_empty() {
-            ExitCode::from(2)
-        } else {
-            ExitCode::SUCCESS
-        });
-    }
-    if args.best {
-        let many = search_best(&checker, &limits, &regrasp_then_travel);
-        let Some(best) = many.solutions.last() else {
-            println!(
-                "no order exists{}",
-                if many.complete {
-                    ""
-                } else {
-                    " within the limits"
-                }
-            );
-            print_stats(&many.stats);
-            return Ok(ExitCode::from(2));
-        };
-        let travel: f64 = best.choices.iter().map(|s| s.punch_travel).sum();
-        println!(
-            "best order: {}  ({} pick-and-place, punch travel {:.1}°){}",
-            order_text(&best.order, &best.choices),
-            pick_and_places(&best.order),
-            travel.to_degrees(),
-            if many.complete {
-                ", optimal"
-            } else {
-                ", best within the limits"
-            }
-        );
-        println!("improvements found: {}", many.solutions.len());
-        print_stats(&many.stats);
-        return Ok(ExitCode::SUCCESS);
-    }
-    let out = search(&checker, &limits, &mut PrefixTrie::new());
+    let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
+    let mode = match (args.all, args.best) {
+        (Some(_), true) => anyhow::bail!("--all and --best exclude each other"),
+        (Some(k), false) => Mode::All(k.max(1)),
+        (None, true) => Mode::Best(&cost),
+        (None, false) => Mode::First,
+    };
+    let out = wirebend::search::run(&checker, &limits, mode, &mut PrefixTrie::new());
+    let limit_note = if out.complete { "" } else { " (limit reached)" };
     let code = match &out.answer {
-        Answer::Found { order, choices } => {
-            println!(
-                "first feasible order: {}  ({} pick-and-place)",
-                order_text(order, choices),
-                pick_and_places(order)
-            );
+        Answer::Found { .. } => {
+            match mode {
+                Mode::All(_) => {
+                    for (i, s) in out.solutions.iter().enumerate() {
+                        println!(
+                            "{:>3}: {}  ({} pick-and-place)",
+                            i + 1,
+                            order_text(&s.order, &s.choices),
+                            pick_and_places(&s.order)
+                        );
+                    }
+                    println!("{} orders{limit_note}", out.solutions.len());
+                }
+                Mode::Best(_) => {
+                    let best = out.solutions.last().expect("found");
+                    let travel: f64 = best.choices.iter().map(|s| s.punch_travel).sum();
+                    println!(
+                        "best order: {}  ({} pick-and-place, punch travel {:.1}°){}",
+                        order_text(&best.order, &best.choices),
+                        pick_and_places(&best.order),
+                        travel.to_degrees(),
+                        if out.complete {
+                            ", optimal"
+                        } else {
+                            ", best within the limits"
+                        }
+                    );
+                    println!("improvements found: {}", out.solutions.len());
+                }
+                Mode::First => {
+                    let s = &out.solutions[0];
+                    println!(
+                        "first feasible order: {}  ({} pick-and-place)",
+                        order_text(&s.order, &s.choices),
+                        pick_and_places(&s.order)
+                    );
+                }
+            }
             ExitCode::SUCCESS
         }
         Answer::NoOrder { blocked, examples } => {
@@ -165,8 +152,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
             ExitCode::from(2)
         }
         Answer::LimitReached => {
-            println!("limit reached before an answer");
-            ExitCode::from(2)
+            println!(
+                "limit reached before an answer: the deepest prefix made {} of {} bends",
+                out.stats.deepest,
+                set.bends.len()
+            );
+            ExitCode::from(EXIT_LIMIT)
         }
     };
     print_stats(&out.stats);

@@ -1,12 +1,10 @@
-use super::common::{CurveArgs, SHAPE_CHORD_ERROR, write_file};
-use anyhow::{Context, Result, bail};
+use super::common::{Bends, CurveArgs, SHAPE_CHORD_ERROR, write_file};
+use anyhow::{Result, bail};
 use serde::Serialize;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use wirebend::bend::{BendSet, forward_chain, with_lift};
-use wirebend::geom::Vec3;
+use wirebend::bend::lift_where_possible;
 use wirebend::geom::deviation;
-use wirebend::machine::Machine;
 use wirebend::sim::{Direction, Infeasible, MachineStep, Simulator};
 use wirebend::wire::WireState;
 
@@ -29,9 +27,6 @@ pub struct Args {
     /// Largest lift the machine's rollers allow (degrees).
     #[arg(long, default_value_t = 10.0)]
     pub max_lift: f64,
-    /// Machine description (TOML); defaults to the paper's machine.
-    #[arg(long)]
-    pub machine: Option<PathBuf>,
     /// Write the per-bend results as JSON (SI units).
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -46,89 +41,28 @@ struct StepJson {
     failure: Option<Vec<Infeasible>>,
 }
 
-pub fn load_machine(path: &Option<PathBuf>) -> Result<Machine> {
-    match path {
-        None => Ok(Machine::default()),
-        Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read {}", p.display()))?;
-            Ok(Machine::from_toml(&text, &p.display().to_string())?)
+/// The bend set of a curve or bend-set file with its tooling and desired shape, its
+/// rotations made by lift where `lift` (rad) asks for it, printing what was lifted.
+pub fn load_bends(curve: &CurveArgs, lift: Option<f64>) -> Result<Bends> {
+    let mut bends = curve.bends()?;
+    if let Some(max) = lift {
+        let (set, notes) = lift_where_possible(bends.set, max);
+        for note in notes {
+            println!("lift: {note}");
         }
+        bends.set = set;
     }
-}
-
-/// The bend set in `path`, if it is a JSON file with a "bends" key (read once).
-fn read_bend_set(path: &std::path::Path) -> Result<Option<BendSet>> {
-    if !path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"))
-    {
-        return Ok(None);
-    }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
-    let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else {
-        return Ok(None); // not JSON at all: the curve reader reports it
-    };
-    if value.get("bends").is_none() {
-        return Ok(None);
-    }
-    let set: BendSet = serde_json::from_value(value)
-        .with_context(|| format!("{}: not a valid bend set", path.display()))?;
-    set.validate()
-        .with_context(|| format!("{}: invalid bend set", path.display()))?;
-    Ok(Some(set))
-}
-
-/// Makes every bend that can be lifted within `max_lift` by lift, from the held end on
-/// (each lift changes the rotation of the bend after it), printing what it did.
-fn lift_where_possible(mut set: BendSet, max_lift: f64) -> BendSet {
-    for i in 0..set.bends.len() {
-        if set.bends[i].rotation == 0.0 {
-            continue; // already in the previous plane: nothing to lift
-        }
-        match with_lift(&set, i, max_lift) {
-            Ok(lifted) => {
-                println!(
-                    "lift: bend {} made in the previous plane, lifted {:.3}° (was rotated {:.3}°), winding {:.3}°",
-                    i + 1,
-                    lifted.bends[i].lift.to_degrees(),
-                    set.bends[i].rotation.to_degrees(),
-                    lifted.bends[i].angle.to_degrees()
-                );
-                set = lifted;
-            }
-            Err(e) => println!("lift: {e}; twisted instead"),
-        }
-    }
-    set
-}
-
-/// The bend set of a curve or bend-set file, with the desired shape to compare the
-/// result against, its rotations made by lift where `lift` asks for it.
-pub fn load_bends(curve: &CurveArgs, lift: Option<f64>) -> Result<(BendSet, Vec<Vec3>)> {
-    let (set, desired) = if let Some(set) = read_bend_set(&curve.curve)? {
-        println!(
-            "bend set: {} ({} bends)",
-            curve.curve.display(),
-            set.bends.len()
-        );
-        let desired = forward_chain(&set).sample_points(SHAPE_CHORD_ERROR);
-        (set, desired)
-    } else {
-        let (c, fc, _) = curve.bend_set()?;
-        (fc.built.bend_set, c.points)
-    };
-    Ok(match lift {
-        Some(max) => (lift_where_possible(set, max), desired),
-        None => (set, desired),
-    })
+    Ok(bends)
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let machine = load_machine(&args.machine)?;
     let lift = (args.choice == "lift").then(|| args.max_lift.to_radians());
-    let (set, desired) = load_bends(&args.curve, lift)?;
+    let Bends {
+        tooling,
+        set,
+        desired,
+        ..
+    } = load_bends(&args.curve, lift)?;
     let n = set.bends.len();
     let order: Vec<usize> = match &args.order {
         None => (0..n).rev().collect(),
@@ -156,7 +90,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         "negative" => vec![Direction::Negative],
         _ => Direction::BOTH.to_vec(),
     };
-    let sim = Simulator::new(machine, set.wire_diameter);
+    let sim = Simulator::new(tooling);
     let cumulative = set.cumulative_rotations();
     let mut state = WireState::straight(&set);
     let mut steps = Vec::new();

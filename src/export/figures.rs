@@ -116,11 +116,16 @@ pub fn curve_figure(plan: &Plan) -> String {
     );
     let _ = writeln!(
         s,
-        "<text x=\"10\" y=\"{:.0}\">{} — desired curve (grey, {} points), RDP polyline (blue, tolerance {:.2} mm, fit error {:.3} mm), bends numbered</text>",
+        "<text x=\"10\" y=\"{:.0}\">{} — desired curve (grey, {} points), RDP polyline (blue, {}, fit error {:.3} mm), bends numbered</text>",
         view.size.1 + 20.0,
         xml(&plan.input.source),
         plan.input.point_count,
-        plan.input.tolerance * 1e3,
+        plan.input
+            .tolerance
+            .map_or("a bend set: no tolerance".to_string(), |t| format!(
+                "tolerance {:.2} mm",
+                t * 1e3
+            )),
         plan.input.fit_error * 1e3
     );
     let _ = writeln!(

@@ -6,9 +6,9 @@
 
 use crate::collide::Shape;
 use crate::geom::{Frame, Vec3};
-use crate::machine::Machine;
+use crate::machine::Tooling;
 use crate::plan::document::{Plan, Status, vec3};
-use crate::robot::{CellFile, HandE, Joints};
+use crate::robot::{HandE, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
 use serde::Serialize;
@@ -146,15 +146,17 @@ fn html_escape(s: &str) -> String {
 }
 
 fn scene(plan: &Plan) -> crate::Result<Scene> {
-    let machine = Machine::from_toml(&plan.machine.to_toml(), "the plan's machine")?;
-    let cell_file = CellFile::from_toml(&plan.cell.to_toml(), "the plan's cell")?;
-    let cell = cell_file.build(&machine);
+    plan.cell.check("the plan's cell")?;
     let set = &plan.bend_set;
     set.validate()?;
+    let tooling = Tooling::new(plan.machine.clone(), set.wire_diameter)?;
+    tooling.accepts(set)?;
+    let machine = &tooling.machine;
+    let cell = plan.cell.build(machine);
     let gripper = HandE::closed_on(set.wire_diameter);
-    let sim = Simulator::new(machine.clone(), set.wire_diameter);
+    let sim = Simulator::new(tooling.clone());
     let cumulative = set.cumulative_rotations();
-    let orbit = machine.centre_distance();
+    let orbit = tooling.centre_distance;
     let punch_at = |angle: f64| {
         let p = cell
             .machine_pose
@@ -215,8 +217,8 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         stage_index.push(stages);
     }
 
-    let zero = machine.punch.zero_deg.to_radians();
-    let speed = machine.drive.punch_speed_deg_per_s.to_radians();
+    let zero = tooling.punch_zero;
+    let speed = tooling.punch_speed;
     let to_wire = plan.grasp.as_ref().map(|g| g.tcp_in_wire.inverse());
     let mut keyframes = Vec::new();
     let mut steps = Vec::new();
@@ -389,9 +391,9 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         blocked_at,
         solids,
         punch_size: [
-            machine.side_radius(),
-            machine.side_radius(),
-            machine.roller_half_height(),
+            tooling.side_radius,
+            tooling.side_radius,
+            tooling.roller_half_height,
         ],
         wires,
         wire_radius: set.wire_diameter / 2.0,

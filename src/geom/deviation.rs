@@ -3,6 +3,11 @@ use parry3d_f64::query::PointQuery;
 use parry3d_f64::shape::Polyline;
 use serde::Serialize;
 
+/// Chord error of a wire shape sampled to measure its deviation from a curve (m): every
+/// command that reports a deviation (bendset, simulate, plan, check) samples with this,
+/// so they agree to the last printed digit.
+pub const MEASURE_CHORD: f64 = 1e-6;
+
 /// How far one curve's points lie from another curve (m).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
 pub struct Deviation {

@@ -10,7 +10,7 @@ mod rdp;
 mod segment;
 
 pub use chain::{Chain, Piece, Screw};
-pub use deviation::{Deviation, PolylineDistance, deviation};
+pub use deviation::{Deviation, MEASURE_CHORD, PolylineDistance, deviation};
 pub use frame::Frame;
 pub use polyline::{point_segment_distance, polyline_length};
 pub use rdp::{Simplified, simplify};

@@ -1,27 +1,18 @@
 use super::*;
-use crate::bend::{BENDSET_FORMAT, Bend, BendSet};
-use crate::machine::Machine;
+use crate::bend::{Bend, BendSet};
+use crate::machine::Tooling;
 use crate::sim::{Direction, Simulator};
 use std::f64::consts::FRAC_PI_2;
 
 fn placed_square_bend() -> (Cell, WireState, Frame, BendSet) {
-    let set = BendSet {
-        format: BENDSET_FORMAT,
-        wire_diameter: 1.6e-3,
-        bend_radius: 10.8e-3,
-        grip_allowance: 0.1,
-        trim_allowance: 0.0,
-        stock_length: 0.25,
-        start_frame: Frame::IDENTITY,
-        bends: vec![Bend {
-            s: 0.14,
-            angle: FRAC_PI_2,
-            rotation: 0.0,
-            lift: 0.0,
-        }],
-    };
-    let machine = Machine::default();
-    let sim = Simulator::new(machine.clone(), set.wire_diameter);
+    let tooling = Tooling::default();
+    let set = BendSet::new(
+        &tooling.bend_params(0.1, false),
+        0.25,
+        vec![Bend::planar(0.14, FRAC_PI_2, 0.0)],
+    );
+    let machine = tooling.machine.clone();
+    let sim = Simulator::new(tooling);
     let wire = WireState::straight(&set);
     let o = sim.apply(&wire, &set, 0, 0.0, Direction::Positive).unwrap();
     let cell = Cell::default_with(&machine);

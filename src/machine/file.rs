@@ -196,6 +196,18 @@ impl Default for Machine {
 }
 
 impl Machine {
+    /// The machine in `path`, or the compiled-in default without one.
+    pub fn load(path: Option<&std::path::Path>) -> Result<Machine> {
+        let Some(path) = path else {
+            return Ok(Machine::default());
+        };
+        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
+            path: path.display().to_string(),
+            cause,
+        })?;
+        Machine::from_toml(&text, &path.display().to_string())
+    }
+
     /// Reads a machine TOML file; every problem names the key.
     pub fn from_toml(text: &str, source: &str) -> Result<Machine> {
         let m: Machine = toml::from_str(text).map_err(|e| {
@@ -209,11 +221,17 @@ impl Machine {
                 message: e.message().to_string(),
             }
         })?;
-        m.validate().map_err(|message| Error::Input {
+        m.check(source)?;
+        Ok(m)
+    }
+
+    /// Checks a machine (e.g. one embedded in a plan) as `from_toml` does; errors name
+    /// `source` and the key.
+    pub fn check(&self, source: &str) -> Result<()> {
+        self.validate().map_err(|message| Error::Input {
             file: source.to_string(),
             message,
-        })?;
-        Ok(m)
+        })
     }
 
     pub fn to_toml(&self) -> String {

@@ -3,9 +3,11 @@
 
 mod derived;
 mod file;
+mod tooling;
 
 pub use derived::{min_flange, punch_home_angle};
 pub use file::{Drive, Machine, Part, PartShape, Punch};
+pub use tooling::Tooling;
 
 /// Default machine constants (m), from the paper and the authors' code.
 pub mod defaults {

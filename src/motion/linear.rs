@@ -24,7 +24,8 @@ pub enum LinearFailure {
 /// position linear, orientation by slerp) starting at `start`, following the IK branch
 /// nearest the previous sample. Samples are at most `max_step` m (and `max_step / reach`
 /// rad of tool rotation) apart; a joint may move at most `max_joint_step` rad between
-/// samples; `valid` checks each sample (collisions).
+/// samples; `valid` checks each sample (collisions), the start included: a move may
+/// begin at a posture nobody has checked yet (an IK solution at a placement).
 #[allow(clippy::too_many_arguments)]
 pub fn linear_move(
     arm: &Arm,
@@ -44,6 +45,9 @@ pub fn linear_move(
     let angle = qa.angle_between(qb);
     let dist = from.pos.distance(to.pos);
     let n = ((dist / max_step).max(angle * reach / max_step).ceil() as usize).max(1);
+    if let Err(why) = valid(start) {
+        return Err(LinearFailure::Invalid { at: 0.0, why });
+    }
     let mut path = vec![*start];
     let mut prev = *start;
     for k in 1..=n {
@@ -93,6 +97,13 @@ mod tests {
             Err(LinearFailure::NoIk { at }) | Err(LinearFailure::Discontinuous { at, .. }) => {
                 assert!(at > 0.0 && at < 0.5, "{at}")
             }
+            other => panic!("{other:?}"),
+        }
+        // A start that is itself invalid fails at 0 %, before any sample is taken.
+        match linear_move(&arm, &q0, &from, &to, 1e-3, 0.6, 0.05, |_| {
+            Err("start".into())
+        }) {
+            Err(LinearFailure::Invalid { at, why }) => assert!(at == 0.0 && why == "start"),
             other => panic!("{other:?}"),
         }
         // A check that refuses the second half.

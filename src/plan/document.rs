@@ -63,7 +63,9 @@ pub struct Input {
     pub source: String,
     pub point_count: usize,
     /// RDP tolerance (m) and the simplified polyline's largest deviation from the input.
-    pub tolerance: f64,
+    /// `None` for a bend set planned directly: its desired shape is its own forward
+    /// model, so there is no tolerance to allow.
+    pub tolerance: Option<f64>,
     pub fit_error: f64,
     pub held_end: HeldEnd,
     /// The simplified polyline (curve coordinates = wire coordinates, m).
@@ -84,7 +86,7 @@ impl Input {
         Input {
             source: source.into(),
             point_count: desired.len(),
-            tolerance: 1e-3,
+            tolerance: None,
             fit_error: 0.0,
             held_end: HeldEnd::Start,
             polyline: Vec::new(),

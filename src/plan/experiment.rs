@@ -19,7 +19,7 @@ const FREE_END: f64 = 0.03;
 /// R·max_angle) after the previous arc's end. (The authors' "U(2R, R·max)" is empty for
 /// max < 2 rad; this keeps its intent: gaps that grow with the allowed angle.)
 pub fn random_bend_set(rng: &mut impl Rng, n: usize, max_angle: f64, sim: &Simulator) -> BendSet {
-    let r = sim.bend_radius;
+    let r = sim.tooling.bend_radius;
     let mut s = PI * r + GRIP;
     let mut bends = Vec::with_capacity(n);
     for _ in 0..n {
@@ -35,7 +35,7 @@ pub fn random_bend_set(rng: &mut impl Rng, n: usize, max_angle: f64, sim: &Simul
     let last = bends.last().map_or(s, |b| b.s + b.angle * r);
     BendSet {
         format: BENDSET_FORMAT,
-        wire_diameter: sim.wire_diameter,
+        wire_diameter: sim.tooling.wire_diameter,
         bend_radius: r,
         grip_allowance: GRIP,
         trim_allowance: 0.0,

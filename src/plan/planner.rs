@@ -4,12 +4,12 @@
 use super::document::*;
 use super::motion_level::{Blocked, Leg, LegKind, MotionConfig, PlanChecker, PlanState, Track};
 use super::{Step, pick_and_places, regrasp_then_travel};
-use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
-use crate::geom::{Vec3, deviation};
-use crate::machine::Machine;
+use crate::bend::{BendSet, bend_set_from_curve, forward_chain};
+use crate::geom::{MEASURE_CHORD, Vec3, deviation};
+use crate::machine::Tooling;
 use crate::motion::{CORNER, RrtConfig, time_parameterise_smooth};
 use crate::robot::{CellFile, HandE};
-use crate::search::{Answer, Checker, Limits, PrefixTrie, search, search_best};
+use crate::search::{Answer, Checker, Limits, Mode, PrefixTrie, ProgressHook, run};
 use crate::shape::Curve;
 use crate::sim::Simulator;
 use crate::wire::Segment;
@@ -31,7 +31,6 @@ pub enum HoldChoice {
 pub struct Settings {
     /// RDP tolerance (m).
     pub tolerance: f64,
-    pub wire_diameter: f64,
     pub grip_allowance: f64,
     pub merge_short: bool,
     pub hold: HoldChoice,
@@ -46,45 +45,75 @@ pub struct Settings {
     /// Make a bend's rotation by lifting the wire instead of twisting it wherever the
     /// lift needed is at most this (rad); `None`: always twist.
     pub max_lift: Option<f64>,
+    /// Progress lines while the search runs (none by default).
+    pub progress: Option<ProgressHook>,
 }
 
-/// The bend set with every rotation that can be lifted within `max_lift` made by lift,
-/// from the held end on (each lift turns the next bend's plane).
-pub fn lift_where_possible(mut set: BendSet, max_lift: f64) -> BendSet {
-    for i in 0..set.bends.len() {
-        if set.bends[i].rotation == 0.0 || set.bends[i].lift != 0.0 {
-            continue;
-        }
-        if let Ok(lifted) = crate::bend::with_lift(&set, i, max_lift) {
-            set = lifted;
-        }
-    }
-    set
+/// Every default of the planner, once, in the units people type (the command line's
+/// flags take their defaults from here; `Settings::default()` converts them to SI).
+pub mod defaults {
+    pub const TOLERANCE_MM: f64 = 1.0;
+    pub const WIRE_DIAMETER_MM: f64 = 1.6;
+    pub const GRIP_ALLOWANCE_MM: f64 = 100.0;
+    pub const SEED: u64 = 1;
+    pub const TIME_LIMIT_S: f64 = 60.0;
+    pub const MOTION_ATTEMPTS: usize = 8;
+    pub const GRASP_SPACING_MM: f64 = 20.0;
+    pub const ROLL_STEP_DEG: f64 = 15.0;
 }
 
 impl Default for Settings {
     fn default() -> Self {
         Settings {
-            tolerance: 1e-3,
-            wire_diameter: 1.6e-3,
-            grip_allowance: 0.1,
+            tolerance: defaults::TOLERANCE_MM * 1e-3,
+            grip_allowance: defaults::GRIP_ALLOWANCE_MM * 1e-3,
             merge_short: false,
             hold: HoldChoice::Auto,
-            seed: 1,
-            time_limit: Duration::from_secs(60),
+            seed: defaults::SEED,
+            time_limit: Duration::from_secs_f64(defaults::TIME_LIMIT_S),
             best: false,
-            motion_attempts: 8,
-            grasp_spacing: 0.02,
-            roll_step: 15f64.to_radians(),
+            motion_attempts: defaults::MOTION_ATTEMPTS,
+            grasp_spacing: defaults::GRASP_SPACING_MM * 1e-3,
+            roll_step: defaults::ROLL_STEP_DEG.to_radians(),
             max_lift: None,
+            progress: None,
         }
+    }
+}
+
+impl Settings {
+    /// Checks every number; errors name the setting in words, not a flag.
+    pub fn validate(&self) -> crate::Result<()> {
+        let bad = |m: &str| Err(crate::Error::Invalid(m.into()));
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return bad("the tolerance must be a positive length");
+        }
+        if !(self.grip_allowance.is_finite() && self.grip_allowance >= 0.0) {
+            return bad("the grip allowance must be zero or a positive length");
+        }
+        if !(self.grasp_spacing.is_finite() && self.grasp_spacing >= 1e-3) {
+            return bad("the grasp spacing must be at least 1 mm");
+        }
+        if !(self.roll_step.is_finite()
+            && self.roll_step >= 1f64.to_radians()
+            && self.roll_step <= 2.0 * PI)
+        {
+            return bad("the grasp approach step must be between 1° and 360°");
+        }
+        if let Some(l) = self.max_lift
+            && !(l.is_finite() && l > 0.0 && l < PI / 2.0)
+        {
+            return bad("the largest lift must be between 0° and 90°");
+        }
+        if self.time_limit.is_zero() {
+            return bad("the time limit must be positive");
+        }
+        Ok(())
     }
 }
 
 /// At most this many input points are kept in the plan for display.
 const DESIRED_POINTS: usize = 4000;
-/// Chord error of the final shape when its deviation is measured (m); `check` uses the same.
-pub const MEASURE_CHORD: f64 = 1e-5;
 /// Chord error of the wire shapes written into the plan (m).
 const SHAPE_CHORD: f64 = 0.5e-3;
 
@@ -107,7 +136,7 @@ pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
 /// bend set); "no plan exists" is an answer, in the plan's status.
 pub fn plan(
     curve: &Curve,
-    machine: &Machine,
+    tooling: &Tooling,
     cell_file: &CellFile,
     settings: &Settings,
     progress: &dyn Fn(&str),
@@ -129,18 +158,32 @@ pub fn plan(
             time_limit: left,
             ..settings.clone()
         };
-        let p = plan_holding(curve, machine, cell_file, &settings, end, progress)?;
+        let p = plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
         if p.status == Status::Planned {
-            return Ok(p);
+            progress("verifying the plan as `check` does");
+            return self_verified(p);
         }
         last.get_or_insert(p);
     }
     Ok(last.expect("at least one end is tried"))
 }
 
+/// A planned plan after the same verification `wirebend check` runs: a violation means
+/// the planner's own checks missed something, which is a bug, never a plan to hand out.
+pub fn self_verified(plan: Plan) -> crate::Result<Plan> {
+    let report = super::verify::verify(&plan);
+    if report.violations.is_empty() {
+        return Ok(plan);
+    }
+    Err(crate::Error::Internal(format!(
+        "the plan found fails its own verification: {}",
+        report.violations.join("; ")
+    )))
+}
+
 fn plan_holding(
     curve: &Curve,
-    machine: &Machine,
+    tooling: &Tooling,
     cell_file: &CellFile,
     settings: &Settings,
     end: HeldEnd,
@@ -153,20 +196,13 @@ fn plan_holding(
         oriented.points.reverse();
         oriented.lines.reverse();
     }
-    let d = settings.wire_diameter;
-    let params = BendParams {
-        wire_diameter: d,
-        bend_radius: machine.bend_radius(d),
-        grip_allowance: settings.grip_allowance,
-        min_flange: machine.min_flange(d),
-        merge_short: settings.merge_short,
-    };
+    let params = tooling.bend_params(settings.grip_allowance, settings.merge_short);
     progress(&format!(
         "simplifying and building the bend set (holding the {end:?} end)"
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
     let set = match settings.max_lift {
-        Some(max) => lift_where_possible(fc.built.bend_set.clone(), max),
+        Some(max) => crate::bend::lift_where_possible(fc.built.bend_set.clone(), max).0,
         None => fc.built.bend_set.clone(),
     };
     phases.insert("bend set".into(), t.elapsed().as_secs_f64());
@@ -174,13 +210,13 @@ fn plan_holding(
     let input = Input {
         source: curve.source.clone(),
         point_count: curve.points.len(),
-        tolerance: settings.tolerance,
+        tolerance: Some(settings.tolerance),
         fit_error: fc.simplified.max_deviation,
         held_end: end,
         polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
         desired: desired.iter().map(|&p| arr(p)).collect(),
     };
-    let mut plan = plan_bend_set(&set, input, machine, cell_file, settings, progress)?;
+    let mut plan = plan_bend_set(&set, input, tooling, cell_file, settings, progress)?;
     for (k, v) in phases {
         plan.stats.phase_seconds.insert(k, v);
     }
@@ -191,22 +227,24 @@ fn plan_holding(
 pub fn plan_bend_set(
     set: &BendSet,
     input: Input,
-    machine: &Machine,
+    tooling: &Tooling,
     cell_file: &CellFile,
     settings: &Settings,
     progress: &dyn Fn(&str),
 ) -> crate::Result<Plan> {
+    tooling.accepts(set)?;
     let set = set.clone();
     let d = set.wire_diameter;
+    let machine = &tooling.machine;
     let mut phases = BTreeMap::new();
     let t = Instant::now();
-    let sim = Simulator::new(machine.clone(), d);
+    let sim = Simulator::new(tooling.clone());
     let cell = cell_file.build(machine);
     let gripper = HandE::closed_on(d);
     let config = MotionConfig {
         rrt: default_rrt(&cell, settings.seed),
         motion_attempts: settings.motion_attempts.max(1),
-        park_clearance: machine.punch.clearance_deg.to_radians(),
+        park_clearance: tooling.park_clearance,
         grasp_spacing: settings.grasp_spacing,
         roll_step: settings.roll_step,
     };
@@ -231,30 +269,22 @@ pub fn plan_bend_set(
             time: Some(deadline.saturating_duration_since(Instant::now())),
             nodes: None,
             cancel: None,
+            progress: settings.progress.clone(),
         };
-        let (answer, round) = if settings.best {
-            let cost =
-                |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
-            let many = search_best(&checker, &limits, &cost);
-            let answer = match many.solutions.last() {
-                Some(s) => Answer::Found {
-                    order: s.order.clone(),
-                    choices: s.choices.clone(),
-                },
-                None if many.complete => Answer::NoOrder {
-                    blocked: vec![BTreeMap::new(); set.bends.len()],
-                    examples: vec![None; set.bends.len()],
-                },
-                None => Answer::LimitReached,
-            };
-            (answer, many.stats)
+        let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
+        let mode = if settings.best {
+            Mode::Best(&cost)
         } else {
-            let out = search(&checker, &limits, &mut trie);
-            (out.answer, out.stats)
+            Mode::First
         };
-        stats.nodes += round.nodes;
-        stats.checks += round.checks;
-        stats.trie_prunes += round.trie_prunes;
+        // One engine and one trie for both modes: a failure recorded in one round (a
+        // transit that could not be planned) prunes every later round.
+        let round = run(&checker, &limits, mode, &mut trie);
+        let answer = round.answer;
+        stats.nodes += round.stats.nodes;
+        stats.checks += round.stats.checks;
+        stats.trie_prunes += round.stats.trie_prunes;
+        stats.deepest = stats.deepest.max(round.stats.deepest);
         let Answer::Found { order, .. } = &answer else {
             break answer;
         };
@@ -263,8 +293,8 @@ pub fn plan_bend_set(
             state = checker
                 .check(&state, b)
                 .map_err(|r| {
-                    crate::Error::Invalid(format!(
-                        "internal: the found order does not re-check at bend {}: {r}",
+                    crate::Error::Internal(format!(
+                        "the found order does not re-check at bend {}: {r}",
                         b + 1
                     ))
                 })?
@@ -329,7 +359,7 @@ pub fn plan_bend_set(
         }
     };
     let mut plan = assemble(
-        &checker, &state, legs, machine, cell_file, &set, input, status, blocked,
+        &checker, &state, legs, tooling, cell_file, &set, input, status, blocked,
     );
     plan.stats.prefixes = stats.nodes;
     plan.stats.checks = stats.checks;
@@ -409,15 +439,14 @@ fn assemble(
     checker: &PlanChecker,
     state: &PlanState,
     legs: Option<(Track, Vec<Arc<Leg>>)>,
-    machine: &Machine,
+    tooling: &Tooling,
     cell_file: &CellFile,
     set: &BendSet,
     input: Input,
     status: Status,
     blocked: Option<BlockedReport>,
 ) -> Plan {
-    let speed = machine.drive.punch_speed_deg_per_s.to_radians();
-    let clearance = machine.punch.clearance_deg.to_radians();
+    let clearance = tooling.park_clearance;
     let mut sequence = Vec::new();
     for p in &state.steps {
         let park = p.machine.park_angle(clearance);
@@ -442,7 +471,7 @@ fn assemble(
             punch_park: park,
             motor_start_steps: p.machine.motor_start_steps,
             motor_end_steps: p.machine.motor_end_steps,
-            duration: travel / speed,
+            duration: tooling.punch_time(travel),
         });
     }
     let limits = &checker.cell.arm.limits;
@@ -511,7 +540,7 @@ fn assemble(
         generator: format!("wirebend {}", env!("CARGO_PKG_VERSION")),
         status,
         input,
-        machine: machine.clone(),
+        machine: tooling.machine.clone(),
         cell: cell_file.clone(),
         bend_set: set.clone(),
         sequence,

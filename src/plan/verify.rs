@@ -6,9 +6,9 @@
 use super::document::{Plan, Status, vec3};
 use super::motion_level::LegKind;
 use crate::geom::{Frame, Vec3, deviation};
-use crate::machine::Machine;
+use crate::machine::Tooling;
 use crate::motion::{RrtConfig, edge_steps, lerp};
-use crate::robot::{Cell, CellFile, HandE, HeldWire, Joints};
+use crate::robot::{Cell, HandE, HeldWire, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
 use std::time::Duration;
@@ -53,27 +53,34 @@ fn frames_close(a: &Frame, b: &Frame) -> bool {
 pub fn verify(plan: &Plan) -> Report {
     let mut r = Report::default();
     let v = &mut r.violations;
-    let machine = match Machine::from_toml(&plan.machine.to_toml(), "the plan's machine") {
-        Ok(m) => m,
-        Err(e) => {
-            v.push(format!("machine: {e}"));
-            return r;
-        }
-    };
-    let cell_file = match CellFile::from_toml(&plan.cell.to_toml(), "the plan's cell") {
-        Ok(c) => c,
-        Err(e) => {
-            v.push(format!("cell: {e}"));
-            return r;
-        }
-    };
+    if let Err(e) = plan.machine.check("the plan's machine") {
+        v.push(format!("machine: {e}"));
+        return r;
+    }
+    let machine = plan.machine.clone();
+    if let Err(e) = plan.cell.check("the plan's cell") {
+        v.push(format!("cell: {e}"));
+        return r;
+    }
+    let cell_file = plan.cell.clone();
     let set = &plan.bend_set;
     if let Err(e) = set.validate() {
         v.push(format!("bend set: {e}"));
         return r;
     }
     let n = set.bends.len();
-    let sim = Simulator::new(machine.clone(), set.wire_diameter);
+    let tooling = match Tooling::new(machine.clone(), set.wire_diameter) {
+        Ok(t) => t,
+        Err(e) => {
+            v.push(format!("bend set: {e}"));
+            return r;
+        }
+    };
+    if let Err(e) = tooling.accepts(set) {
+        v.push(format!("bend set: {e}"));
+        return r;
+    }
+    let sim = Simulator::new(tooling);
     let cell = cell_file.build(&machine);
     let gripper = HandE::closed_on(set.wire_diameter);
     let cumulative = set.cumulative_rotations();
@@ -153,7 +160,7 @@ pub fn verify(plan: &Plan) -> Report {
 
     // The final shape.
     let finished = states.last().expect("at least the straight wire");
-    let shape = finished.chain.sample_points(super::planner::MEASURE_CHORD);
+    let shape = finished.chain.sample_points(crate::geom::MEASURE_CHORD);
     let desired: Vec<Vec3> = plan.input.desired.iter().map(vec3).collect();
     let dev = deviation(&desired, &shape);
     r.deviation_max = dev.max;
@@ -164,7 +171,11 @@ pub fn verify(plan: &Plan) -> Report {
             dev.max * 1e3
         ));
     }
-    let allowed = plan.input.tolerance + plan.final_shape.corner_rounding + 1e-5;
+    // A bend set's desired shape is its own exact forward model: only sampling is allowed.
+    let allowed = match plan.input.tolerance {
+        Some(t) => t + plan.final_shape.corner_rounding + 1e-5,
+        None => 1e-5,
+    };
     if plan.status == Status::Planned && dev.max > allowed {
         r.violations.push(format!(
             "final shape: {:.4} mm from the input curve, more than the tolerance plus bend-radius rounding ({:.4} mm)",

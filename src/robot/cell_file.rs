@@ -68,6 +68,18 @@ impl Default for CellFile {
 }
 
 impl CellFile {
+    /// The cell in `path`, or the compiled-in default without one.
+    pub fn load(path: Option<&std::path::Path>) -> Result<CellFile> {
+        let Some(path) = path else {
+            return Ok(CellFile::default());
+        };
+        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
+            path: path.display().to_string(),
+            cause,
+        })?;
+        CellFile::from_toml(&text, &path.display().to_string())
+    }
+
     pub fn from_toml(text: &str, source: &str) -> Result<CellFile> {
         let f: CellFile = toml::from_str(text).map_err(|e| Error::Parse {
             file: source.to_string(),
@@ -77,6 +89,14 @@ impl CellFile {
                 .unwrap_or(0),
             message: e.message().to_string(),
         })?;
+        f.check(source)?;
+        Ok(f)
+    }
+
+    /// Checks a cell (e.g. one embedded in a plan) as `from_toml` does; errors name
+    /// `source` and the key.
+    pub fn check(&self, source: &str) -> Result<()> {
+        let f = self;
         let bad = |m: String| Error::Input {
             file: source.to_string(),
             message: m,
@@ -99,7 +119,7 @@ impl CellFile {
                 return Err(bad(format!("obstacle[{i}] (\"{}\"): {problem}", o.name)));
             }
         }
-        Ok(f)
+        Ok(())
     }
 
     pub fn to_toml(&self) -> String {

@@ -1,35 +1,11 @@
 //! Beyond the first feasible order: up to K distinct orders, or the cheapest order by
-//! an additive cost (anytime branch and bound: every improvement is kept, so a limit
-//! returns the best found so far).
+//! an additive cost. Both are modes of the one engine (`engine.rs`).
 
-use super::{Checker, Limits, PrefixTrie, Stats};
-use std::collections::HashSet;
-use std::time::Instant;
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Solution<C> {
-    pub order: Vec<usize>,
-    pub choices: Vec<C>,
-    pub cost: f64,
-}
-
-/// The cost of making `next` (with `choice`) after the bends in `done_order`; costs add
-/// up along an order and are never negative.
-pub type StepCost<'a, C> = &'a dyn Fn(&[usize], usize, &C) -> f64;
-
-pub struct Many<C> {
-    /// Solutions found: for `best`, each better than the last (cheapest last); for
-    /// `all`, in search order.
-    pub solutions: Vec<Solution<C>>,
-    /// True when the search ran to the end (so `best`'s last solution is optimal and
-    /// `all` found every order there is, up to K).
-    pub complete: bool,
-    pub stats: Stats,
-}
+use super::{Checker, Limits, Mode, PrefixTrie, Run, StepCost, run};
 
 /// Up to `k` distinct feasible orders, in free-end-first lexicographic order.
-pub fn search_all<K: Checker>(checker: &K, limits: &Limits, k: usize) -> Many<K::Choice> {
-    run(checker, limits, Mode::All(k), None)
+pub fn search_all<K: Checker>(checker: &K, limits: &Limits, k: usize) -> Run<K::Reason, K::Choice> {
+    run(checker, limits, Mode::All(k), &mut PrefixTrie::new())
 }
 
 /// The cheapest feasible order by `cost`; anytime.
@@ -37,175 +13,14 @@ pub fn search_best<K: Checker>(
     checker: &K,
     limits: &Limits,
     cost: StepCost<K::Choice>,
-) -> Many<K::Choice> {
-    run(checker, limits, Mode::Best, Some(cost))
-}
-
-#[derive(Clone, Copy)]
-enum Mode {
-    All(usize),
-    Best,
-}
-
-struct State<'a, K: Checker> {
-    checker: &'a K,
-    limits: &'a Limits,
-    cost: Option<StepCost<'a, K::Choice>>,
-    mode: Mode,
-    start: Instant,
-    stats: Stats,
-    trie: PrefixTrie,
-    /// Sets from which no order completes (feasibility only, so valid for any cost).
-    dead: HashSet<u64>,
-    solutions: Vec<Solution<K::Choice>>,
-    stopped: bool,
-}
-
-fn run<'a, K: Checker>(
-    checker: &'a K,
-    limits: &'a Limits,
-    mode: Mode,
-    cost: Option<StepCost<'a, K::Choice>>,
-) -> Many<K::Choice> {
-    let mut s = State {
-        checker,
-        limits,
-        cost,
-        mode,
-        start: Instant::now(),
-        stats: Stats::default(),
-        trie: PrefixTrie::new(),
-        dead: HashSet::new(),
-        solutions: Vec::new(),
-        stopped: false,
-    };
-    let n = checker.bend_count();
-    let candidates: Vec<usize> = (0..n).rev().collect();
-    let mut order = Vec::new();
-    let mut choices = Vec::new();
-    s.dfs(
-        &checker.initial(),
-        &candidates,
-        0,
-        0.0,
-        &mut order,
-        &mut choices,
-    );
-    s.stats.elapsed = s.start.elapsed();
-    Many {
-        complete: !s.stopped,
-        solutions: s.solutions,
-        stats: s.stats,
-    }
-}
-
-impl<K: Checker> State<'_, K> {
-    fn done_enough(&self) -> bool {
-        matches!(self.mode, Mode::All(k) if self.solutions.len() >= k)
-    }
-
-    fn out_of_budget(&mut self) -> bool {
-        let over_nodes = self.limits.nodes.is_some_and(|n| self.stats.nodes >= n);
-        let over_time = self.limits.time.is_some_and(|t| self.start.elapsed() >= t);
-        let cancelled = self
-            .limits
-            .cancel
-            .as_ref()
-            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed));
-        self.stopped |= over_nodes || over_time || cancelled;
-        self.stopped
-    }
-
-    fn bound(&self) -> f64 {
-        match self.mode {
-            Mode::Best => self.solutions.last().map_or(f64::INFINITY, |s| s.cost),
-            Mode::All(_) => f64::INFINITY,
-        }
-    }
-
-    /// Returns whether any complete order was reached below this prefix.
-    fn dfs(
-        &mut self,
-        state: &K::State,
-        candidates: &[usize],
-        done: u64,
-        cost: f64,
-        order: &mut Vec<usize>,
-        choices: &mut Vec<K::Choice>,
-    ) -> bool {
-        if order.len() == candidates.len() {
-            if cost < self.bound() {
-                self.solutions.push(Solution {
-                    order: order.clone(),
-                    choices: choices.clone(),
-                    cost,
-                });
-            }
-            return true;
-        }
-        let set_memo = self.checker.future_depends_on_set_only();
-        let mut completed = false;
-        for &bend in candidates {
-            if done & (1 << bend) != 0 {
-                continue;
-            }
-            if self.done_enough() || self.out_of_budget() {
-                return completed;
-            }
-            if set_memo && self.dead.contains(&(done | 1 << bend)) {
-                self.stats.dead_set_prunes += 1;
-                continue;
-            }
-            order.push(bend);
-            if self.trie.is_invalid(order) {
-                self.stats.trie_prunes += 1;
-                order.pop();
-                continue;
-            }
-            self.stats.checks += 1;
-            if order.len() > 1 {
-                self.stats.cache_hits += 1;
-            }
-            match self.checker.check(state, bend) {
-                Err(reason) => {
-                    *self
-                        .stats
-                        .prunes_by_reason
-                        .entry(K::reason_kind(&reason))
-                        .or_default() += 1;
-                    self.trie.insert(order);
-                }
-                Ok((next, choice)) => {
-                    self.stats.nodes += 1;
-                    let step = self
-                        .cost
-                        .map_or(0.0, |c| c(&order[..order.len() - 1], bend, &choice));
-                    let total = cost + step;
-                    // Branch and bound: costs only grow along an order.
-                    if total < self.bound() || matches!(self.mode, Mode::All(_)) {
-                        choices.push(choice);
-                        let sub =
-                            self.dfs(&next, candidates, done | 1 << bend, total, order, choices);
-                        completed |= sub;
-                        choices.pop();
-                        if !sub && !self.stopped && set_memo {
-                            self.dead.insert(done | 1 << bend);
-                        }
-                    } else {
-                        // Feasible but too expensive: not a dead end for other prefixes.
-                        completed = true;
-                    }
-                }
-            }
-            order.pop();
-        }
-        completed
-    }
+) -> Run<K::Reason, K::Choice> {
+    run(checker, limits, Mode::Best(cost), &mut PrefixTrie::new())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::collections::HashSet;
 
     /// Every order is feasible; a step costs 1 unless the next bend has a lower index
     /// than all done so far (the planner's "pull" rule): only the descending order is free.

@@ -4,16 +4,20 @@
 //! prefixes that also takes failures found outside the search (motion level), and a
 //! memo of dead ends keyed by what the checker says determines the future.
 
+mod done;
+mod engine;
 mod many;
 mod trie;
 
-pub use many::{Many, Solution, StepCost, search_all, search_best};
+pub use done::DoneSet;
+pub use engine::{Run, run};
+pub use many::{search_all, search_best};
 pub use trie::PrefixTrie;
 
-use std::collections::{BTreeMap, HashSet};
+use std::collections::BTreeMap;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::time::{Duration, Instant};
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 /// What decides whether a bend can be made next.
 pub trait Checker {
@@ -46,11 +50,37 @@ pub trait Checker {
     }
 }
 
+/// A snapshot of a running search, for progress lines.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    pub elapsed: Duration,
+    /// Prefixes extended so far.
+    pub nodes: u64,
+    /// The most bends any prefix made.
+    pub deepest: usize,
+    /// The cheapest complete order's cost so far (`Mode::Best`).
+    pub best_cost: Option<f64>,
+}
+
+/// Called with a snapshot every `every` while the search runs.
+#[derive(Clone)]
+pub struct ProgressHook {
+    pub every: Duration,
+    pub report: Arc<dyn Fn(&Progress) + Send + Sync>,
+}
+
+impl std::fmt::Debug for ProgressHook {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "ProgressHook(every {:?})", self.every)
+    }
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct Limits {
     pub time: Option<Duration>,
     pub nodes: Option<u64>,
     pub cancel: Option<Arc<AtomicBool>>,
+    pub progress: Option<ProgressHook>,
 }
 
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -67,6 +97,8 @@ pub struct Stats {
     pub dead_set_prunes: u64,
     /// Failed checks by reason kind.
     pub prunes_by_reason: BTreeMap<&'static str, u64>,
+    /// The most bends any prefix made (the deepest the search got).
+    pub deepest: usize,
     pub elapsed: Duration,
 }
 
@@ -89,158 +121,40 @@ pub struct Outcome<R, C> {
     pub stats: Stats,
 }
 
+/// A feasible order found, with its cost (0 unless the mode has a cost).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution<C> {
+    pub order: Vec<usize>,
+    pub choices: Vec<C>,
+    pub cost: f64,
+}
+
+/// The cost of making `next` (with `choice`) after the bends in `done_order`; costs add
+/// up along an order and are never negative.
+pub type StepCost<'a, C> = &'a dyn Fn(&[usize], usize, &C) -> f64;
+
+/// What the search looks for.
+#[derive(Clone, Copy)]
+pub enum Mode<'a, C> {
+    /// The first feasible order in free-end-first lexicographic order.
+    First,
+    /// The cheapest feasible order by an additive step cost (anytime branch and bound:
+    /// every improvement is kept, so a limit returns the best found so far).
+    Best(StepCost<'a, C>),
+    /// Up to K distinct feasible orders, in search order.
+    All(usize),
+}
+
 /// Depth-first search for a feasible bend order.
 pub fn search<K: Checker>(
     checker: &K,
     limits: &Limits,
     trie: &mut PrefixTrie,
 ) -> Outcome<K::Reason, K::Choice> {
-    let n = checker.bend_count();
-    let mut s = Search {
-        checker,
-        limits,
-        trie,
-        start: Instant::now(),
-        stats: Stats::default(),
-        dead: HashSet::new(),
-        blocked: vec![BTreeMap::new(); n],
-        examples: vec![None; n],
-        stopped: false,
-    };
-    // Free end first: the highest index is the bend nearest the free end.
-    let candidates: Vec<usize> = (0..n).rev().collect();
-    let mut order = Vec::with_capacity(n);
-    let mut choices = Vec::with_capacity(n);
-    let (found, _) = s.dfs(
-        &checker.initial(),
-        &candidates,
-        0u64,
-        &mut order,
-        &mut choices,
-    );
-    s.stats.elapsed = s.start.elapsed();
-    let answer = if found {
-        Answer::Found { order, choices }
-    } else if s.stopped {
-        Answer::LimitReached
-    } else {
-        Answer::NoOrder {
-            blocked: s.blocked,
-            examples: s.examples,
-        }
-    };
+    let run = engine::run(checker, limits, Mode::First, trie);
     Outcome {
-        answer,
-        stats: s.stats,
-    }
-}
-
-struct Search<'a, K: Checker> {
-    checker: &'a K,
-    limits: &'a Limits,
-    trie: &'a mut PrefixTrie,
-    start: Instant,
-    stats: Stats,
-    dead: HashSet<u64>,
-    blocked: Vec<BTreeMap<&'static str, u64>>,
-    examples: Vec<Option<K::Reason>>,
-    stopped: bool,
-}
-
-impl<K: Checker> Search<'_, K> {
-    fn out_of_budget(&mut self) -> bool {
-        if self.stopped {
-            return true;
-        }
-        let over_nodes = self.limits.nodes.is_some_and(|n| self.stats.nodes >= n);
-        let over_time = self.limits.time.is_some_and(|t| self.start.elapsed() >= t);
-        let cancelled = self
-            .limits
-            .cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed));
-        self.stopped = over_nodes || over_time || cancelled;
-        self.stopped
-    }
-
-    /// Extends `order` (whose state is `state`, done set `done`) in candidate order.
-    /// Returns whether an order was found, and whether this subtree failed for set-only
-    /// reasons alone (then `done` is dead for every order).
-    fn dfs(
-        &mut self,
-        state: &K::State,
-        candidates: &[usize],
-        done: u64,
-        order: &mut Vec<usize>,
-        choices: &mut Vec<K::Choice>,
-    ) -> (bool, bool) {
-        if order.len() == candidates.len() {
-            return (true, false);
-        }
-        let set_memo = self.checker.future_depends_on_set_only();
-        let mut pure = true;
-        for &bend in candidates {
-            if done & (1 << bend) != 0 {
-                continue;
-            }
-            if self.out_of_budget() {
-                return (false, false);
-            }
-            order.push(bend);
-            if self.trie.is_invalid(order) {
-                // Recorded earlier, possibly for a reason that depends on the order.
-                self.stats.trie_prunes += 1;
-                pure = false;
-                order.pop();
-                continue;
-            }
-            if self.dead.contains(&(done | 1 << bend)) {
-                // Another order already reached this set of bends and found no way on.
-                self.stats.dead_set_prunes += 1;
-                order.pop();
-                continue;
-            }
-            if order.len() > 1 {
-                self.stats.cache_hits += 1;
-            }
-            self.stats.checks += 1;
-            match self.checker.check(state, bend) {
-                Err(reason) => {
-                    pure &= self.checker.reason_depends_on_set_only(&reason);
-                    let kind = K::reason_kind(&reason);
-                    *self.stats.prunes_by_reason.entry(kind).or_default() += 1;
-                    *self.blocked[bend].entry(kind).or_default() += 1;
-                    if self.examples[bend].is_none() {
-                        self.examples[bend] = Some(reason);
-                    }
-                    self.trie.insert(order);
-                    order.pop();
-                }
-                Ok((next, choice)) => {
-                    self.stats.nodes += 1;
-                    choices.push(choice);
-                    let (found, sub_pure) =
-                        self.dfs(&next, candidates, done | (1 << bend), order, choices);
-                    if found {
-                        return (true, false);
-                    }
-                    pure &= sub_pure;
-                    choices.pop();
-                    order.pop();
-                }
-            }
-        }
-        if self.stopped {
-            return (false, false);
-        }
-        if set_memo || pure {
-            self.dead.insert(done);
-        }
-        // Every extension of this prefix failed: it is invalid itself.
-        if !order.is_empty() {
-            self.trie.insert(order);
-        }
-        (false, pure)
+        answer: run.answer,
+        stats: run.stats,
     }
 }
 

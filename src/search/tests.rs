@@ -1,6 +1,7 @@
 use super::*;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use std::time::Instant;
 
 #[test]
 fn a_shorter_prefix_is_recorded_even_when_its_node_has_children() {

@@ -29,7 +29,7 @@ pub(super) fn parse(text: &str, source: &str, cli_units: Option<Units>) -> Resul
             return Err(Error::Input {
                 file: source.to_string(),
                 message: format!(
-                    "the file says its units are {f} but --units {c} was given; drop one of them"
+                    "the file says its units are {f} but {c} were asked for; drop one of them"
                 ),
             });
         }
@@ -106,7 +106,7 @@ mod tests {
         )
         .unwrap_err()
         .to_string();
-        assert!(e.contains("--units m"));
+        assert!(e.contains("but m were asked for"), "{e}");
         let e = parse("{\"points\": [[0,0,0],\n [1,\"a\",0]]}", "c.json", None)
             .unwrap_err()
             .to_string();

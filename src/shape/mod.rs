@@ -41,7 +41,7 @@ pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     let source = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
         path: source.clone(),
-        source: e,
+        cause: e,
     })?;
     let is_json = path
         .extension()

@@ -16,7 +16,7 @@ pub use reason::{Infeasible, Phase};
 use crate::bend::{BendSet, arc_piece, twisted_frame};
 use crate::collide::{Obstacle, Solid};
 use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
-use crate::machine::Machine;
+use crate::machine::Tooling;
 use crate::wire::{Segment, WireState, split_segments};
 use parry3d_f64::glamx::DVec2 as Vec2;
 use serde::Serialize;
@@ -85,9 +85,7 @@ impl MachineStep {
 const SWEEP_RESOLUTION: f64 = 0.1e-3;
 
 pub struct Simulator {
-    pub machine: Machine,
-    pub wire_diameter: f64,
-    pub bend_radius: f64,
+    pub tooling: Tooling,
     c: f64,
     rho: f64,
     half_height: f64,
@@ -153,10 +151,12 @@ fn in_slab(segments: &[Segment], f: &Frame, h: f64) -> Vec<[Vec2; 2]> {
 }
 
 impl Simulator {
-    pub fn new(machine: Machine, wire_diameter: f64) -> Self {
-        let shrink = machine.collision_shrink();
-        let h = machine.roller_half_height();
-        let c = machine.centre_distance();
+    pub fn new(tooling: Tooling) -> Self {
+        let machine = &tooling.machine;
+        let wire_diameter = tooling.wire_diameter;
+        let shrink = tooling.collision_shrink;
+        let h = tooling.roller_half_height;
+        let c = tooling.centre_distance;
         let mut fixed: Vec<Obstacle> = machine
             .body
             .iter()
@@ -165,18 +165,18 @@ impl Simulator {
         fixed.push(Obstacle::new(
             "table",
             Solid::Below {
-                z: -machine.plane_height(),
+                z: -tooling.plane_height,
             },
         ));
         fixed.push(Obstacle::new(
             "centre roller",
-            roller([0.0, 0.0], machine.centre_radius() - shrink, h),
+            roller([0.0, 0.0], tooling.centre_radius - shrink, h),
         ));
         fixed.push(Obstacle::new(
             "die roller",
-            roller([c, 0.0], machine.side_radius() - shrink, h),
+            roller([c, 0.0], tooling.side_radius - shrink, h),
         ));
-        let reach = c + machine.side_radius();
+        let reach = c + tooling.side_radius;
         let machine_box = fixed
             .iter()
             .filter(|o| !matches!(o.solid, Solid::Below { .. }))
@@ -187,18 +187,16 @@ impl Simulator {
             );
         Simulator {
             machine_box,
-            wire_diameter,
-            bend_radius: machine.bend_radius(wire_diameter),
             c,
-            rho: machine.side_radius() + wire_diameter / 2.0,
+            rho: tooling.side_radius + wire_diameter / 2.0,
             half_height: h,
             fixed,
-            machine,
+            tooling,
         }
     }
 
     fn punch(&self, angle: f64) -> Obstacle {
-        let r = self.machine.side_radius() - self.machine.collision_shrink();
+        let r = self.tooling.side_radius - self.tooling.collision_shrink;
         Obstacle::new(
             "punch roller",
             roller(
@@ -221,7 +219,7 @@ impl Simulator {
         from: f64,
         to: f64,
     ) -> Result<(), Infeasible> {
-        let reach = self.rho - self.machine.collision_shrink();
+        let reach = self.rho - self.tooling.collision_shrink;
         let (inner, outer) = (self.c - reach, self.c + reach);
         let near: Vec<[Vec2; 2]> = in_slab(&wire.segments, placement, self.half_height)
             .into_iter()
@@ -257,7 +255,7 @@ impl Simulator {
 
     /// Punch travel limits in the canonical frame for a direction (rad).
     fn canonical_limits(&self, direction: Direction) -> (f64, f64) {
-        let (lo, hi) = self.machine.punch_limits();
+        let (lo, hi) = self.tooling.punch_limits();
         match direction {
             Direction::Positive => (lo, hi),
             Direction::Negative => (TAU - hi, TAU - lo),
@@ -265,8 +263,7 @@ impl Simulator {
     }
 
     fn motor_steps(&self, physical_angle: f64) -> i64 {
-        let zero = self.machine.punch.zero_deg.to_radians();
-        ((physical_angle - zero) * self.machine.steps_per_radian()).round() as i64
+        self.tooling.motor_steps(physical_angle)
     }
 
     /// Makes bend `i` of `set` on the wire in `state`, presented in `direction`.
@@ -278,9 +275,13 @@ impl Simulator {
         cumulative_rotation: f64,
         direction: Direction,
     ) -> Result<BendOutcome, Infeasible> {
+        debug_assert!(
+            self.tooling.accepts(set).is_ok(),
+            "the bend set and the simulator were built with different tooling"
+        );
         let bend = set.bends[i];
         let s = bend.s;
-        let r = self.bend_radius;
+        let r = self.tooling.bend_radius;
         let arc_len = bend.angle.abs() * r / bend.lift.cos();
         let material = state.frame_at(s);
         let twisted = twisted_frame(&material, cumulative_rotation, bend.angle);
@@ -418,7 +419,7 @@ impl Simulator {
         punch: &Obstacle,
         phase: Phase,
     ) -> Result<(), Infeasible> {
-        let radius = self.wire_diameter / 2.0;
+        let radius = self.tooling.wire_diameter / 2.0;
         let pad = Vec3::splat(radius);
         let (lo, hi) = self.machine_box;
         for g in segs {
@@ -452,7 +453,7 @@ impl Simulator {
         obstacles: impl IntoIterator<Item = &'a Obstacle> + Clone,
         phase: Phase,
     ) -> Result<(), Infeasible> {
-        let radius = self.wire_diameter / 2.0;
+        let radius = self.tooling.wire_diameter / 2.0;
         for g in segs {
             for o in obstacles.clone() {
                 if o.hits_capsule(g.a, g.b, radius) {
@@ -476,7 +477,7 @@ impl Simulator {
         held: &[Segment],
         extra: impl Fn(usize) -> f64,
     ) -> Option<(f64, f64)> {
-        let d = self.wire_diameter;
+        let d = self.tooling.wire_diameter;
         for (k, f) in free.iter().enumerate() {
             let extra = extra(k);
             let limit = (d + extra).powi(2);
@@ -520,7 +521,7 @@ impl Simulator {
         if far.is_empty() {
             return Ok(());
         }
-        let r = self.bend_radius;
+        let r = self.tooling.bend_radius;
         let wrap = Wrap::new(state, material, s, cumulative_rotation, angle, lift, r);
         let carry = |w: f64| physical.then(&wrap.carry(w));
         let start = moved(far, physical);
@@ -547,8 +548,8 @@ impl Simulator {
             });
         // Turning about the vertical axis keeps every point's height and (up to the
         // unwinding of the arc) its distance from the axis.
-        let pad_xy = self.wire_diameter + arc_len;
-        let pad_z = self.wire_diameter + advance + arc_len * lift.sin().abs();
+        let pad_xy = self.tooling.wire_diameter + arc_len;
+        let pad_z = self.tooling.wire_diameter + advance + arc_len * lift.sin().abs();
         let lo = Vec3::new(-r_max - pad_xy, -r_max - pad_xy, zmin - pad_z);
         let hi = Vec3::new(r_max + pad_xy, r_max + pad_xy, zmax + pad_z);
         let touches = |a: Vec3, b: Vec3| !(a.min(b).cmpgt(hi).any() || a.max(b).cmplt(lo).any());
@@ -562,7 +563,7 @@ impl Simulator {
         if obstacles.is_empty() && held.is_empty() {
             return Ok(());
         }
-        let radius = self.wire_diameter / 2.0;
+        let radius = self.tooling.wire_diameter / 2.0;
         // Each interval carries only the segments it has not cleared yet: a segment
         // passing close to something is refined without dragging the rest along.
         let mut stack = vec![(0.0f64, theta, (0..far.len()).collect::<Vec<usize>>())];

@@ -1,0 +1,202 @@
+//! `Tooling`: the machine as the rest of the program uses it, for one wire. Every
+//! quantity that depends on the machine file and the wire (bend radius, minimum flange,
+//! the straight wire's plate angle, punch travel in radians, motor scale) is derived
+//! here once, in SI; no other room re-derives one. `Machine` stays the file format.
+
+use super::Machine;
+use crate::bend::{BendParams, BendSet};
+use crate::{Error, Result};
+
+/// Bend sets carry their bend radius; one made for other tooling differs by more.
+const RADIUS_AGREEMENT: f64 = 1e-9;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tooling {
+    /// The machine as read (its body is drawn and collided with as given).
+    pub machine: Machine,
+    /// Wire diameter d (m).
+    pub wire_diameter: f64,
+    /// Centre-line bend radius R = r_centre + d/2 (m).
+    pub bend_radius: f64,
+    /// Shortest free flange the punch can press (m).
+    pub min_flange: f64,
+    /// Plate angle of a straight wire, and the punch's first-contact offset from it (rad).
+    pub straight_plate_angle: f64,
+    /// Roller geometry (m).
+    pub centre_radius: f64,
+    pub side_radius: f64,
+    pub centre_distance: f64,
+    pub roller_half_height: f64,
+    /// Bending plane above the table (m).
+    pub plane_height: f64,
+    /// Rollers are tested this much thinner, as the wire rests on them (m).
+    pub collision_shrink: f64,
+    /// Punch angles from +x (the die), counter-clockwise seen from +z (rad).
+    pub punch_zero: f64,
+    pub punch_min: f64,
+    pub punch_max: f64,
+    /// How far the punch backs off from its first contact while the robot moves (rad).
+    pub park_clearance: f64,
+    /// Punch angular speed while bending (rad/s).
+    pub punch_speed: f64,
+    /// Motor microsteps per radian of punch rotation.
+    pub steps_per_radian: f64,
+}
+
+impl Default for Tooling {
+    /// The paper's machine with 1.6 mm wire.
+    fn default() -> Self {
+        Tooling::new(Machine::default(), 1.6e-3).expect("the default machine takes 1.6 mm wire")
+    }
+}
+
+impl Tooling {
+    /// Derives the tooling of `machine` for a wire of `wire_diameter` (m). The machine
+    /// is checked as `Machine::from_toml` checks a file; the wire must fit between the
+    /// centre and die rollers.
+    pub fn new(machine: Machine, wire_diameter: f64) -> Result<Tooling> {
+        machine.check(&format!("machine \"{}\"", machine.name))?;
+        let d = wire_diameter;
+        if !(d.is_finite() && d > 0.0) {
+            return Err(Error::Invalid(format!(
+                "the wire diameter must be a positive length, got {:.4} mm",
+                d * 1e3
+            )));
+        }
+        let (r_c, r_s, c2c) = (
+            machine.centre_radius(),
+            machine.side_radius(),
+            machine.centre_distance(),
+        );
+        let gap = c2c - r_c - r_s;
+        if d >= gap {
+            return Err(Error::Invalid(format!(
+                "a {:.3} mm wire does not fit between the centre and die rollers of \"{}\" (gap {:.3} mm)",
+                d * 1e3,
+                machine.name,
+                gap * 1e3
+            )));
+        }
+        Ok(Tooling {
+            wire_diameter: d,
+            bend_radius: super::bend_radius(r_c, d),
+            min_flange: super::min_flange(r_c, r_s, c2c, d),
+            straight_plate_angle: super::punch_home_angle(r_c, r_s, c2c, d),
+            centre_radius: r_c,
+            side_radius: r_s,
+            centre_distance: c2c,
+            roller_half_height: machine.roller_half_height(),
+            plane_height: machine.plane_height(),
+            collision_shrink: machine.collision_shrink(),
+            punch_zero: machine.punch.zero_deg.to_radians(),
+            punch_min: machine.punch.min_deg.to_radians(),
+            punch_max: machine.punch.max_deg.to_radians(),
+            park_clearance: machine.punch.clearance_deg.to_radians(),
+            punch_speed: machine.drive.punch_speed_deg_per_s.to_radians(),
+            steps_per_radian: machine.steps_per_radian(),
+            machine,
+        })
+    }
+
+    /// The bend-set builder's parameters for this tooling.
+    pub fn bend_params(&self, grip_allowance: f64, merge_short: bool) -> BendParams {
+        BendParams {
+            wire_diameter: self.wire_diameter,
+            bend_radius: self.bend_radius,
+            grip_allowance,
+            min_flange: self.min_flange,
+            merge_short,
+        }
+    }
+
+    /// Whether `set` was made for this tooling: same wire, same bend radius. A bend set
+    /// read from a file may have been made for another machine; then every arc would
+    /// be wound on the wrong radius, so it is refused with both numbers.
+    pub fn accepts(&self, set: &BendSet) -> Result<()> {
+        if (set.wire_diameter - self.wire_diameter).abs() > RADIUS_AGREEMENT {
+            return Err(Error::Invalid(format!(
+                "the bend set is for a {:.3} mm wire, the tooling for {:.3} mm",
+                set.wire_diameter * 1e3,
+                self.wire_diameter * 1e3
+            )));
+        }
+        if (set.bend_radius - self.bend_radius).abs() > RADIUS_AGREEMENT {
+            return Err(Error::Invalid(format!(
+                "the bend set was made for a bend radius of {:.4} mm, but \"{}\" with a {:.3} mm wire bends at {:.4} mm: rebuild the bend set for this machine",
+                set.bend_radius * 1e3,
+                self.machine.name,
+                self.wire_diameter * 1e3,
+                self.bend_radius * 1e3
+            )));
+        }
+        Ok(())
+    }
+
+    /// Punch travel limits (rad).
+    pub fn punch_limits(&self) -> (f64, f64) {
+        (self.punch_min, self.punch_max)
+    }
+
+    /// Motor position (microsteps from the calibrated zero) of a punch angle (rad).
+    pub fn motor_steps(&self, punch_angle: f64) -> i64 {
+        ((punch_angle - self.punch_zero) * self.steps_per_radian).round() as i64
+    }
+
+    /// Seconds the punch needs to turn through `angle` (rad).
+    pub fn punch_time(&self, angle: f64) -> f64 {
+        angle.abs() / self.punch_speed
+    }
+
+    /// Smallest angle between the punch and the die: their rollers touch there (rad).
+    pub fn die_clearance_angle(&self) -> f64 {
+        2.0 * (self.side_radius / self.centre_distance).min(1.0).asin()
+    }
+
+    /// Whether a punch angle (rad, in [0, 2π)) lies within the punch's travel.
+    pub fn punch_reaches(&self, angle: f64) -> bool {
+        (self.punch_min - 1e-9..=self.punch_max + 1e-9).contains(&angle)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn derived_once_from_the_machine_file() {
+        let t = Tooling::default();
+        assert!((t.bend_radius - 10.8e-3).abs() < 1e-15);
+        assert!((t.min_flange * 1e3 - 14.988).abs() < 1e-3);
+        assert!((t.punch_zero - PI).abs() < 1e-15);
+        assert_eq!(t.motor_steps(PI + 2.0 * PI / 256_000.0 * 10.0), 10);
+        // A bigger centre roller changes every derived length, in one place.
+        let mut m = Machine::default();
+        m.rollers.centre_radius_mm = 15.0;
+        m.rollers.centre_distance_mm = 28.5;
+        let big = Tooling::new(m, 1.6e-3).unwrap();
+        assert!((big.bend_radius - 15.8e-3).abs() < 1e-15);
+        assert!(big.min_flange > t.min_flange);
+    }
+
+    #[test]
+    fn bend_sets_for_other_tooling_are_refused() {
+        let t = Tooling::default();
+        let mut set = BendSet {
+            format: crate::bend::BENDSET_FORMAT,
+            wire_diameter: 1.6e-3,
+            bend_radius: t.bend_radius,
+            grip_allowance: 0.1,
+            trim_allowance: 0.0,
+            stock_length: 0.2,
+            start_frame: crate::geom::Frame::IDENTITY,
+            bends: vec![],
+        };
+        assert!(t.accepts(&set).is_ok());
+        set.bend_radius = 15.8e-3;
+        let e = t.accepts(&set).unwrap_err().to_string();
+        assert!(e.contains("15.8000 mm") && e.contains("10.8000 mm"), "{e}");
+        assert!(Tooling::new(Machine::default(), 8e-3).is_err());
+        assert!(Tooling::new(Machine::default(), -1.0).is_err());
+    }
+}
