@@ -34,6 +34,7 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
             park_clearance: machine.punch.clearance_deg.to_radians(),
             grasp_spacing: 0.02,
             roll_step: 15f64.to_radians(),
+            regrasp: true,
         };
         let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config);
         assert!(!checker.future_depends_on_set_only());

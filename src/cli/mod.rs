@@ -54,7 +54,19 @@ enum Command {
     Simulate(simulate::Args),
 }
 
+/// Diagnostics: `RUST_LOG=wirebend=debug` prints the planner's spans (legs planned,
+/// their time and result) on stderr; nothing by default.
+fn init_tracing() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("off"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .try_init();
+}
+
 pub fn run() -> ExitCode {
+    init_tracing();
     // Usage errors exit 1 like every other error: 2 is reserved for "no plan exists".
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,

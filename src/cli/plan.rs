@@ -53,6 +53,9 @@ pub struct PlanOptions {
     /// is at most this (deg); default: always twist.
     #[arg(long, value_name = "DEG")]
     pub max_lift: Option<f64>,
+    /// Hold one grasp throughout (the paper's common grasp): never regrasp.
+    #[arg(long)]
+    pub no_regrasp: bool,
     /// No progress lines on stderr.
     #[arg(long)]
     pub quiet: bool,
@@ -180,6 +183,7 @@ pub fn settings(
         grasp_spacing: o.grasp_spacing * 1e-3,
         roll_step: o.roll_step.to_radians(),
         max_lift: o.max_lift.map(f64::to_radians),
+        regrasp: !o.no_regrasp,
         progress: None,
     };
     settings.validate().map_err(|e| {
@@ -251,21 +255,33 @@ fn print_summary(plan: &Plan, dir: &Path) {
                     format!("lift at bends {}, twist elsewhere", lifted.join(", "))
                 }
             );
-            if let Some(g) = &plan.grasp {
+            let single = plan.grasps.len() == 1;
+            for g in &plan.grasps {
                 println!(
-                    "grasp: #{} at s = {:.1} mm, approach {:.0}°{}, arm posture {} — held throughout (no regrasp)",
+                    "grasp{}: #{} at s = {:.1} mm from the held end, approach {:.0}°{}, arm posture {}{}",
+                    if single {
+                        String::new()
+                    } else {
+                        format!(" from bend step {}", g.from_step + 1)
+                    },
                     g.index,
                     g.s * 1e3,
                     g.roll.to_degrees(),
                     if g.flipped { ", gripper turned" } else { "" },
-                    g.branch
+                    g.branch,
+                    if single {
+                        " — held throughout (no regrasp)"
+                    } else {
+                        ""
+                    }
                 );
             }
             let count = |k: LegKind| plan.motions.iter().filter(|m| m.kind == k).count();
             println!(
-                "motions: {} pulls, {} pick-and-places (+ approach and retreat)",
+                "motions: {} pulls, {} pick-and-places, {} regrasps (+ approach and retreat)",
                 count(LegKind::Pull),
-                count(LegKind::PickAndPlace)
+                count(LegKind::PickAndPlace),
+                count(LegKind::Regrasp)
             );
             println!("estimated cycle time: {:.1} s", plan.stats.cycle_time);
             println!(

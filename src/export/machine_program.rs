@@ -31,10 +31,15 @@ pub fn machine_program(plan: &Plan) -> String {
         out,
         "# READY k: turn the punch to where step k starts from (its park angle). STEP k: from there to start, start to end (the bend), end back to park. Each replies DONE <command>."
     );
+    let _ = writeln!(
+        out,
+        "# A STEP with hold=1 stays at its end angle, clamping the wire against the centre roller while the robot regrasps; RELEASE k then backs the punch off to step k's park angle."
+    );
     let _ = writeln!(out, "ZERO angle={:.3} steps=0", m.punch.zero_deg);
     let speed = m.drive.punch_speed_deg_per_s;
     for (k, s) in plan.sequence.iter().enumerate() {
         let b = &plan.bend_set.bends[s.bend];
+        let hold = plan.grasps.iter().any(|g| g.from_step == k + 1);
         let _ = writeln!(
             out,
             "READY {} angle={:.3} steps={}",
@@ -44,7 +49,7 @@ pub fn machine_program(plan: &Plan) -> String {
         );
         let _ = writeln!(
             out,
-            "STEP {} bend={} direction={} bend_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}",
+            "STEP {} bend={} direction={} bend_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}{}",
             k + 1,
             s.bend + 1,
             match s.direction {
@@ -59,8 +64,18 @@ pub fn machine_program(plan: &Plan) -> String {
             s.motor_start_steps,
             s.motor_end_steps,
             steps(plan, s.punch_park),
-            speed
+            speed,
+            if hold { " hold=1" } else { "" }
         );
+        if hold {
+            let _ = writeln!(
+                out,
+                "RELEASE {} angle={:.3} steps={}",
+                k + 1,
+                s.punch_park.to_degrees(),
+                steps(plan, s.punch_park)
+            );
+        }
     }
     let _ = writeln!(out, "RETURN angle={:.3} steps=0", m.punch.zero_deg);
     out

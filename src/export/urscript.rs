@@ -69,6 +69,9 @@ fn kind_text(k: LegKind) -> &'static str {
         LegKind::Pull => "pull: feed the wire through the rollers, then twist",
         LegKind::PickAndPlace => "pick-and-place: lift out, transit, place down",
         LegKind::Retreat => "retreat: straight up out of the rollers",
+        LegKind::Regrasp => {
+            "regrasp: the machine clamps the wire; open, move to the next grasp, close"
+        }
     }
 }
 
@@ -146,7 +149,7 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
         hooks.first_move_speed
     );
     let _ = writeln!(o, "  wb_gripper_open()");
-    let grip = plan.grasp.as_ref().map(|g| g.s * 1e3).unwrap_or(0.0);
+    let grip = plan.grasps.first().map(|g| g.s * 1e3).unwrap_or(0.0);
     let _ = writeln!(
         o,
         "  popup(\"Put the wire in the gripper, its held end {grip:.1} mm from the fingers' centre, then press Continue\", \"wirebend\", blocking=True)"
@@ -171,6 +174,9 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
                 let _ = writeln!(o, "  wb_machine(\"READY {}\")", step + 1);
             }
         };
+        if motion.kind == LegKind::Regrasp {
+            let _ = writeln!(o, "  wb_gripper_open()");
+        }
         ready(&mut o, 0);
         for k in 1..n {
             let dt = (motion.t[k] - motion.t[k - 1]).max(1e-3);
@@ -196,6 +202,11 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
                 joints(&motion.q[k])
             );
             ready(&mut o, k);
+        }
+        if motion.kind == LegKind::Regrasp {
+            let _ = writeln!(o, "  wb_gripper_close()");
+            // The punch lets go of the wire and backs off to its park angle.
+            let _ = writeln!(o, "  wb_machine(\"RELEASE {}\")", motion.bends_done);
         }
         if let Some(step) = motion.into_step {
             let s = &plan.sequence[step];

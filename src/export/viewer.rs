@@ -219,7 +219,11 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
 
     let zero = tooling.punch_zero;
     let speed = tooling.punch_speed;
-    let to_wire = plan.grasp.as_ref().map(|g| g.tcp_in_wire.inverse());
+    let to_wire: Vec<Frame> = plan
+        .grasps
+        .iter()
+        .map(|g| g.tcp_in_wire.inverse())
+        .collect();
     let mut keyframes = Vec::new();
     let mut steps = Vec::new();
     let mut t0 = 0.0;
@@ -241,8 +245,16 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
     let planned = plan.status == Status::Planned && !plan.motions.is_empty();
     let mut park = zero;
     for k in 0..=plan.sequence.len() {
-        // The motion into step k (or the retreat after the last).
-        if planned && let (Some(m), Some(to_wire)) = (plan.motions.get(k), to_wire.as_ref()) {
+        // The motions before step k (a regrasp, then the move into it), or the retreat
+        // after the last.
+        let before_step = plan.motions.iter().filter(|m| m.bends_done == k);
+        for m in before_step.take_while(|_| planned) {
+            let Some(to_wire) = to_wire.get(m.grasp) else {
+                break;
+            };
+            // While the robot regrasps, the wire lies still where the last bend left it.
+            let lying = (m.kind == crate::plan::document::LegKind::Regrasp && k > 0)
+                .then(|| plan.sequence[k - 1].placement);
             let d = m.t.last().copied().unwrap_or(0.0);
             let count = ((d * RATE).ceil() as usize).max(1);
             let ready_time = m
@@ -261,7 +273,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
                     gripper,
                     punch: punch_at(punch),
                     wire: after_index[m.bends_done.min(after_index.len() - 1)],
-                    wire_pose: mat(&cell.tcp(&q).then(to_wire)),
+                    wire_pose: mat(&lying.unwrap_or_else(|| cell.tcp(&q).then(to_wire))),
                     step: m.into_step,
                 });
                 last_q = Some(q);

@@ -14,6 +14,8 @@ pub enum Phase {
     Lift,
     Transit,
     Place,
+    /// Letting go of the wire and taking it again while the machine clamps it.
+    Regrasp,
 }
 
 #[derive(Clone, Debug, PartialEq)]
@@ -345,4 +347,80 @@ fn vertical(
         phase,
         why: describe(f),
     })
+}
+
+/// How far the gripper backs off along its approach axis before it moves to another
+/// grasp, and comes in along the new one (m).
+pub const REGRASP_CLEARANCE: f64 = 0.04;
+
+/// A regrasp while the machine clamps the wire: from `start` (holding the wire at
+/// `old_tcp`, world) the gripper opens, backs off along its approach axis, moves clear
+/// of the wire (which now lies still in `cell`, see [`Cell::with_lying_wire`]) to above
+/// `new_tcp`, comes in and closes there, ending at `goal`. The open gripper is checked
+/// throughout.
+#[allow(clippy::too_many_arguments)]
+pub fn regrasp(
+    cell: &Cell,
+    open: &HandE,
+    grasp: usize,
+    start: &Joints,
+    old_tcp: &Frame,
+    goal: &Joints,
+    new_tcp: &Frame,
+    rrt: &RrtConfig,
+) -> Result<Vec<Joints>, TransitionFailure> {
+    let flange = |tcp: &Frame| cell.flange_for(tcp);
+    let free = |q: &Joints| match cell.collides(q, open, None) {
+        None => Ok(()),
+        Some(c) => Err(contact_text(&c)),
+    };
+    let backed = |tcp: &Frame| Frame::new(tcp.rot, tcp.pos - tcp.rot.col(2) * REGRASP_CLEARANCE);
+    let failure = |phase, why: String| TransitionFailure { grasp, phase, why };
+    let away = linear_move(
+        &cell.arm,
+        start,
+        &flange(old_tcp),
+        &flange(&backed(old_tcp)),
+        1e-3,
+        0.7,
+        0.1,
+        free,
+    )
+    .map_err(|f| failure(Phase::Regrasp, format!("letting go: {}", describe(f))))?;
+    let mut come_in = linear_move(
+        &cell.arm,
+        goal,
+        &flange(new_tcp),
+        &flange(&backed(new_tcp)),
+        1e-3,
+        0.7,
+        0.1,
+        free,
+    )
+    .map_err(|f| {
+        failure(
+            Phase::Regrasp,
+            format!("taking the new grasp: {}", describe(f)),
+        )
+    })?;
+    come_in.reverse();
+    let valid = |q: &Joints| cell.collides(q, open, None).is_none();
+    let top = *away.last().expect("a move has samples");
+    let transit = rrt_connect(&top, &[come_in[0]], rrt, valid).map_err(|f| {
+        failure(
+            Phase::Regrasp,
+            match f {
+                MotionFailure::StartInvalid => "the backed-off gripper collides".into(),
+                MotionFailure::NoValidGoal => "above the new grasp, the gripper collides".into(),
+                MotionFailure::Budget { iterations } => {
+                    format!("no way to the new grasp within {iterations} iterations")
+                }
+            },
+        )
+    })?;
+    let transit = shortcut(&transit, rrt, 60, valid);
+    let mut path = away;
+    path.extend(transit.into_iter().skip(1));
+    path.extend(come_in.into_iter().skip(1));
+    Ok(path)
 }

@@ -1,7 +1,6 @@
 //! The plan as data: what `plan.json` holds (docs/plan-format.md). Every exporter reads
 //! this, never the planner's internals. SI units throughout: m, rad, s.
 
-use super::motion_level::LegKind;
 use crate::bend::BendSet;
 use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
@@ -10,12 +9,13 @@ use crate::sim::Direction;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-pub const PLAN_FORMAT: u32 = 1;
+/// Format 2: grasps per segment (regrasps), motions name their grasp.
+pub const PLAN_FORMAT: u32 = 2;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Plan {
-    /// Always 1 for this layout.
+    /// Always 2 for this layout.
     pub format: u32,
     /// The wirebend version that wrote it.
     pub generator: String,
@@ -26,10 +26,11 @@ pub struct Plan {
     pub bend_set: BendSet,
     /// The bends in the order they are made.
     pub sequence: Vec<PlanStep>,
-    /// The grasp held throughout (absent when no plan was found).
-    pub grasp: Option<GraspRecord>,
-    /// Robot motions in execution order: the approach, the move into each later bend,
-    /// the retreat.
+    /// The grasps held one after another (one per segment; more than one means the
+    /// robot regrasps). Empty when no plan was found.
+    pub grasps: Vec<GraspRecord>,
+    /// Robot motions in execution order: the approach, the move into each later bend
+    /// (a regrasp before some), the retreat.
     pub motions: Vec<Motion>,
     /// The wire after the last bend made.
     pub final_shape: FinalShape,
@@ -131,16 +132,38 @@ pub struct GraspRecord {
     /// Approach about the wire axis (rad) and whether the gripper is turned by π.
     pub roll: f64,
     pub flipped: bool,
-    /// IK branch label at the first placement (shoulder, wrist, elbow bits).
+    /// IK branch label where the grasp is first taken (shoulder, wrist, elbow bits).
     pub branch: u8,
-    /// TCP frame in wire coordinates.
+    /// The first step (index into `sequence`) this grasp makes; later steps up to the
+    /// next grasp's `from_step` use it too.
+    pub from_step: usize,
+    /// TCP frame in wire coordinates, on the wire as it is while the grasp is held.
     pub tcp_in_wire: Frame,
+}
+
+/// The robot's motion into a placement (or out after the last bend).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LegKind {
+    /// Straight down into the first placement.
+    Approach,
+    /// Feed through the rollers, then twist.
+    Pull,
+    /// Lift out, transit, place down.
+    PickAndPlace,
+    /// Straight up out of the rollers after the last bend.
+    Retreat,
+    /// The machine clamps the wire after a bend; the gripper lets go, moves and takes
+    /// the wire at another grasp.
+    Regrasp,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Motion {
     pub kind: LegKind,
+    /// Index into `grasps`: the grasp holding the wire (for a regrasp, the one taken).
+    pub grasp: usize,
     /// Bends already made while the robot moves (the held wire's shape).
     pub bends_done: usize,
     /// The step this motion leads into (absent for the retreat).

@@ -41,15 +41,20 @@ pub struct Step {
     pub direction: Direction,
     /// Punch rotation from first contact to the end of the bend (rad).
     pub punch_travel: f64,
+    /// The robot regrasped before the motion into this bend.
+    pub regrasp: bool,
 }
 
-/// The default cost of making `next` after `done`: 1 when the robot must lift the wire
+/// The default cost of making `next` after `done`: 100 for a regrasp, 1 when the robot must lift the wire
 /// out and place it again (the next bend is not closer to the gripper than every bend
 /// made so far, so it cannot just pull the wire through the rollers), plus the punch's
 /// travel scaled so it only breaks ties.
 pub fn regrasp_then_travel(done: &[usize], next: usize, step: &Step) -> f64 {
     let pick_and_place = !done.is_empty() && done.iter().any(|&d| next > d);
-    f64::from(u8::from(pick_and_place)) + 1e-4 * step.punch_travel
+    // A regrasp costs more than any number of pick-and-places in a part people bend.
+    100.0 * f64::from(u8::from(step.regrasp))
+        + f64::from(u8::from(pick_and_place))
+        + 1e-4 * step.punch_travel
 }
 
 /// Number of pick-and-place transitions an order needs (the rest are pulls).
@@ -83,6 +88,7 @@ impl Checker for TaskChecker<'_> {
                     let step = Step {
                         direction: d,
                         punch_travel: (o.machine.punch_end - o.machine.punch_start).abs(),
+                        regrasp: false,
                     };
                     return Ok((o.state, step));
                 }

@@ -3,6 +3,13 @@
 //! at every placement and move it between them (approach, pulls or pick-and-places, and
 //! the final lift out).
 //!
+//! Grasps lie anywhere on a straight of the wire, on the held side of the bend being
+//! made. One grasp is held as long as it can be (the paper's common grasp); where no
+//! held grasp can make the next placement, the robot regrasps: after the previous bend
+//! the punch stays at its end angle, clamping the wire against the centre roller, the
+//! gripper lets go, moves to another grasp on the wire's current shape and closes, and
+//! the machine releases. The grasps held one after another are the plan's *segments*.
+//!
 //! Completeness (REFERENCE.md §4): a prefix is invalid only when *no* grasp can do it.
 //! Grasps are tracked as (grasp, arm posture at the first placement). Each track's legs
 //! (the motion into each placement) are planned lazily and cached by (track, prefix), so
@@ -13,6 +20,7 @@
 //! path within the RRT budget is reported as blocked with that reason.
 
 use super::Step;
+pub use super::document::LegKind;
 use crate::bend::BendSet;
 use crate::geom::Frame;
 use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict};
@@ -35,13 +43,15 @@ pub struct MotionConfig {
     pub motion_attempts: usize,
     /// How far the punch backs off from its first contact while the robot moves (rad).
     pub park_clearance: f64,
-    /// Grasp positions' spacing along the grip allowance (m) and approach step (rad).
+    /// Grasp positions' spacing along the wire (m) and approach step (rad).
     pub grasp_spacing: f64,
     pub roll_step: f64,
+    /// Regrasp where no held grasp can make the next placement.
+    pub regrasp: bool,
 }
 
-/// A grasp held from the first placement on, with the arm posture (IK branch label)
-/// taken there.
+/// A grasp held from the first placement of its segment on, with the arm posture (IK
+/// branch label) taken there (for a later segment: where the regrasp takes it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Track {
     pub grasp: usize,
@@ -62,31 +72,34 @@ pub struct Placed {
     pub cell: Arc<Cell>,
 }
 
+/// The placements one grasp holds the wire for.
+#[derive(Clone, Debug)]
+pub struct Segment {
+    /// The first placement (index into the steps) its grasp makes.
+    pub start: usize,
+    /// The grasp held before, let go of after the bend at placement `start - 1`
+    /// (`None` for the first segment).
+    pub from: Option<Track>,
+    /// Tracks not yet shown to fail, most promising first; the first is the one that
+    /// made the prefix. A segment closed by a regrasp keeps only that one.
+    pub tracks: Arc<Vec<Track>>,
+}
+
 #[derive(Clone, Debug)]
 pub struct PlanState {
     pub steps: Vec<Arc<Placed>>,
-    /// Tracks not yet shown to fail, most promising first.
-    tracks: Arc<Vec<Track>>,
+    pub segments: Arc<Vec<Segment>>,
 }
 
 impl PlanState {
     pub fn wire(&self) -> Option<&WireState> {
         self.steps.last().map(|p| p.after.as_ref())
     }
-}
 
-/// The robot's motion into a placement (or out after the last bend).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LegKind {
-    /// Straight down into the first placement.
-    Approach,
-    /// Feed through the rollers, then twist.
-    Pull,
-    /// Lift out, transit, place down.
-    PickAndPlace,
-    /// Straight up out of the rollers after the last bend.
-    Retreat,
+    /// Number of regrasps so far.
+    pub fn regrasps(&self) -> usize {
+        self.segments.len() - 1
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -104,6 +117,8 @@ pub struct Leg {
 /// Why a track cannot make a leg.
 #[derive(Clone, Debug, PartialEq)]
 pub enum LegFailure {
+    /// The grasp's pads do not lie on a straight on the held side of the bend.
+    OffHeldStraight,
     GripperCollides(Contact),
     NoIk,
     ArmCollides(Contact),
@@ -160,10 +175,28 @@ pub fn phase_name(p: Phase) -> &'static str {
         Phase::Lift => "lift",
         Phase::Transit => "transit",
         Phase::Place => "place",
+        Phase::Regrasp => "regrasp",
     }
 }
 
-type LegKey = (Track, Vec<(usize, Direction)>, bool);
+/// Each segment's track with its legs, in order.
+pub type SegmentLegs = Vec<(Track, Vec<Arc<Leg>>)>;
+
+/// What a cached leg is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+enum Role {
+    /// Into a placement.
+    Into,
+    /// Out of the last placement.
+    Retreat,
+    /// Letting go after the placement's bend and taking the segment's grasp.
+    Regrasp,
+}
+
+/// A leg depends on its track, on where its segment starts and from which grasp (that
+/// fixes where the arm stands when the segment begins), on the bends done and on its
+/// role.
+type LegKey = (Track, usize, Option<Track>, Vec<(usize, Direction)>, Role);
 
 /// The bends (with directions) of `steps[..=j]`: what a leg's or pose's result depends on.
 fn prefix_key(steps: &[Arc<Placed>], j: usize) -> Vec<(usize, Direction)> {
@@ -172,7 +205,14 @@ fn prefix_key(steps: &[Arc<Placed>], j: usize) -> Vec<(usize, Direction)> {
 type LegResult = Result<Arc<Leg>, LegFailure>;
 /// A track's legs, or the failing leg's index and why.
 type Verified = Result<Vec<Arc<Leg>>, (usize, LegFailure)>;
-type PoseKey = (usize, Vec<(usize, Direction)>);
+/// (grasp, bends placed, after the last one's bend): pose verdicts before a bend, and
+/// (for regrasps) after it with the punch clamping the wire.
+type PoseKey = (usize, Vec<(usize, Direction)>, bool);
+/// Regrasp candidates after the bends of a prefix.
+type CandidateKey = Vec<(usize, Direction)>;
+
+/// Pads are kept this far from an arc or the wire's end (m).
+const PAD_MARGIN: f64 = 2e-3;
 
 /// Drop the cache when it grows past this many legs (long searches).
 const CACHE_LIMIT: usize = 200_000;
@@ -188,6 +228,7 @@ pub struct PlanChecker<'a> {
     tracks: Arc<Vec<Track>>,
     cache: Mutex<HashMap<LegKey, LegResult>>,
     poses: Mutex<HashMap<PoseKey, Verdict>>,
+    candidates: Mutex<HashMap<CandidateKey, Arc<Vec<Track>>>>,
 }
 
 impl<'a> PlanChecker<'a> {
@@ -201,20 +242,30 @@ impl<'a> PlanChecker<'a> {
         gripper: &'a HandE,
         config: MotionConfig,
     ) -> Self {
-        let grasps =
-            GraspSpec::along(set.grip_allowance, config.grasp_spacing, config.roll_step).grasps();
+        // Without regrasps only the grip allowance stays straight whatever the order.
+        let reach = if config.regrasp {
+            set.stock_length
+        } else {
+            set.grip_allowance
+        };
+        let grasps = GraspSpec::along(reach, config.grasp_spacing, config.roll_step).grasps();
         let cumulative = set.cumulative_rotations();
         let straight = WireState::straight(set);
         let mut score: HashMap<Track, usize> = HashMap::new();
         for (i, cum) in cumulative.iter().enumerate() {
+            let held_side: Vec<usize> = (0..grasps.len())
+                .filter(|&g| on_held_straight(set, &[], i, grasps[g].s))
+                .collect();
+            let candidates: Vec<Grasp> = held_side.iter().map(|&g| grasps[g]).collect();
             for d in Direction::BOTH {
                 let Ok(o) = sim.apply(&straight, set, i, *cum, d) else {
                     continue;
                 };
                 let placement = cell.machine_pose.then(&o.placement);
-                for (g, v) in reason(cell, gripper, &straight, &placement, &grasps)
+                for (g, v) in reason(cell, gripper, &straight, &placement, &candidates)
                     .into_iter()
                     .enumerate()
+                    .map(|(k, v)| (held_side[k], v))
                 {
                     if let Verdict::Feasible(branches) = v {
                         for (label, _) in branches {
@@ -246,6 +297,7 @@ impl<'a> PlanChecker<'a> {
             tracks: Arc::new(tracks.into_iter().map(|(t, _)| t).collect()),
             cache: Mutex::new(HashMap::new()),
             poses: Mutex::new(HashMap::new()),
+            candidates: Mutex::new(HashMap::new()),
         }
     }
 
@@ -415,31 +467,41 @@ impl<'a> PlanChecker<'a> {
         }
     }
 
-    /// Plans the transits left pending along `state`'s first tracks, replacing each
-    /// cached leg by its full path or by its failure. The first track whose every leg
-    /// is complete, or `None` when the first `motion_attempts` tracks with pending
-    /// transits all fail (the search then runs again and, seeing those failures in the
-    /// cache, finds other orders or tracks).
-    pub fn complete_transits(&self, state: &PlanState) -> Option<(Track, Vec<Arc<Leg>>)> {
-        let mut attempts = 0;
-        for &track in state.tracks.iter() {
-            if attempts >= self.config.motion_attempts {
-                return None;
-            }
-            let Ok(legs) = self.verify(track, &state.steps) else {
-                continue;
-            };
-            if legs.iter().all(|l| l.pending_transit.is_none()) {
-                return Some((track, legs));
-            }
-            attempts += 1;
-            let mut ok = true;
-            for (j, leg) in legs.iter().enumerate() {
+    /// The tracks holding each segment of `state` with their legs (the retreat last
+    /// when the order is complete), or the failing placement and why.
+    pub fn plan_legs(&self, state: &PlanState) -> Result<SegmentLegs, (usize, LegFailure)> {
+        let segs = &state.segments;
+        let last = state.steps.len().saturating_sub(1);
+        let mut out = Vec::with_capacity(segs.len());
+        for k in 0..segs.len() {
+            let track = segs[k].tracks[0];
+            let upto = segs.get(k + 1).map_or(last, |next| next.start - 1);
+            out.push((
+                track,
+                self.segment_legs(segs, k, track, &state.steps, upto)?,
+            ));
+        }
+        Ok(out)
+    }
+
+    /// Plans the transits left pending along `state`'s segments, replacing each cached
+    /// leg by its full path or by its failure. The tracks and legs of every segment, or
+    /// `None` when a transit fails (the search then runs again and, seeing the failure
+    /// in the cache, finds other orders or tracks).
+    pub fn complete_transits(&self, state: &PlanState) -> Option<SegmentLegs> {
+        let planned = self.plan_legs(state).ok()?;
+        let segs = &state.segments;
+        for (k, (track, legs)) in planned.iter().enumerate() {
+            let seg = &segs[k];
+            // Legs of a later segment start with its regrasp.
+            let offset = usize::from(k > 0);
+            for (i, leg) in legs.iter().enumerate() {
                 let Some(at) = leg.pending_transit else {
                     continue;
                 };
+                let j = seg.start + i - offset;
                 let cell = &state.steps[j].cell;
-                let hold = self.hold(track, &state.steps[j - 1].after);
+                let hold = self.hold(*track, &state.steps[j - 1].after);
                 let rrt = self.leg_rrt(j);
                 let lift = leg.path[..at].to_vec();
                 let down = leg.path[at..].to_vec();
@@ -453,46 +515,56 @@ impl<'a> PlanChecker<'a> {
                         })
                     })
                     .map_err(LegFailure::Motion);
-                ok &= result.is_ok();
-                let key: LegKey = (track, prefix_key(&state.steps, j), false);
+                let failed = result.is_err();
+                let key: LegKey = (
+                    *track,
+                    seg.start,
+                    seg.from,
+                    prefix_key(&state.steps, j),
+                    Role::Into,
+                );
                 self.cache.lock().expect("cache lock").insert(key, result);
-                if !ok {
-                    break;
+                if failed {
+                    return None;
                 }
             }
-            if ok {
-                let Ok(legs) = self.verify(track, &state.steps) else {
-                    continue;
-                };
-                return Some((track, legs));
-            }
         }
-        None
+        self.plan_legs(state).ok()
     }
 
     fn leg(
         &self,
         track: Track,
+        seg: &Segment,
         steps: &[Arc<Placed>],
         j: usize,
         start: Option<&Joints>,
-        is_retreat: bool,
+        role: Role,
     ) -> LegResult {
-        let key: LegKey = (track, prefix_key(steps, j), is_retreat);
+        let key: LegKey = (track, seg.start, seg.from, prefix_key(steps, j), role);
         if let Some(r) = self.cache.lock().expect("cache lock").get(&key) {
             return r.clone();
         }
+        let span = tracing::debug_span!("leg", placement = j, grasp = track.grasp, ?role);
+        let _entered = span.enter();
         let t0 = std::time::Instant::now();
-        let r = self.compute_leg(track, steps, j, start, is_retreat);
-        if std::env::var_os("WIREBEND_TRACE").is_some() {
-            eprintln!(
-                "leg {j} track {track:?} retreat {is_retreat}: {:.1} ms {:?}",
-                t0.elapsed().as_secs_f64() * 1e3,
-                r.as_ref()
-                    .map(|l| l.kind)
-                    .map_err(|e| format!("{e:?}").chars().take(150).collect::<String>())
-            );
-        }
+        let r = match role {
+            Role::Into => self.compute_leg(track, steps, j, start, false),
+            Role::Retreat => self.compute_leg(track, steps, j, start, true),
+            Role::Regrasp => self.compute_regrasp(
+                seg.from.expect("a regrasp has a grasp before it"),
+                track,
+                steps,
+                j,
+                start.expect("a regrasp starts where the arm holds the wire"),
+            ),
+        };
+        tracing::debug!(
+            ms = t0.elapsed().as_secs_f64() * 1e3,
+            ok = r.is_ok(),
+            why = ?r.as_ref().err(),
+            "leg planned"
+        );
         let mut cache = self.cache.lock().expect("cache lock");
         if cache.len() >= CACHE_LIMIT {
             cache.clear();
@@ -501,28 +573,86 @@ impl<'a> PlanChecker<'a> {
         r
     }
 
-    /// Whether the grasp can be taken at placement `j` at all: the gripper alone is
-    /// free, and some arm posture (for the first placement, the track's own) reaches it
-    /// without collision. Cheap, cached per grasp and prefix, and checked for every
-    /// placement before any motion is planned (the paper's common-grasp filter).
+    /// The cell while the machine clamps the wire after the bend at placement `j`: the
+    /// punch at the bend's end, the wire lying still.
+    fn clamped_cell(&self, steps: &[Arc<Placed>], j: usize) -> Cell {
+        let placed = &steps[j];
+        self.cell
+            .with_punch_at(placed.machine.punch_end)
+            .with_lying_wire(
+                &placed.after.segments,
+                placed.after.diameter / 2.0,
+                &placed.placement,
+            )
+    }
+
+    /// The regrasp after the bend at placement `j`: from `start` (holding with `from`)
+    /// to `to`'s grasp in `to`'s posture.
+    fn compute_regrasp(
+        &self,
+        from: Track,
+        to: Track,
+        steps: &[Arc<Placed>],
+        j: usize,
+        start: &Joints,
+    ) -> LegResult {
+        let placed = &steps[j];
+        let wire = &placed.after;
+        let old_tcp = placed
+            .placement
+            .then(&self.grasps[from.grasp].tcp_in_wire(wire));
+        let new_tcp = placed
+            .placement
+            .then(&self.grasps[to.grasp].tcp_in_wire(wire));
+        let cell = self.clamped_cell(steps, j);
+        let Some((_, goal)) = self
+            .cell
+            .ik_tcp_labelled(&new_tcp)
+            .into_iter()
+            .find(|(label, _)| *label == to.branch)
+        else {
+            return Err(LegFailure::NoIk);
+        };
+        let open = HandE::open_around(wire.diameter);
+        let path = crate::motion::regrasp(
+            &cell,
+            &open,
+            to.grasp,
+            start,
+            &old_tcp,
+            &goal,
+            &new_tcp,
+            &self.leg_rrt(j + 1000),
+        )
+        .map_err(LegFailure::Motion)?;
+        Ok(Arc::new(Leg {
+            kind: LegKind::Regrasp,
+            path,
+            pending_transit: None,
+            lift_top: None,
+        }))
+    }
+
+    /// Whether the grasp can be taken at placement `j` at all: its pads lie on a
+    /// straight on the held side of the bend, the gripper alone is free, and some arm
+    /// posture (for the first placement, the track's own) reaches it without collision.
+    /// Cheap, cached per grasp and prefix, and checked for every placement before any
+    /// motion is planned (the paper's common-grasp filter).
     fn pose(&self, track: Track, steps: &[Arc<Placed>], j: usize) -> Result<(), LegFailure> {
-        let key: PoseKey = (track.grasp, prefix_key(steps, j));
-        let cached = self.poses.lock().expect("pose cache").get(&key).cloned();
-        let v = cached.unwrap_or_else(|| {
+        let done: Vec<usize> = steps[..j].iter().map(|p| p.bend).collect();
+        if !on_held_straight(self.set, &done, steps[j].bend, self.grasps[track.grasp].s) {
+            return Err(LegFailure::OffHeldStraight);
+        }
+        let key: PoseKey = (track.grasp, prefix_key(steps, j), false);
+        let v = self.cached_verdict(key, || {
             let placed = &steps[j];
-            let v = verdict(
+            verdict(
                 &placed.cell,
                 self.gripper,
                 &placed.before,
                 &placed.placement,
                 &self.grasps[track.grasp],
-            );
-            let mut cache = self.poses.lock().expect("pose cache");
-            if cache.len() >= CACHE_LIMIT {
-                cache.clear();
-            }
-            cache.insert(key, v.clone());
-            v
+            )
         });
         match v {
             Verdict::Feasible(branches) => {
@@ -538,48 +668,152 @@ impl<'a> PlanChecker<'a> {
         }
     }
 
-    /// Every leg of `track` through `steps` (and the retreat when the order is
-    /// complete), or the index of the failing leg and why.
-    fn verify(&self, track: Track, steps: &[Arc<Placed>]) -> Verified {
-        for j in 0..steps.len() {
-            if let Err(f) = self.pose(track, steps, j) {
-                return Err((j, f));
-            }
+    fn cached_verdict(&self, key: PoseKey, compute: impl FnOnce() -> Verdict) -> Verdict {
+        if let Some(v) = self.poses.lock().expect("pose cache").get(&key) {
+            return v.clone();
         }
-        let mut legs: Vec<Arc<Leg>> = Vec::with_capacity(steps.len() + 1);
-        let complete = steps.len() == self.set.bends.len();
-        let count = steps.len() + usize::from(complete);
-        for k in 0..count {
-            let is_retreat = k == steps.len();
-            let j = if is_retreat { k - 1 } else { k };
-            let start = legs
+        let v = compute();
+        let mut cache = self.poses.lock().expect("pose cache");
+        if cache.len() >= CACHE_LIMIT {
+            cache.clear();
+        }
+        cache.insert(key, v.clone());
+        v
+    }
+
+    /// Every leg of `track` in segment `k` of `segs`, into placements `start..=upto`
+    /// (a later segment's regrasp first), or the failing placement and why.
+    fn segment_legs(
+        &self,
+        segs: &[Segment],
+        k: usize,
+        track: Track,
+        steps: &[Arc<Placed>],
+        upto: usize,
+    ) -> Verified {
+        let seg = &segs[k];
+        for j in seg.start..=upto {
+            self.pose(track, steps, j).map_err(|f| (j, f))?;
+        }
+        let mut legs: Vec<Arc<Leg>> = Vec::with_capacity(upto + 2 - seg.start);
+        if k > 0 {
+            let from = seg.from.expect("a later segment has a grasp before it");
+            let before = self.segment_legs(segs, k - 1, from, steps, seg.start - 1)?;
+            let q_old = *before
                 .last()
-                .map(|l| *l.path.last().expect("legs have samples"));
-            match self.leg(track, steps, j, start.as_ref(), is_retreat) {
-                Ok(leg) => legs.push(leg),
-                Err(f) => return Err((j, f)),
-            }
+                .and_then(|l| l.path.last())
+                .expect("legs have samples");
+            let leg = self
+                .leg(
+                    track,
+                    seg,
+                    steps,
+                    seg.start - 1,
+                    Some(&q_old),
+                    Role::Regrasp,
+                )
+                .map_err(|f| (seg.start, f))?;
+            legs.push(leg);
+        }
+        for j in seg.start..=upto {
+            let start = legs.last().and_then(|l| l.path.last()).copied();
+            let leg = self
+                .leg(track, seg, steps, j, start.as_ref(), Role::Into)
+                .map_err(|f| (j, f))?;
+            legs.push(leg);
+        }
+        // A complete order ends with the lift out of the rollers.
+        if upto + 1 == steps.len() && steps.len() == self.set.bends.len() {
+            let start = legs.last().and_then(|l| l.path.last()).copied();
+            let leg = self
+                .leg(track, seg, steps, upto, start.as_ref(), Role::Retreat)
+                .map_err(|f| (upto, f))?;
+            legs.push(leg);
         }
         Ok(legs)
     }
 
-    fn motion_level(
+    /// Tracks that can take the wire after the bend at placement `j - 1` (the machine
+    /// clamping it) and hold it for the bend at `j`: pads on a straight on the held side
+    /// of bend `j`, and a collision-free posture at the regrasp. Sorted by grasp (nearest
+    /// the held end first: it stays on the held side of the most bends to come).
+    fn regrasp_candidates(&self, steps: &[Arc<Placed>], j: usize) -> Arc<Vec<Track>> {
+        let key = prefix_key(steps, j);
+        if let Some(c) = self.candidates.lock().expect("candidates").get(&key) {
+            return c.clone();
+        }
+        let done: Vec<usize> = steps[..j].iter().map(|p| p.bend).collect();
+        let fitting: Vec<usize> = (0..self.grasps.len())
+            .filter(|&g| on_held_straight(self.set, &done, steps[j].bend, self.grasps[g].s))
+            .collect();
+        let placed = &steps[j - 1];
+        // The verdict tests the gripper and the arm against the wire itself (the held
+        // stretch excepted) and the cell with the punch clamping it.
+        let bare = self.cell.with_punch_at(placed.machine.punch_end);
+        let grasps: Vec<Grasp> = fitting.iter().map(|&g| self.grasps[g]).collect();
+        let verdicts = reason(
+            &bare,
+            self.gripper,
+            &placed.after,
+            &placed.placement,
+            &grasps,
+        );
+        let mut tracks = Vec::new();
+        for (k, v) in verdicts.into_iter().enumerate() {
+            let Verdict::Feasible(branches) = v else {
+                continue;
+            };
+            let g = fitting[k];
+            // It must also take the next placement (any posture).
+            if self
+                .pose(
+                    Track {
+                        grasp: g,
+                        branch: 0,
+                    },
+                    steps,
+                    j,
+                )
+                .is_err_and(|f| f != LegFailure::PostureUnavailable)
+            {
+                continue;
+            }
+            for (label, _) in branches {
+                tracks.push(Track {
+                    grasp: g,
+                    branch: label,
+                });
+            }
+        }
+        let tracks = Arc::new(tracks);
+        self.candidates
+            .lock()
+            .expect("candidates")
+            .insert(key, tracks.clone());
+        tracks
+    }
+
+    /// Tries `tracks` for segment `k` of `segs` through placement `j`: the alive ones
+    /// (the one that works first) or the furthest failure.
+    fn try_tracks(
         &self,
-        state: &PlanState,
-        steps: Vec<Arc<Placed>>,
-    ) -> Result<PlanState, Blocked> {
+        segs: &[Segment],
+        k: usize,
+        tracks: &[Track],
+        steps: &[Arc<Placed>],
+        best: &mut Option<(usize, Track, TransitionFailure)>,
+    ) -> Option<Vec<Track>> {
         let j = steps.len() - 1;
-        let mut alive = Vec::with_capacity(state.tracks.len());
+        let mut alive = Vec::with_capacity(tracks.len());
         let mut attempts = 0;
-        let mut best: Option<(usize, Track, TransitionFailure)> = None;
         let mut found = false;
-        for &t in state.tracks.iter() {
+        for &t in tracks {
             if found || attempts >= self.config.motion_attempts {
                 // Not shown to fail: kept for other orders through this prefix.
                 alive.push(t);
                 continue;
             }
-            match self.verify(t, &steps) {
+            match self.segment_legs(segs, k, t, steps, j) {
                 Ok(_) => {
                     found = true;
                     alive.push(t);
@@ -593,16 +827,69 @@ impl<'a> PlanChecker<'a> {
                     if let LegFailure::Motion(m) = f
                         && best.as_ref().is_none_or(|(l, _, _)| leg > *l)
                     {
-                        best = Some((leg, t, m));
+                        *best = Some((leg, t, m));
                     }
                 }
             }
         }
-        if found {
-            return Ok(PlanState {
-                steps,
-                tracks: Arc::new(alive),
+        found.then_some(alive)
+    }
+
+    fn motion_level(
+        &self,
+        state: &PlanState,
+        steps: Vec<Arc<Placed>>,
+    ) -> Result<(PlanState, bool), Blocked> {
+        let j = steps.len() - 1;
+        let segs = &state.segments;
+        let k = segs.len() - 1;
+        let mut best = None;
+        if let Some(alive) = self.try_tracks(segs, k, &segs[k].tracks, &steps, &mut best) {
+            let mut next: Vec<Segment> = segs.as_ref().clone();
+            next[k].tracks = Arc::new(alive);
+            return Ok((
+                PlanState {
+                    steps,
+                    segments: Arc::new(next),
+                },
+                false,
+            ));
+        }
+        // No held grasp makes this placement: let go after the previous bend and take
+        // the wire where the robot can (one regrasp per placement at most).
+        if self.config.regrasp && j >= 1 && j > segs[k].start {
+            let holding = segs[k].tracks[0];
+            // The arm keeps its posture where it can: changing it around the machine
+            // is a long way, and rarely free.
+            let mut candidates = self.regrasp_candidates(&steps, j).as_ref().clone();
+            let held_s = self.grasps[holding.grasp].s;
+            candidates.sort_by(|a, b| {
+                (a.branch != holding.branch)
+                    .cmp(&(b.branch != holding.branch))
+                    .then(
+                        (self.grasps[a.grasp].s - held_s)
+                            .abs()
+                            .total_cmp(&(self.grasps[b.grasp].s - held_s).abs()),
+                    )
             });
+            let candidates = Arc::new(candidates);
+            let mut next: Vec<Segment> = segs.as_ref().clone();
+            next[k].tracks = Arc::new(vec![holding]);
+            next.push(Segment {
+                start: j,
+                from: Some(holding),
+                tracks: candidates.clone(),
+            });
+            if let Some(alive) = self.try_tracks(&next, k + 1, &candidates, &steps, &mut best) {
+                next[k + 1].tracks = Arc::new(alive);
+                return Ok((
+                    PlanState {
+                        steps,
+                        segments: Arc::new(next),
+                    },
+                    true,
+                ));
+            }
         }
         if let Some((leg, track, failure)) = best {
             return Err(Blocked::Motion {
@@ -613,15 +900,27 @@ impl<'a> PlanChecker<'a> {
         }
         let placed = &steps[j];
         let cell = &steps[j].cell;
-        let verdicts = reason(
-            cell,
-            self.gripper,
-            &placed.before,
-            &placed.placement,
-            &self.grasps,
-        );
+        let done: Vec<usize> = steps[..j].iter().map(|p| p.bend).collect();
+        let held: Vec<Grasp> = self
+            .grasps
+            .iter()
+            .filter(|g| on_held_straight(self.set, &done, placed.bend, g.s))
+            .copied()
+            .collect();
+        let verdicts = reason(cell, self.gripper, &placed.before, &placed.placement, &held);
         Err(Blocked::NoGrasp(tally(&verdicts)))
     }
+}
+
+/// Whether a grasp at `s` has its pads on a straight of the wire with the bends `done`
+/// made, on the held side of `bend` (the part that stays still while it is made).
+pub fn on_held_straight(set: &BendSet, done: &[usize], bend: usize, s: f64) -> bool {
+    let half = crate::robot::PAD / 2.0 + PAD_MARGIN;
+    if s - half < 0.0 || s + half > set.bends[bend].s {
+        return false;
+    }
+    done.iter()
+        .all(|&b| s + half <= set.bends[b].s || s - half >= set.arc_end(b))
 }
 
 impl Checker for PlanChecker<'_> {
@@ -636,7 +935,11 @@ impl Checker for PlanChecker<'_> {
     fn initial(&self) -> PlanState {
         PlanState {
             steps: Vec::new(),
-            tracks: self.tracks.clone(),
+            segments: Arc::new(vec![Segment {
+                start: 0,
+                from: None,
+                tracks: self.tracks.clone(),
+            }]),
         }
     }
 
@@ -667,14 +970,11 @@ impl Checker for PlanChecker<'_> {
                     continue;
                 }
             };
-            let step = Step {
-                direction: d,
-                punch_travel: (o.machine.punch_end - o.machine.punch_start).abs(),
-            };
             let mut steps = state.steps.clone();
             let clearance = self.config.park_clearance;
             let parked = state.steps.last().map(|p| p.machine.park_angle(clearance));
             let cell = Arc::new(self.cell_for(parked, o.machine.park_angle(clearance)));
+            let punch_travel = (o.machine.punch_end - o.machine.punch_start).abs();
             steps.push(Arc::new(Placed {
                 bend,
                 direction: d,
@@ -685,7 +985,14 @@ impl Checker for PlanChecker<'_> {
                 cell,
             }));
             match self.motion_level(state, steps) {
-                Ok(next) => return Ok((next, step)),
+                Ok((next, regrasp)) => {
+                    let step = Step {
+                        direction: d,
+                        punch_travel,
+                        regrasp,
+                    };
+                    return Ok((next, step));
+                }
                 Err(b) => {
                     first_motion_failure.get_or_insert(b);
                 }
@@ -705,6 +1012,7 @@ impl Checker for PlanChecker<'_> {
                 Phase::Lift => "lift blocked",
                 Phase::Transit => "transit blocked",
                 Phase::Place => "place blocked",
+                Phase::Regrasp => "regrasp blocked",
             },
         }
     }

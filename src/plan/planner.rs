@@ -2,7 +2,7 @@
 //! composed → the `Plan` document.
 
 use super::document::*;
-use super::motion_level::{Blocked, Leg, LegKind, MotionConfig, PlanChecker, PlanState, Track};
+use super::motion_level::{Blocked, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs};
 use super::{Step, pick_and_places, regrasp_then_travel};
 use crate::bend::{BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
@@ -15,7 +15,6 @@ use crate::sim::Simulator;
 use crate::wire::Segment;
 use std::collections::BTreeMap;
 use std::f64::consts::PI;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 /// Which end of the curve the robot holds.
@@ -45,6 +44,8 @@ pub struct Settings {
     /// Make a bend's rotation by lifting the wire instead of twisting it wherever the
     /// lift needed is at most this (rad); `None`: always twist.
     pub max_lift: Option<f64>,
+    /// Let the robot regrasp where no held grasp can make the next bend.
+    pub regrasp: bool,
     /// Progress lines while the search runs (none by default).
     pub progress: Option<ProgressHook>,
 }
@@ -76,6 +77,7 @@ impl Default for Settings {
             grasp_spacing: defaults::GRASP_SPACING_MM * 1e-3,
             roll_step: defaults::ROLL_STEP_DEG.to_radians(),
             max_lift: None,
+            regrasp: true,
             progress: None,
         }
     }
@@ -245,6 +247,7 @@ pub fn plan_bend_set(
         rrt: default_rrt(&cell, settings.seed),
         motion_attempts: settings.motion_attempts.max(1),
         park_clearance: tooling.park_clearance,
+        regrasp: settings.regrasp,
         grasp_spacing: settings.grasp_spacing,
         roll_step: settings.roll_step,
     };
@@ -264,6 +267,7 @@ pub fn plan_bend_set(
     let mut trie = PrefixTrie::default();
     let mut stats = crate::search::Stats::default();
     let mut completed = None;
+    let mut previous: Option<Vec<usize>> = None;
     let answer = loop {
         let limits = Limits {
             time: Some(deadline.saturating_duration_since(Instant::now())),
@@ -305,6 +309,12 @@ pub fn plan_bend_set(
             completed = Some((state, legs));
             break answer;
         }
+        // A failed transit is cached, so the next round sees it; should the same order
+        // come back regardless, it is recorded invalid rather than tried forever.
+        if previous.as_ref() == Some(order) {
+            trie.insert(order);
+        }
+        previous = Some(order.clone());
         if Instant::now() >= deadline {
             break Answer::LimitReached;
         }
@@ -438,7 +448,7 @@ fn punch_travel(a: f64, b: f64) -> f64 {
 fn assemble(
     checker: &PlanChecker,
     state: &PlanState,
-    legs: Option<(Track, Vec<Arc<Leg>>)>,
+    legs: Option<SegmentLegs>,
     tooling: &Tooling,
     cell_file: &CellFile,
     set: &BendSet,
@@ -476,19 +486,27 @@ fn assemble(
     }
     let limits = &checker.cell.arm.limits;
     let mut motions = Vec::new();
-    let mut grasp = None;
-    if let Some((track, legs)) = &legs {
+    let mut grasps = Vec::new();
+    for (k, (track, legs)) in legs.iter().flatten().enumerate() {
         let g = checker.grasps[track.grasp];
-        let straight = crate::wire::WireState::straight(set);
-        grasp = Some(GraspRecord {
+        let from_step = state.segments[k].start;
+        let wire = if from_step == 0 {
+            crate::wire::WireState::straight(set)
+        } else {
+            state.steps[from_step - 1].after.as_ref().clone()
+        };
+        grasps.push(GraspRecord {
             index: track.grasp,
             s: g.s,
             roll: g.roll,
             flipped: g.flipped,
             branch: track.branch,
-            tcp_in_wire: g.tcp_in_wire(&straight),
+            from_step,
+            tcp_in_wire: g.tcp_in_wire(&wire),
         });
-        for (k, leg) in legs.iter().enumerate() {
+        // Legs into this segment's placements in order; a later segment's regrasp first.
+        let mut into = from_step;
+        for leg in legs {
             // One sample per waypoint: each segment is a rest-to-rest trapezoid.
             let traj = time_parameterise_smooth(&leg.path, limits, CORNER);
             let punch_ready_at = match leg.kind {
@@ -497,13 +515,22 @@ fn assemble(
                 LegKind::PickAndPlace => {
                     leg.lift_top.map(|i| waypoint_index(&leg.path, &traj.q, i))
                 }
-                LegKind::Retreat => None,
+                LegKind::Retreat | LegKind::Regrasp => None,
+            };
+            let (bends_done, into_step) = match leg.kind {
+                LegKind::Regrasp => (from_step, None),
+                LegKind::Retreat => (state.steps.len(), None),
+                _ => {
+                    into += 1;
+                    (into - 1, Some(into - 1))
+                }
             };
             motions.push(Motion {
                 kind: leg.kind,
+                grasp: k,
                 punch_ready_at,
-                bends_done: k.min(state.steps.len()),
-                into_step: (leg.kind != LegKind::Retreat).then_some(k),
+                bends_done,
+                into_step,
                 t: traj.t,
                 q: traj.q,
             });
@@ -544,7 +571,7 @@ fn assemble(
         cell: cell_file.clone(),
         bend_set: set.clone(),
         sequence,
-        grasp,
+        grasps,
         motions,
         final_shape: FinalShape {
             points: final_wire

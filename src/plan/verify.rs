@@ -108,7 +108,10 @@ pub fn verify(plan: &Plan) -> Report {
             Ok(o) => {
                 // After a pull the wire is in the rollers while the punch turns from
                 // where it parked to this bend's start.
-                let pulled = plan.motions.get(k).is_some_and(|m| m.kind == LegKind::Pull);
+                let pulled = plan
+                    .motions
+                    .iter()
+                    .any(|m| m.into_step == Some(k) && m.kind == LegKind::Pull);
                 if k > 0 && pulled {
                     let parked = plan.sequence[k - 1].punch_park;
                     if let Err(e) =
@@ -153,8 +156,9 @@ pub fn verify(plan: &Plan) -> Report {
         ));
     }
 
-    // Motions: continuity, limits, speeds, and a dense collision re-check.
-    if plan.status == Status::Planned {
+    // Motions: continuity, limits, speeds, and a dense collision re-check (whatever
+    // motions a plan holds, planned or not).
+    if plan.status == Status::Planned || !plan.motions.is_empty() {
         check_motions(plan, &cell, &gripper, &states, &mut r);
     }
 
@@ -186,19 +190,103 @@ pub fn verify(plan: &Plan) -> Report {
     r
 }
 
+/// What each motion must be, from the sequence and the grasps: (kind, bends done,
+/// step led into, grasp). `None` for a kind means a pull or a pick-and-place.
+type Expected = (Option<LegKind>, usize, Option<usize>, usize);
+
+fn expected_motions(plan: &Plan, r: &mut Report) -> Option<Vec<Expected>> {
+    let n = plan.sequence.len();
+    let bad = |r: &mut Report, m: String| {
+        r.violations.push(m);
+        None
+    };
+    if plan.grasps.is_empty() {
+        return bad(r, "the plan has motions but no grasp".into());
+    }
+    if plan.grasps[0].from_step != 0 {
+        return bad(r, "the first grasp must make the first step".into());
+    }
+    for w in plan.grasps.windows(2) {
+        if w[1].from_step <= w[0].from_step || w[1].from_step >= n {
+            return bad(
+                r,
+                format!(
+                    "grasps take over at steps {} and {}: each later grasp must start a later step",
+                    w[0].from_step + 1,
+                    w[1].from_step + 1
+                ),
+            );
+        }
+    }
+    let mut out = vec![(Some(LegKind::Approach), 0, Some(0), 0)];
+    let mut g = 0;
+    for k in 1..n {
+        if plan
+            .grasps
+            .get(g + 1)
+            .is_some_and(|next| next.from_step == k)
+        {
+            g += 1;
+            out.push((Some(LegKind::Regrasp), k, None, g));
+        }
+        out.push((None, k, Some(k), g));
+    }
+    out.push((Some(LegKind::Retreat), n, None, g));
+    Some(out)
+}
+
 fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState], r: &mut Report) {
-    let Some(grasp) = &plan.grasp else {
-        r.violations
-            .push("the plan is marked planned but holds no grasp".into());
+    let Some(expected) = expected_motions(plan, r) else {
         return;
     };
-    if plan.motions.len() != plan.sequence.len() + 1 {
+    if plan.motions.len() != expected.len() {
         r.violations.push(format!(
-            "{} motions for {} bends: expected an approach, one motion per later bend and a retreat",
+            "{} motions for {} bends and {} grasps: expected an approach, one motion into each later bend, a regrasp before each later grasp, and a retreat",
             plan.motions.len(),
-            plan.sequence.len()
+            plan.sequence.len(),
+            plan.grasps.len()
         ));
         return;
+    }
+    let set = &plan.bend_set;
+    // Each grasp re-derived on the wire it is taken on, and on the held side of every
+    // bend it makes.
+    let mut tcp_in_wire = Vec::with_capacity(plan.grasps.len());
+    for (g, rec) in plan.grasps.iter().enumerate() {
+        let Some(wire) = states.get(rec.from_step) else {
+            return;
+        };
+        let grasp = crate::grasp::Grasp {
+            s: rec.s,
+            roll: rec.roll,
+            flipped: rec.flipped,
+        };
+        let derived = grasp.tcp_in_wire(wire);
+        if !frames_close(&derived, &rec.tcp_in_wire) {
+            r.violations.push(format!(
+                "grasp {}: its recorded TCP frame is not the one at s = {:.3} mm, roll {:.3}°",
+                g + 1,
+                rec.s * 1e3,
+                rec.roll.to_degrees()
+            ));
+        }
+        let until = plan
+            .grasps
+            .get(g + 1)
+            .map_or(plan.sequence.len(), |n| n.from_step);
+        for k in rec.from_step..until {
+            let done: Vec<usize> = plan.sequence[..k].iter().map(|st| st.bend).collect();
+            if !super::motion_level::on_held_straight(set, &done, plan.sequence[k].bend, rec.s) {
+                r.violations.push(format!(
+                    "grasp {} (s = {:.1} mm) is not on a straight on the held side of step {} (bend {})",
+                    g + 1,
+                    rec.s * 1e3,
+                    k + 1,
+                    plan.sequence[k].bend + 1
+                ));
+            }
+        }
+        tcp_in_wire.push(derived);
     }
     let limits = &cell.arm.limits;
     let fine = RrtConfig {
@@ -211,10 +299,10 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         lower: limits.lower,
         upper: limits.upper,
     };
-    let to_tcp = grasp.tcp_in_wire.inverse();
+    let open = HandE::open_around(set.wire_diameter);
     let mut previous_end: Option<Joints> = None;
-    for (m, motion) in plan.motions.iter().enumerate() {
-        let label = format!("motion {} ({:?})", m + 1, motion.kind);
+    for (m, (motion, &(kind, done, into, g))) in plan.motions.iter().zip(&expected).enumerate() {
+        let label = format!("motion {} ({})", m + 1, kind_name(motion.kind));
         if motion.q.is_empty() || motion.q.len() != motion.t.len() {
             r.violations.push(format!(
                 "{label}: {} times for {} joint positions",
@@ -223,20 +311,32 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             ));
             continue;
         }
-        let expected_kind_ok = match (m, motion.kind) {
-            (0, LegKind::Approach) => true,
-            (m, LegKind::Retreat) => m == plan.motions.len() - 1,
-            (m, LegKind::Pull | LegKind::PickAndPlace) => m > 0 && m < plan.motions.len() - 1,
-            _ => false,
+        let kind_ok = match kind {
+            Some(k) => motion.kind == k,
+            None => matches!(motion.kind, LegKind::Pull | LegKind::PickAndPlace),
         };
-        if !expected_kind_ok {
+        if !kind_ok || motion.bends_done != done || motion.into_step != into || motion.grasp != g {
             r.violations.push(format!(
-                "{label}: a {:?} cannot come at this point",
-                motion.kind
+                "{label}: expected {} with {done} bends done, into step {}, grasp {}; the plan says {} bends done, into step {}, grasp {}",
+                kind.map_or("a pull or a pick-and-place", kind_name),
+                into.map_or("none".to_string(), |i| (i + 1).to_string()),
+                g + 1,
+                motion.bends_done,
+                motion.into_step.map_or("none".to_string(), |i| (i + 1).to_string()),
+                motion.grasp + 1
             ));
             continue;
         }
-        let done = m.min(plan.sequence.len());
+        if motion.kind == LegKind::Pull {
+            let k = into.expect("a pull leads into a step");
+            let next = plan.sequence[k].bend;
+            if plan.sequence[..k].iter().any(|st| st.bend < next) {
+                r.violations.push(format!(
+                    "{label}: a pull feeds the wire toward the held end, but bend {} lies beyond a bend already made",
+                    next + 1
+                ));
+            }
+        }
         let Some(wire) = states.get(done) else {
             continue;
         };
@@ -248,26 +348,34 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             ));
         }
         previous_end = motion.q.last().copied();
-        // Where the wire must be at the end (the next bend's placement) or start (the
-        // retreat's).
-        let (anchor_step, anchor_at_end) = if motion.kind == LegKind::Retreat {
-            (plan.sequence.len() - 1, false)
-        } else {
-            (m, true)
-        };
-        let anchor = &plan.sequence[anchor_step].placement;
-        let q_anchor = if anchor_at_end {
-            motion.q.last().expect("not empty")
-        } else {
-            &motion.q[0]
-        };
-        let tcp = cell.tcp(q_anchor);
-        let want = anchor.then(&grasp.tcp_in_wire);
-        if tcp.pos.distance(want.pos) > 1e-6 {
-            r.violations.push(format!(
-                "{label}: the gripper is {:.4} mm from where the wire's placement puts the grasp",
-                tcp.pos.distance(want.pos) * 1e3
-            ));
+        let first = &motion.q[0];
+        let last = motion.q.last().expect("not empty");
+        // Where the gripper must be: at the start (retreat, regrasp) and at the end
+        // (every motion but the retreat).
+        let mut anchors: Vec<(&Joints, Frame)> = Vec::new();
+        match motion.kind {
+            LegKind::Retreat => {
+                let at = &plan.sequence[done - 1].placement;
+                anchors.push((first, at.then(&tcp_in_wire[g])));
+            }
+            LegKind::Regrasp => {
+                let at = &plan.sequence[done - 1].placement;
+                anchors.push((first, at.then(&tcp_in_wire[g - 1])));
+                anchors.push((last, at.then(&tcp_in_wire[g])));
+            }
+            _ => {
+                let at = &plan.sequence[into.expect("leads into a step")].placement;
+                anchors.push((last, at.then(&tcp_in_wire[g])));
+            }
+        }
+        for (q, want) in anchors {
+            let tcp = cell.tcp(q);
+            if tcp.pos.distance(want.pos) > 1e-6 {
+                r.violations.push(format!(
+                    "{label}: the gripper is {:.4} mm from where the wire's placement puts the grasp",
+                    tcp.pos.distance(want.pos) * 1e3
+                ));
+            }
         }
         // Speeds.
         for k in 1..motion.q.len() {
@@ -289,17 +397,32 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 }
             }
         }
-        // Limits and collisions, densely.
-        // The punch waits where it parked after the previous bend, and moves to where
-        // the next starts from during the motion: both are obstacles throughout.
-        let mut punches = Vec::new();
-        if m > 0 {
-            punches.push(plan.sequence[m - 1].punch_park);
-        }
-        if let Some(next) = plan.sequence.get(m) {
-            punches.push(next.punch_park);
-        }
-        let cell_now = &cell.with_punches_at(&punches);
+        // Limits and collisions, densely. While the robot carries the wire the punch
+        // waits where it parked after the previous bend and moves to where the next
+        // starts from, so both are obstacles throughout. In a regrasp the punch clamps
+        // the wire at the bend's end and the wire lies still.
+        let regrasping = motion.kind == LegKind::Regrasp;
+        let cell_now = if regrasping {
+            let step = &plan.sequence[done - 1];
+            cell.with_punch_at(step.punch_end).with_lying_wire(
+                &wire.segments,
+                wire.diameter / 2.0,
+                &step.placement,
+            )
+        } else {
+            let mut punches = Vec::new();
+            if done > 0 {
+                punches.push(plan.sequence[done - 1].punch_park);
+            }
+            if let Some(next) = into.and_then(|i| plan.sequence.get(i)) {
+                punches.push(next.punch_park);
+            }
+            cell.with_punches_at(&punches)
+        };
+        let anchor = match into {
+            Some(i) => plan.sequence[i].placement,
+            None => plan.sequence[done.max(1) - 1].placement,
+        };
         let pass_line = (motion.kind == LegKind::Pull)
             .then(|| {
                 let first = wire.segments.first()?;
@@ -309,8 +432,22 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 ))
             })
             .flatten();
-        let mut reported = false;
-        for w in 0..motion.q.len().saturating_sub(1) {
+        let held = HeldWire {
+            segments: &wire.segments,
+            radius: wire.diameter / 2.0,
+            to_tcp: tcp_in_wire[g].inverse(),
+            grip_s: plan.grasps[g].s,
+            // Everywhere against the whole cell (rollers 0.5 mm thinner, as the wire
+            // rests on them); in a pull, not the stretch in the roller gap.
+            against_cell: true,
+            pass_line,
+        };
+        let (hand, carried) = if regrasping {
+            (&open, None)
+        } else {
+            (gripper, Some(&held))
+        };
+        'motion: for w in 0..motion.q.len().saturating_sub(1) {
             let (a, b) = (motion.q[w], motion.q[w + 1]);
             let steps = edge_steps(&a, &b, &fine);
             for s in 0..=steps {
@@ -320,30 +457,25 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                     r.violations.push(format!(
                         "{label}: outside the joint limits near waypoint {w}"
                     ));
-                    reported = true;
-                    break;
+                    break 'motion;
                 }
-                let held = HeldWire {
-                    segments: &wire.segments,
-                    radius: wire.diameter / 2.0,
-                    to_tcp,
-                    grip_s: grasp.s,
-                    // Everywhere against the whole cell (rollers 0.5 mm thinner, as the
-                    // wire rests on them); in a pull, not the stretch in the roller gap.
-                    against_cell: true,
-                    pass_line,
-                };
-                if let Some(c) = cell_now.collides(&q, gripper, Some(&held)) {
+                if let Some(c) = cell_now.collides(&q, hand, carried) {
                     r.violations
                         .push(format!("{label}: collision near waypoint {w}: {c:?}"));
-                    reported = true;
-                    break;
+                    break 'motion;
                 }
-            }
-            if reported {
-                break;
             }
         }
         r.motions_checked += 1;
+    }
+}
+
+fn kind_name(k: LegKind) -> &'static str {
+    match k {
+        LegKind::Approach => "approach",
+        LegKind::Pull => "pull",
+        LegKind::PickAndPlace => "pick-and-place",
+        LegKind::Retreat => "retreat",
+        LegKind::Regrasp => "regrasp",
     }
 }

@@ -182,6 +182,26 @@ impl Cell {
         cell
     }
 
+    /// The cell with the wire lying still in the world (its segments placed by
+    /// `placement`, wire → world): an obstacle for a robot that is not holding it, as
+    /// while the gripper lets go of the wire and takes it elsewhere (a regrasp).
+    pub fn with_lying_wire(&self, segments: &[Segment], radius: f64, placement: &Frame) -> Cell {
+        let mut cell = self.clone();
+        for g in segments {
+            let shape = Shape::Capsule {
+                a: placement.point(g.a),
+                b: placement.point(g.b),
+                radius,
+            };
+            cell.solids.push((
+                format!("wire at s = {:.1} mm", 0.5e3 * (g.s0 + g.s1)),
+                shape,
+            ));
+            cell.solid_bounds.push(Bounded::new(shape));
+        }
+        cell
+    }
+
     fn robot_parts(&self, gripper: &HandE) -> Vec<RobotPart> {
         let mut parts: Vec<RobotPart> = self
             .arm

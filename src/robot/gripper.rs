@@ -35,6 +35,14 @@ impl HandE {
         }
     }
 
+    /// Open around a wire of diameter `d` with room to let go of it and take it again:
+    /// 6 mm each side, as far as the fingers open.
+    pub fn open_around(d: f64) -> Self {
+        HandE {
+            opening: (d + 0.012).clamp(0.0, MAX_OPENING),
+        }
+    }
+
     /// Flange → TCP (grasp frame).
     pub fn tcp() -> Frame {
         Frame::from_translation(Vec3::new(0.0, 0.0, TCP))

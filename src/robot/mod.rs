@@ -14,5 +14,5 @@ pub use arm::{Arm, Dh, JointLimits, Joints};
 pub use cell::{Cell, Contact, HeldWire};
 pub use cell_file::{CellFile, ObstacleEntry, Placement};
 pub use geometry::LinkCapsule;
-pub use gripper::HandE;
+pub use gripper::{HandE, PAD};
 pub use ik::{IkSolutions, wrap_to_pi};
