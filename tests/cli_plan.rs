@@ -119,6 +119,10 @@ fn an_impossible_shape_exits_2_with_reasons_per_bend() {
         !dir.join("robot.script").exists(),
         "no robot program without a plan"
     );
+    // `check` never passes a plan that is no solution, whatever it holds.
+    let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(stdout(&c).contains("not a plan to run"), "{}", stdout(&c));
 }
 
 #[test]

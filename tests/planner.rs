@@ -35,6 +35,7 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
             grasp_spacing: 0.02,
             roll_step: 15f64.to_radians(),
             regrasp: true,
+            deadline: None,
         };
         let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config);
         assert!(!checker.future_depends_on_set_only());

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use wirebend::machine::Tooling;
 use wirebend::plan::document::{Input, Status};
 use wirebend::plan::experiment::experiment_set;
-use wirebend::plan::planner::{HoldChoice, Settings, plan, plan_bend_set};
+use wirebend::plan::planner::{HoldChoice, Settings, plan, plan_bend_set, self_verified};
 use wirebend::robot::CellFile;
 use wirebend::shape::read_curve;
 use wirebend::sim::Simulator;
@@ -141,10 +141,10 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         args.max_angle, args.sets, args.seed, args.time_limit
     );
     let mut rows = Vec::new();
-    println!("| n | planned | no plan | limit | median (ms) | max (ms) |");
-    println!("|---|---|---|---|---|---|");
+    println!("| n | planned | no plan | limit | rejected | median (ms) | max (ms) |");
+    println!("|---|---|---|---|---|---|---|");
     for n in 3..=8 {
-        let (mut planned, mut none, mut limit) = (0, 0, 0);
+        let (mut planned, mut none, mut limit, mut rejected) = (0, 0, 0, 0);
         let mut times = Vec::new();
         for _ in 0..args.sets {
             let Some(set) = experiment_set(&mut rng, n, args.max_angle.to_radians(), &sim, 50)
@@ -153,17 +153,21 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             };
             let input = Input::of_bend_set(&set, &format!("random set, n = {n}"));
             let t = Instant::now();
-            let p = plan_bend_set(&set, input, &tooling, &cell, &settings, &quiet)?;
+            // Timed as `plan` runs: with its own verification.
+            let p = self_verified(plan_bend_set(
+                &set, input, &tooling, &cell, &settings, &quiet,
+            )?);
             times.push(t.elapsed().as_secs_f64() * 1e3);
             match p.status {
                 Status::Planned => planned += 1,
                 Status::NoPlan => none += 1,
                 Status::LimitReached => limit += 1,
+                Status::Rejected => rejected += 1,
             }
         }
         let max = times.iter().copied().fold(0.0, f64::max);
         let med = median(&mut times);
-        println!("| {n} | {planned} | {none} | {limit} | {med:.1} | {max:.1} |");
+        println!("| {n} | {planned} | {none} | {limit} | {rejected} | {med:.1} | {max:.1} |");
         rows.push((n, med, max));
     }
     if let Some(path) = &args.svg {

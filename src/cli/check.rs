@@ -10,7 +10,9 @@ pub struct Args {
     pub plan: PathBuf,
 }
 
-/// Exit 0 when the plan holds, 2 when it has violations, 1 when it cannot be read.
+/// Exit 0 only for a complete plan without violations; 2 for violations or a plan that
+/// records no plan (as `plan` exits), 3 for one stopped by its time limit, 1 when it
+/// cannot be read or was rejected by the planner's own verification.
 pub fn run(args: Args) -> Result<ExitCode> {
     let plan = super::common::read_plan(&args.plan)?;
     let t = std::time::Instant::now();
@@ -25,18 +27,35 @@ pub fn run(args: Args) -> Result<ExitCode> {
         report.deviation_max * 1e3,
         t.elapsed().as_secs_f64() * 1e3
     );
-    if plan.status != Status::Planned {
+    for v in &report.violations {
+        println!("violation: {v}");
+    }
+    let incomplete = match plan.status {
+        Status::Planned => None,
+        Status::NoPlan => Some(("no plan exists for this part: nothing to run", 2)),
+        Status::LimitReached => Some((
+            "the planner stopped at its time limit: nothing to run",
+            super::search::EXIT_LIMIT,
+        )),
+        Status::Rejected => Some((
+            "the planner rejected this plan (it failed its own verification): never run it",
+            1,
+        )),
+    };
+    if let Some((why, code)) = incomplete {
         println!(
-            "note: the plan records no complete solution ({:?})",
-            plan.status
+            "not a plan to run: {why}{}",
+            if report.violations.is_empty() {
+                String::new()
+            } else {
+                format!(" ({} violations)", report.violations.len())
+            }
         );
+        return Ok(ExitCode::from(code));
     }
     if report.violations.is_empty() {
         println!("ok: no violations");
         return Ok(ExitCode::SUCCESS);
-    }
-    for v in &report.violations {
-        println!("violation: {v}");
     }
     println!("{} violations", report.violations.len());
     Ok(ExitCode::from(2))

@@ -126,6 +126,13 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
         Status::Planned => ExitCode::SUCCESS,
         Status::NoPlan => ExitCode::from(2),
         Status::LimitReached => ExitCode::from(super::search::EXIT_LIMIT),
+        Status::Rejected => {
+            eprintln!(
+                "error: internal error (a bug in wirebend): the plan found failed its own verification; it is in {} for the report, not to be run",
+                o.output.join("plan.json").display()
+            );
+            ExitCode::from(1)
+        }
     })
 }
 
@@ -292,7 +299,7 @@ fn print_summary(plan: &Plan, dir: &Path) {
                 plan.final_shape.vs_bend_set.unwrap_or(f64::NAN) * 1e3
             );
         }
-        Status::NoPlan | Status::LimitReached => {
+        Status::NoPlan | Status::LimitReached | Status::Rejected => {
             println!(
                 "{}",
                 if plan.status == Status::NoPlan {

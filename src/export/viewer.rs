@@ -395,6 +395,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
             set.bends.len()
         ),
         Status::LimitReached => "no plan found within the time limit".into(),
+        Status::Rejected => "rejected: the plan failed its own verification (a bug)".into(),
     };
     Ok(Scene {
         status: format!("{:?}", plan.status),

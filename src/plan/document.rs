@@ -46,6 +46,9 @@ pub enum Status {
     Planned,
     NoPlan,
     LimitReached,
+    /// The planner found a plan that failed its own verification (a bug in wirebend):
+    /// kept for the bug report, never to be run. `blocked.reason` lists the violations.
+    Rejected,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

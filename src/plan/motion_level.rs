@@ -48,6 +48,9 @@ pub struct MotionConfig {
     pub roll_step: f64,
     /// Regrasp where no held grasp can make the next placement.
     pub regrasp: bool,
+    /// No motion is planned past this instant (the command's time limit): every RRT
+    /// gets at most what is left.
+    pub deadline: Option<std::time::Instant>,
 }
 
 /// A grasp held from the first placement of its segment on, with the arm posture (IK
@@ -329,9 +332,44 @@ impl<'a> PlanChecker<'a> {
 
     /// The seeded RRT-Connect settings of leg `j`.
     fn leg_rrt(&self, j: usize) -> RrtConfig {
+        let time = match self.config.deadline {
+            Some(d) => self
+                .config
+                .rrt
+                .time
+                .min(d.saturating_duration_since(std::time::Instant::now())),
+            None => self.config.rrt.time,
+        };
         RrtConfig {
             seed: self.config.rrt.seed.wrapping_add(j as u64),
+            time,
             ..self.config.rrt.clone()
+        }
+    }
+
+    /// The arm where leg `leg` leaves it for the bend at placement `j`, against the wire
+    /// as the bend leaves it: the free part swings round the centre roller and must not
+    /// end in the gripper or the arm.
+    fn bent_wire_clear(
+        &self,
+        track: Track,
+        steps: &[Arc<Placed>],
+        j: usize,
+        leg: &Leg,
+    ) -> Result<(), LegFailure> {
+        let placed = &steps[j];
+        let hold = self.hold(track, &placed.after);
+        let q = leg.path.last().expect("legs have samples");
+        match placed
+            .cell
+            .collides(q, self.gripper, Some(&hold.in_rollers()))
+        {
+            None => Ok(()),
+            Some(c) => Err(LegFailure::Motion(TransitionFailure {
+                grasp: track.grasp,
+                phase: Phase::Place,
+                why: format!("the bend would swing the wire into the robot: {c:?}"),
+            })),
         }
     }
 
@@ -549,7 +587,9 @@ impl<'a> PlanChecker<'a> {
         let _entered = span.enter();
         let t0 = std::time::Instant::now();
         let r = match role {
-            Role::Into => self.compute_leg(track, steps, j, start, false),
+            Role::Into => self
+                .compute_leg(track, steps, j, start, false)
+                .and_then(|leg| self.bent_wire_clear(track, steps, j, &leg).map(|()| leg)),
             Role::Retreat => self.compute_leg(track, steps, j, start, true),
             Role::Regrasp => self.compute_regrasp(
                 seg.from.expect("a regrasp has a grasp before it"),

@@ -151,36 +151,52 @@ pub fn plan(
     // The time limit covers every end tried.
     let deadline = Instant::now() + settings.time_limit;
     let mut last = None;
-    for &end in ends {
+    for (k, &end) in ends.iter().enumerate() {
         let left = deadline.saturating_duration_since(Instant::now());
         if left.is_zero() && last.is_some() {
             break;
         }
+        // Each end gets its share of what is left: holding the start may never finish.
+        let share = left / (ends.len() - k) as u32;
+        progress(&format!(
+            "holding the curve's {} ({:.0} s of the time limit)",
+            match end {
+                HeldEnd::Start => "start",
+                HeldEnd::End => "end",
+            },
+            share.as_secs_f64()
+        ));
         let settings = Settings {
-            time_limit: left,
+            time_limit: share,
             ..settings.clone()
         };
         let p = plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
         if p.status == Status::Planned {
             progress("verifying the plan as `check` does");
-            return self_verified(p);
+            return Ok(self_verified(p));
         }
         last.get_or_insert(p);
     }
     Ok(last.expect("at least one end is tried"))
 }
 
-/// A planned plan after the same verification `wirebend check` runs: a violation means
-/// the planner's own checks missed something, which is a bug, never a plan to hand out.
-pub fn self_verified(plan: Plan) -> crate::Result<Plan> {
+/// A planned plan after the same verification `wirebend check` runs. A violation means
+/// the planner's own checks missed something, which is a bug: the plan is marked
+/// `Rejected` with the violations, kept for the report, never handed out to run.
+pub fn self_verified(mut plan: Plan) -> Plan {
     let report = super::verify::verify(&plan);
-    if report.violations.is_empty() {
-        return Ok(plan);
+    if !report.violations.is_empty() {
+        plan.status = Status::Rejected;
+        plan.blocked = Some(BlockedReport {
+            bend: plan.sequence.last().map_or(0, |s| s.bend),
+            reason: format!(
+                "the plan found fails its own verification: {}",
+                report.violations.join("; ")
+            ),
+            counts: Vec::new(),
+        });
     }
-    Err(crate::Error::Internal(format!(
-        "the plan found fails its own verification: {}",
-        report.violations.join("; ")
-    )))
+    plan
 }
 
 fn plan_holding(
@@ -248,6 +264,7 @@ pub fn plan_bend_set(
         motion_attempts: settings.motion_attempts.max(1),
         park_clearance: tooling.park_clearance,
         regrasp: settings.regrasp,
+        deadline: Some(Instant::now() + settings.time_limit),
         grasp_spacing: settings.grasp_spacing,
         roll_step: settings.roll_step,
     };
