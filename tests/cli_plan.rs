@@ -7,9 +7,14 @@ use wirebend::plan::motion_level::LegKind;
 use wirebend::robot::Arm;
 
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("wirebend-plan-{}-{name}", std::process::id()));
+    let d = written_dir(name);
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// Where `out_dir(name)` put a plan's files, left as they are.
+fn written_dir(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("wirebend-plan-{}-{name}", std::process::id()))
 }
 
 fn read_plan(dir: &Path) -> Plan {
@@ -75,6 +80,57 @@ fn a_3d_bracket_plan_passes_check() {
     // whose wrist was in the table: straight moves did not check their first posture.
     let bracket = plan_and_check("examples/parts/bracket3d.csv", "bracket");
     assert_eq!(bracket.sequence.len(), 4);
+}
+
+#[test]
+fn a_3d_meander_plans_with_regrasps_and_passes_check() {
+    // Twelve 90° bends, 530 mm of wire: the free end's bend lies beyond a UR3e's reach
+    // from the held end, so one grasp held throughout cannot make it.
+    let plan = plan_and_check("examples/parts/meander3d.csv", "meander");
+    assert_eq!(plan.sequence.len(), 12);
+    assert!(plan.grasps.len() >= 2, "{} grasps", plan.grasps.len());
+    let regrasps: Vec<_> = plan
+        .motions
+        .iter()
+        .filter(|m| m.kind == LegKind::Regrasp)
+        .collect();
+    assert_eq!(regrasps.len(), plan.grasps.len() - 1);
+    // Each later grasp starts where a regrasp hands over to it.
+    for (g, m) in plan.grasps.iter().skip(1).zip(&regrasps) {
+        assert_eq!(m.bends_done, g.from_step);
+    }
+    // The programs say so: the machine holds, the robot opens and closes.
+    let dir = written_dir("meander");
+    let machine = std::fs::read_to_string(dir.join("machine.txt")).unwrap();
+    assert_eq!(machine.matches(" hold=1\n").count(), regrasps.len());
+    assert_eq!(machine.matches("\nRELEASE ").count(), regrasps.len());
+    let script = std::fs::read_to_string(dir.join("robot.script")).unwrap();
+    assert_eq!(
+        script.matches("wb_machine(\"RELEASE").count(),
+        regrasps.len()
+    );
+    // Without regrasps the same part has no plan within a short limit.
+    let o = wirebend(&[
+        "plan",
+        "examples/parts/meander3d.csv",
+        "--no-regrasp",
+        "--hold",
+        "start",
+        "--time-limit",
+        "5",
+        "--quiet",
+        "-o",
+        out_dir("meander-held").to_str().unwrap(),
+    ]);
+    assert_ne!(o.status.code(), Some(0), "{}", stdout(&o));
+}
+
+#[test]
+fn hooks_and_frames_plan_and_check() {
+    for part in ["s_hook", "chair3d"] {
+        let p = plan_and_check(&format!("examples/parts/{part}.csv"), part);
+        assert_eq!(p.sequence.len(), p.bend_set.bends.len());
+    }
 }
 
 #[test]

@@ -27,6 +27,71 @@ pub struct PlanArgs {
     /// Write a plot of the random sets' plan times (median and max per n) as SVG.
     #[arg(long)]
     pub svg: Option<std::path::PathBuf>,
+    /// Which tables: the bundled shapes, the parts people bend (examples/parts), the
+    /// paper's random sets; comma-separated.
+    #[arg(long, value_delimiter = ',', default_value = "bundled,parts,random")]
+    pub tables: Vec<String>,
+    /// Time limit per part in the parts table (s); the parts plan with every default
+    /// otherwise, as `wirebend plan` does.
+    #[arg(long, default_value_t = 60.0)]
+    pub part_time_limit: f64,
+}
+
+/// Parts people bend, 4 to 20 bends (examples/parts).
+const PARTS: [&str; 10] = [
+    "bracket3d.csv",
+    "chair3d.csv",
+    "frame3d.csv",
+    "j_hook.csv",
+    "s_hook.csv",
+    "zigzag10.csv",
+    "meander3d.csv",
+    "helix_r25_1turn.csv",
+    "helix_r30_1turn.csv",
+    "letter_s.csv",
+];
+
+fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()> {
+    let settings = Settings {
+        time_limit: Duration::from_secs_f64(args.part_time_limit.max(0.1)),
+        ..Settings::default()
+    };
+    println!(
+        "\nparts (examples/parts, every default of `plan`, limit {:.0} s each)\n",
+        args.part_time_limit
+    );
+    println!(
+        "| part | bends | status | regrasps | pulls | pick-and-places | plan time (s) | cycle time (s) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut times = Vec::new();
+    let mut planned = 0;
+    for name in PARTS {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/parts")
+            .join(name);
+        let curve = read_curve(&path, None)?;
+        let t = Instant::now();
+        let p = plan(&curve, tooling, cell, &settings, &|_| {})?;
+        let secs = t.elapsed().as_secs_f64();
+        times.push(secs);
+        planned += usize::from(p.status == Status::Planned);
+        println!(
+            "| {name} | {} | {:?} | {} | {} | {} | {secs:.2} | {:.1} |",
+            p.bend_set.bends.len(),
+            p.status,
+            p.grasps.len().saturating_sub(1),
+            p.stats.pulls,
+            p.stats.pick_and_places,
+            p.stats.cycle_time
+        );
+    }
+    println!(
+        "\n{planned} of {} parts planned; median plan time {:.2} s",
+        PARTS.len(),
+        median(&mut times)
+    );
+    Ok(())
 }
 
 /// Median and max plan time per bend count, on a log scale, with the 1 s budget line.
@@ -111,27 +176,40 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         ..Settings::default()
     };
     let quiet = |_: &str| {};
-    println!("full plans (search + grasps + motion), release build, one plan at a time\n");
-    println!("| shape | bends | status | plan time (ms) | pulls | pick-and-places |");
-    println!("|---|---|---|---|---|---|");
-    for name in BUNDLED {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples")
-            .join(name);
-        let Ok(curve) = read_curve(&path, None) else {
-            println!("| {name} | – | not found | – | – | – |");
-            continue;
-        };
-        let t = Instant::now();
-        let p = plan(&curve, &tooling, &cell, &settings, &quiet)?;
-        println!(
-            "| {name} | {} | {:?} | {:.1} | {} | {} |",
-            p.bend_set.bends.len(),
-            p.status,
-            t.elapsed().as_secs_f64() * 1e3,
-            p.stats.pulls,
-            p.stats.pick_and_places
-        );
+    let wants = |t: &str| args.tables.iter().any(|x| x == t);
+    println!("full plans (search + grasps + motion), release build, one plan at a time");
+    if wants("parts") {
+        parts_table(&args, &tooling, &cell)?;
+    }
+    if !wants("bundled") && !wants("random") {
+        return Ok(ExitCode::SUCCESS);
+    }
+    println!();
+    if wants("bundled") {
+        println!("| shape | bends | status | plan time (ms) | pulls | pick-and-places |");
+        println!("|---|---|---|---|---|---|");
+        for name in BUNDLED {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("examples")
+                .join(name);
+            let Ok(curve) = read_curve(&path, None) else {
+                println!("| {name} | – | not found | – | – | – |");
+                continue;
+            };
+            let t = Instant::now();
+            let p = plan(&curve, &tooling, &cell, &settings, &quiet)?;
+            println!(
+                "| {name} | {} | {:?} | {:.1} | {} | {} |",
+                p.bend_set.bends.len(),
+                p.status,
+                t.elapsed().as_secs_f64() * 1e3,
+                p.stats.pulls,
+                p.stats.pick_and_places
+            );
+        }
+    }
+    if !wants("random") {
+        return Ok(ExitCode::SUCCESS);
     }
 
     let sim = Simulator::new(tooling.clone());
