@@ -35,6 +35,9 @@ pub struct PlanArgs {
     /// otherwise, as `wirebend plan` does.
     #[arg(long, default_value_t = 60.0)]
     pub part_time_limit: f64,
+    /// Plan without regrasps (one grasp held throughout), for comparison.
+    #[arg(long)]
+    pub no_regrasp: bool,
 }
 
 /// Parts people bend, 4 to 20 bends (examples/parts).
@@ -54,6 +57,7 @@ const PARTS: [&str; 10] = [
 fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()> {
     let settings = Settings {
         time_limit: Duration::from_secs_f64(args.part_time_limit.max(0.1)),
+        regrasp: !args.no_regrasp,
         ..Settings::default()
     };
     println!(
@@ -173,6 +177,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         time_limit: Duration::from_secs_f64(args.time_limit.max(0.1)),
         hold: HoldChoice::Start,
         seed: args.seed,
+        regrasp: !args.no_regrasp,
         ..Settings::default()
     };
     let quiet = |_: &str| {};
@@ -219,10 +224,13 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         args.max_angle, args.sets, args.seed, args.time_limit
     );
     let mut rows = Vec::new();
-    println!("| n | planned | no plan | limit | rejected | median (ms) | max (ms) |");
-    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| n | planned | no plan | limit | rejected | median (ms) | max (ms) | of which verification, median (ms) |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
     for n in 3..=8 {
         let (mut planned, mut none, mut limit, mut rejected) = (0, 0, 0, 0);
+        let mut verify_times = Vec::new();
         let mut times = Vec::new();
         for _ in 0..args.sets {
             let Some(set) = experiment_set(&mut rng, n, args.max_angle.to_radians(), &sim, 50)
@@ -231,10 +239,11 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             };
             let input = Input::of_bend_set(&set, &format!("random set, n = {n}"));
             let t = Instant::now();
-            // Timed as `plan` runs: with its own verification.
-            let p = self_verified(plan_bend_set(
-                &set, input, &tooling, &cell, &settings, &quiet,
-            )?);
+            // Timed as `plan` runs: with its own verification (also timed alone).
+            let planned_set = plan_bend_set(&set, input, &tooling, &cell, &settings, &quiet)?;
+            let tv = Instant::now();
+            let p = self_verified(planned_set);
+            verify_times.push(tv.elapsed().as_secs_f64() * 1e3);
             times.push(t.elapsed().as_secs_f64() * 1e3);
             match p.status {
                 Status::Planned => planned += 1,
@@ -245,7 +254,10 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         }
         let max = times.iter().copied().fold(0.0, f64::max);
         let med = median(&mut times);
-        println!("| {n} | {planned} | {none} | {limit} | {rejected} | {med:.1} | {max:.1} |");
+        let verify = median(&mut verify_times);
+        println!(
+            "| {n} | {planned} | {none} | {limit} | {rejected} | {med:.1} | {max:.1} | {verify:.1} |"
+        );
         rows.push((n, med, max));
     }
     if let Some(path) = &args.svg {

@@ -214,6 +214,11 @@ type PoseKey = (usize, Vec<(usize, Direction)>, bool);
 /// Regrasp candidates after the bends of a prefix.
 type CandidateKey = Vec<(usize, Direction)>;
 
+/// RRT-Connect iterations for a regrasp's transit.
+const REGRASP_ITERATIONS: usize = 1000;
+/// Regrasp candidates tried with motion planning per placement.
+const REGRASP_ATTEMPTS: usize = 3;
+
 /// Pads are kept this far from an arc or the wire's end (m).
 const PAD_MARGIN: f64 = 2e-3;
 
@@ -284,8 +289,13 @@ impl<'a> PlanChecker<'a> {
             }
         }
         let mut tracks: Vec<(Track, usize)> = score.into_iter().collect();
+        // Grasps on the grip allowance first: they stay on the held side whatever the
+        // order, so a plan that needs no regrasp is found as the paper's planner finds it.
+        let on_allowance = |t: &Track| grasps[t.grasp].s <= set.grip_allowance;
         tracks.sort_by(|a, b| {
-            b.1.cmp(&a.1)
+            on_allowance(&b.0)
+                .cmp(&on_allowance(&a.0))
+                .then(b.1.cmp(&a.1))
                 .then(a.0.grasp.cmp(&b.0.grasp))
                 .then(a.0.branch.cmp(&b.0.branch))
         });
@@ -662,7 +672,12 @@ impl<'a> PlanChecker<'a> {
             &old_tcp,
             &goal,
             &new_tcp,
-            &self.leg_rrt(j + 1000),
+            &RrtConfig {
+                // The open gripper moves a few centimetres round a wire lying still:
+                // an easy query when it exists, so a failing one is cut short.
+                max_iterations: self.config.rrt.max_iterations.min(REGRASP_ITERATIONS),
+                ..self.leg_rrt(j + 1000)
+            },
         )
         .map_err(LegFailure::Motion)?;
         Ok(Arc::new(Leg {
@@ -841,6 +856,7 @@ impl<'a> PlanChecker<'a> {
         k: usize,
         tracks: &[Track],
         steps: &[Arc<Placed>],
+        max_attempts: usize,
         best: &mut Option<(usize, Track, TransitionFailure)>,
     ) -> Option<Vec<Track>> {
         let j = steps.len() - 1;
@@ -848,7 +864,7 @@ impl<'a> PlanChecker<'a> {
         let mut attempts = 0;
         let mut found = false;
         for &t in tracks {
-            if found || attempts >= self.config.motion_attempts {
+            if found || attempts >= max_attempts {
                 // Not shown to fail: kept for other orders through this prefix.
                 alive.push(t);
                 continue;
@@ -884,7 +900,9 @@ impl<'a> PlanChecker<'a> {
         let segs = &state.segments;
         let k = segs.len() - 1;
         let mut best = None;
-        if let Some(alive) = self.try_tracks(segs, k, &segs[k].tracks, &steps, &mut best) {
+        let attempts = self.config.motion_attempts;
+        if let Some(alive) = self.try_tracks(segs, k, &segs[k].tracks, &steps, attempts, &mut best)
+        {
             let mut next: Vec<Segment> = segs.as_ref().clone();
             next[k].tracks = Arc::new(alive);
             return Ok((
@@ -920,7 +938,10 @@ impl<'a> PlanChecker<'a> {
                 from: Some(holding),
                 tracks: candidates.clone(),
             });
-            if let Some(alive) = self.try_tracks(&next, k + 1, &candidates, &steps, &mut best) {
+            let attempts = attempts.min(REGRASP_ATTEMPTS);
+            if let Some(alive) =
+                self.try_tracks(&next, k + 1, &candidates, &steps, attempts, &mut best)
+            {
                 next[k + 1].tracks = Arc::new(alive);
                 return Ok((
                     PlanState {

@@ -11,6 +11,7 @@ use crate::motion::{RrtConfig, edge_steps, lerp};
 use crate::robot::{Cell, HandE, HeldWire, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
+use rayon::prelude::*;
 use std::time::Duration;
 
 /// Dense re-check resolution: no robot or wire point moves more than this between
@@ -301,6 +302,8 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
     };
     let open = HandE::open_around(set.wire_diameter);
     let mut previous_end: Option<Joints> = None;
+    // The dense re-checks, run in parallel once the structure is checked.
+    let mut dense: Vec<Dense> = Vec::new();
     for (m, (motion, &(kind, done, into, g))) in plan.motions.iter().zip(&expected).enumerate() {
         let label = format!("motion {} ({})", m + 1, kind_name(motion.kind));
         if motion.q.is_empty() || motion.q.len() != motion.t.len() {
@@ -442,31 +445,68 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             against_cell: true,
             pass_line,
         };
-        let (hand, carried) = if regrasping {
-            (&open, None)
-        } else {
-            (gripper, Some(&held))
-        };
-        'motion: for w in 0..motion.q.len().saturating_sub(1) {
-            let (a, b) = (motion.q[w], motion.q[w + 1]);
-            let steps = edge_steps(&a, &b, &fine);
+        dense.push(Dense {
+            label,
+            motion,
+            cell: cell_now,
+            hand: if regrasping {
+                open.clone()
+            } else {
+                gripper.clone()
+            },
+            held: (!regrasping).then_some(held),
+        });
+        r.motions_checked += 1;
+    }
+    // Motions are independent here: on two cores this halves `check` (and `plan`, which
+    // runs the same verification).
+    let results: Vec<(usize, Option<String>)> =
+        dense.par_iter().map(|d| d.run(&fine, limits)).collect();
+    for (count, violation) in results {
+        r.configurations_checked += count;
+        r.violations.extend(violation);
+    }
+}
+
+/// One motion's dense re-check: every configuration at `CHECK_RESOLUTION` within the
+/// joint limits and free in its cell.
+struct Dense<'a> {
+    label: String,
+    motion: &'a super::document::Motion,
+    cell: Cell,
+    hand: HandE,
+    held: Option<HeldWire<'a>>,
+}
+
+impl Dense<'_> {
+    fn run(&self, fine: &RrtConfig, limits: &crate::robot::JointLimits) -> (usize, Option<String>) {
+        let q_path = &self.motion.q;
+        let mut count = 0;
+        for w in 0..q_path.len().saturating_sub(1) {
+            let (a, b) = (q_path[w], q_path[w + 1]);
+            let steps = edge_steps(&a, &b, fine);
             for s in 0..=steps {
                 let q = lerp(&a, &b, s as f64 / steps as f64);
-                r.configurations_checked += 1;
+                count += 1;
                 if !limits.contains(&q) {
-                    r.violations.push(format!(
-                        "{label}: outside the joint limits near waypoint {w}"
-                    ));
-                    break 'motion;
+                    let label = &self.label;
+                    return (
+                        count,
+                        Some(format!(
+                            "{label}: outside the joint limits near waypoint {w}"
+                        )),
+                    );
                 }
-                if let Some(c) = cell_now.collides(&q, hand, carried) {
-                    r.violations
-                        .push(format!("{label}: collision near waypoint {w}: {c:?}"));
-                    break 'motion;
+                if let Some(c) = self.cell.collides(&q, &self.hand, self.held.as_ref()) {
+                    let label = &self.label;
+                    return (
+                        count,
+                        Some(format!("{label}: collision near waypoint {w}: {c:?}")),
+                    );
                 }
             }
         }
-        r.motions_checked += 1;
+        (count, None)
     }
 }
 
