@@ -382,10 +382,11 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
     };
     let headline = match plan.status {
         Status::Planned => format!(
-            "{} bends · {} pulls, {} pick-and-places · cycle {:.1} s · shape within {:.2} mm",
+            "{} bends · {} pulls, {} pick-and-places, {} regrasps · cycle {:.1} s · shape within {:.2} mm",
             plan.sequence.len(),
             plan.stats.pulls,
             plan.stats.pick_and_places,
+            plan.grasps.len().saturating_sub(1),
             plan.stats.cycle_time,
             plan.final_shape.deviation_max * 1e3
         ),
