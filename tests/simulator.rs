@@ -3,23 +3,14 @@
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
 use std::f64::consts::FRAC_PI_2;
-use wirebend::bend::{BENDSET_FORMAT, Bend, BendParams, BendSet, build_bend_set, forward_chain};
-use wirebend::geom::{Frame, Vec3};
+use wirebend::bend::{Bend, BendParams, BendSet, build_bend_set, forward_chain};
+use wirebend::geom::Vec3;
 use wirebend::machine::{Machine, Tooling};
 use wirebend::sim::{Direction, Infeasible, Phase, Simulator};
 use wirebend::wire::WireState;
 
 fn set_of(bends: Vec<Bend>, stock: f64) -> BendSet {
-    BendSet {
-        format: BENDSET_FORMAT,
-        wire_diameter: 1.6e-3,
-        bend_radius: 10.8e-3,
-        grip_allowance: 0.1,
-        trim_allowance: 0.0,
-        stock_length: stock,
-        start_frame: Frame::IDENTITY,
-        bends,
-    }
+    BendSet::new(&Tooling::default().bend_params(0.1, false), stock, bends)
 }
 
 /// Runs `order`, trying both directions per bend; checks invariants on the way.

@@ -171,8 +171,7 @@ pub fn lift_where_possible(mut set: BendSet, max_lift: f64) -> (BendSet, Vec<Lif
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bend::{BENDSET_FORMAT, Bend, twisted_frame};
-    use crate::geom::Frame;
+    use crate::bend::{Bend, twisted_frame};
 
     fn set() -> BendSet {
         let b = |s: f64, angle: f64, rotation: f64| Bend {
@@ -181,21 +180,16 @@ mod tests {
             rotation,
             lift: 0.0,
         };
-        BendSet {
-            format: BENDSET_FORMAT,
-            wire_diameter: 1.6e-3,
-            bend_radius: 10.8e-3,
-            grip_allowance: 0.1,
-            trim_allowance: 0.0,
-            stock_length: 0.3,
-            start_frame: Frame::IDENTITY,
-            bends: vec![
+        BendSet::new(
+            &crate::bend::test_params(),
+            0.3,
+            vec![
                 b(0.12, 0.9, 0.0),
                 b(0.16, 0.7, 0.12),
                 b(0.2, 1.1, -0.5),
                 b(0.25, 0.5, 2.0),
             ],
-        }
+        )
     }
 
     #[test]

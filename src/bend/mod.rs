@@ -71,6 +71,20 @@ impl Bend {
     }
 }
 
+/// The paper's wire for unit tests: 1.6 mm on the 10 mm centre roller (R = 10.8 mm),
+/// 100 mm grip allowance, 15 mm minimum flange. (Rooms above `machine` use
+/// `Tooling::default().bend_params(…)` instead.)
+#[cfg(test)]
+pub(crate) fn test_params() -> BendParams {
+    BendParams {
+        wire_diameter: 1.6e-3,
+        bend_radius: 10.8e-3,
+        grip_allowance: 0.1,
+        min_flange: 15e-3,
+        merge_short: false,
+    }
+}
+
 impl BendSet {
     /// A bend set on `stock_length` (m) of wire with the parameters' wire, bend radius
     /// and grip allowance, the held end at the origin (no trim allowance).

@@ -7,13 +7,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 const R: f64 = 10.8e-3;
 
 fn params() -> BendParams {
-    BendParams {
-        wire_diameter: 1.6e-3,
-        bend_radius: R,
-        grip_allowance: 0.1,
-        min_flange: 15e-3,
-        merge_short: false,
-    }
+    test_params()
 }
 
 /// A polyline from turning angles, rotations about the incoming edge, and the slack each

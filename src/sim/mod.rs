@@ -672,19 +672,14 @@ fn roller(centre: [f64; 2], radius: f64, half_height: f64) -> Solid {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bend::{BENDSET_FORMAT, Bend};
+    use crate::bend::Bend;
 
     #[test]
     fn the_sweep_starts_at_the_placed_wire_and_ends_at_the_bent_one() {
-        let set = BendSet {
-            format: BENDSET_FORMAT,
-            wire_diameter: 1.6e-3,
-            bend_radius: 10.8e-3,
-            grip_allowance: 0.1,
-            trim_allowance: 0.0,
-            stock_length: 0.3,
-            start_frame: Frame::IDENTITY,
-            bends: vec![
+        let set = BendSet::new(
+            &crate::bend::test_params(),
+            0.3,
+            vec![
                 Bend {
                     s: 0.12,
                     angle: 1.1,
@@ -698,7 +693,7 @@ mod tests {
                     lift: 0.0,
                 },
             ],
-        };
+        );
         let cum = set.cumulative_rotations();
         let r = set.bend_radius;
         // Bend 2 first, then check bend 1's sweep on the bent wire.

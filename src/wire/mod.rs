@@ -141,19 +141,14 @@ pub fn split_segments(segments: &[Segment], s: f64) -> (Vec<Segment>, Vec<Segmen
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bend::{BENDSET_FORMAT, Bend, forward_chain};
+    use crate::bend::{Bend, forward_chain};
     use std::f64::consts::FRAC_PI_2;
 
     fn set() -> BendSet {
-        BendSet {
-            format: BENDSET_FORMAT,
-            wire_diameter: 1.6e-3,
-            bend_radius: 10.8e-3,
-            grip_allowance: 0.1,
-            trim_allowance: 0.0,
-            stock_length: 0.3,
-            start_frame: Frame::IDENTITY,
-            bends: vec![
+        BendSet::new(
+            &crate::bend::test_params(),
+            0.3,
+            vec![
                 Bend {
                     s: 0.12,
                     angle: FRAC_PI_2,
@@ -173,7 +168,7 @@ mod tests {
                     lift: 0.0,
                 },
             ],
-        }
+        )
     }
 
     #[test]
