@@ -297,7 +297,7 @@ fn rotations_by_lift_where_the_lift_is_small() {
     let lifted: Vec<_> = plan
         .sequence
         .iter()
-        .filter(|s| s.choice == "lift")
+        .filter(|s| s.choice == wirebend::plan::document::Rotation::Lift)
         .collect();
     assert!(lifted.len() >= 2, "{} lifted", lifted.len());
     for s in &lifted {

@@ -33,7 +33,7 @@ pub struct PlanArgs {
     pub tables: Vec<String>,
     /// Time limit per part in the parts table (s); the parts plan with every default
     /// otherwise, as `wirebend plan` does.
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = wirebend::plan::planner::defaults::TIME_LIMIT_S)]
     pub part_time_limit: f64,
     /// Plan without regrasps (one grasp held throughout), for comparison.
     #[arg(long)]

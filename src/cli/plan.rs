@@ -250,7 +250,7 @@ fn print_summary(plan: &Plan, dir: &Path) {
             let lifted: Vec<String> = plan
                 .sequence
                 .iter()
-                .filter(|s| s.choice == "lift")
+                .filter(|s| s.choice == wirebend::plan::document::Rotation::Lift)
                 .map(|s| (s.bend + 1).to_string())
                 .collect();
             println!(

@@ -1,9 +1,9 @@
 use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use wirebend::geom::{Frame, Mat3, Vec3, rotation};
-use wirebend::machine::Machine;
-use wirebend::robot::{Cell, CellFile, HandE};
+use wirebend::grasp::reach::{APPROACH_STEP_DEG, DISTANCES_MM, reach_map};
+use wirebend::machine::{Machine, Tooling};
+use wirebend::robot::CellFile;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -11,7 +11,7 @@ pub struct Args {
     #[arg(long)]
     pub machine: Option<PathBuf>,
     /// Wire diameter (mm).
-    #[arg(long, default_value_t = 1.6)]
+    #[arg(long, default_value_t = wirebend::plan::planner::defaults::WIRE_DIAMETER_MM)]
     pub wire_diameter: f64,
     /// Cell description (TOML); defaults to the compiled-in cell.
     #[arg(long)]
@@ -28,51 +28,8 @@ pub struct Args {
     pub svg: Option<PathBuf>,
 }
 
-/// Collision-free IK branches for every grasp distance and approach angle of a wire
-/// resting on the die for a positive bend.
-fn reach_map(cell: &Cell, machine: &Machine, d: f64) -> Vec<Vec<usize>> {
-    let gripper = HandE::closed_on(d);
-    let r = machine.bend_radius(d);
-    let plate = machine.punch_home_angle(d);
-    let tangent_b = Vec3::new(-plate.sin(), plate.cos(), 0.0);
-    let touch_b = Vec3::new(r * plate.cos(), r * plate.sin(), 0.0);
-    let tangent = cell.machine_pose.vector(tangent_b);
-    let steps = (360.0 / APPROACH_STEP_DEG) as usize;
-    DISTANCES_MM
-        .iter()
-        .map(|&dist| {
-            let point = cell.machine_pose.point(touch_b - tangent_b * dist * 1e-3);
-            (0..steps)
-                .map(|k| {
-                    let grasp =
-                        grasp_frame(point, tangent, (k as f64 * APPROACH_STEP_DEG).to_radians());
-                    cell.ik_tcp_branches(&grasp)
-                        .iter()
-                        .filter(|q| cell.collides(q, &gripper, None).is_none())
-                        .count()
-                })
-                .collect()
-        })
-        .collect()
-}
-
-/// Grasp distances from the bend point along the held part (m) and approach angles
-/// about the wire axis (rad, 0 = from above) that the map covers.
-const DISTANCES_MM: [f64; 7] = [40.0, 60.0, 80.0, 100.0, 120.0, 140.0, 160.0];
-const APPROACH_STEP_DEG: f64 = 15.0;
-
-/// The grasp frame holding a wire that runs along `tangent` through `point`,
-/// approached at `angle` about the wire from straight above.
-pub fn grasp_frame(point: Vec3, tangent: Vec3, angle: f64) -> Frame {
-    let down = -Vec3::Z;
-    let z0 = (down - tangent * down.dot(tangent)).normalize();
-    let z = rotation(tangent, angle) * z0;
-    let x = tangent.cross(z);
-    Frame::new(Mat3::from_cols(x, tangent, z), point)
-}
-
 pub fn run(args: Args) -> Result<ExitCode> {
-    let machine = wirebend::machine::Machine::load(args.machine.as_deref())?;
+    let machine = Machine::load(args.machine.as_deref())?;
     let layout = CellFile::load(args.cell.as_deref())?;
     if let Some(path) = &args.dump_cell {
         super::common::write_file(path, &layout.to_toml())?;
@@ -83,6 +40,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     if !(d.is_finite() && d > 0.0) {
         anyhow::bail!("--wire-diameter must be a positive number of mm");
     }
+    let tooling = Tooling::new(machine.clone(), d)?;
     let cell = layout.build(&machine);
     let steps = (360.0 / APPROACH_STEP_DEG) as usize;
     println!(
@@ -104,7 +62,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         print!("{:>4}", (k as f64 * APPROACH_STEP_DEG) as i64);
     }
     println!();
-    let map = reach_map(&cell, &machine, d);
+    let map = reach_map(&cell, &tooling);
     for (row, dist) in map.iter().zip(DISTANCES_MM) {
         print!("{:>8} ", dist);
         for &n in row {
@@ -130,7 +88,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         for x in (150..=450).step_by(25) {
             let mut moved = layout.clone();
             moved.machine.position_mm[0] = x as f64;
-            let m = reach_map(&moved.build(&machine), &machine, d);
+            let m = reach_map(&moved.build(&machine), &tooling);
             let count = m.iter().flatten().filter(|&&n| n > 0).count();
             let rows = m.iter().filter(|r| r.iter().any(|&n| n > 0)).count();
             println!("{x:>10}  {count:>9}  {rows:>17} of {}", m.len());

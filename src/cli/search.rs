@@ -18,7 +18,7 @@ pub struct Args {
     #[arg(long, value_name = "K")]
     pub all: Option<usize>,
     /// Wall-time limit (s).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = wirebend::plan::planner::defaults::TIME_LIMIT_S)]
     pub time_limit: f64,
     /// Limit on prefixes extended.
     #[arg(long)]

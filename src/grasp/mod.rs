@@ -216,5 +216,7 @@ pub fn common(verdicts: &[Vec<Verdict>]) -> Vec<Common> {
     out
 }
 
+pub mod reach;
+
 #[cfg(test)]
 mod tests;

@@ -99,13 +99,32 @@ impl Input {
     }
 }
 
+/// How a bend's rotation about the wire axis is made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotation {
+    /// The robot turns the wire about its axis.
+    Twist,
+    /// The wire is tilted out of the bending plane instead (a helix): `lift` in the set.
+    Lift,
+}
+
+impl std::fmt::Display for Rotation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Rotation::Twist => "twist",
+            Rotation::Lift => "lift",
+        })
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanStep {
     /// Index into `bend_set.bends`.
     pub bend: usize,
-    /// How the bend's rotation is made: "twist" (the robot turns the wire).
-    pub choice: String,
+    /// How the bend's rotation is made.
+    pub choice: Rotation,
     pub direction: Direction,
     /// Wire coordinates → world while the bend is made (the held part does not move).
     pub placement: Frame,

@@ -484,9 +484,9 @@ fn assemble(
         sequence.push(PlanStep {
             bend: p.bend,
             choice: if set.bends[p.bend].lift != 0.0 {
-                "lift".into()
+                Rotation::Lift
             } else {
-                "twist".into()
+                Rotation::Twist
             },
             direction: p.direction,
             placement: p.placement,

@@ -98,6 +98,17 @@ pub fn verify(plan: &Plan) -> Report {
         if std::mem::replace(&mut seen[step.bend], true) {
             v.push(format!("{label}: the bend is made twice"));
         }
+        let made_by = if set.bends[step.bend].lift != 0.0 {
+            super::document::Rotation::Lift
+        } else {
+            super::document::Rotation::Twist
+        };
+        if step.choice != made_by {
+            v.push(format!(
+                "{label}: recorded as made by {}, but the bend set makes it by {made_by}",
+                step.choice
+            ));
+        }
         let before = states.last().expect("starts with the straight wire");
         match sim.apply(
             before,
