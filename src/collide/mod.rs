@@ -2,8 +2,10 @@
 //! cylinders, the table's half-space), backed by parry3d-f64 with AABB rejection
 //! first: most capsules are far from most solids, so the exact test rarely runs.
 
+mod part;
 mod shape;
 
+pub use part::PartId;
 pub use shape::{Bounded, Shape};
 
 use crate::geom::Vec3;
@@ -28,6 +30,8 @@ pub enum Solid {
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Obstacle {
+    pub id: PartId,
+    /// For people: the machine file's or cell file's name.
     pub name: String,
     pub solid: Solid,
     min: Vec3,
@@ -37,7 +41,7 @@ pub struct Obstacle {
 const FAR: f64 = 1e9;
 
 impl Obstacle {
-    pub fn new(name: impl Into<String>, solid: Solid) -> Self {
+    pub fn new(id: PartId, name: impl Into<String>, solid: Solid) -> Self {
         let (min, max) = match &solid {
             Solid::Box { min, max } => (*min, *max),
             Solid::Cylinder {
@@ -52,6 +56,7 @@ impl Obstacle {
             Solid::Below { z } => (Vec3::new(-FAR, -FAR, -FAR), Vec3::new(FAR, FAR, *z)),
         };
         Obstacle {
+            id,
             name: name.into(),
             solid,
             min,
@@ -133,6 +138,7 @@ mod tests {
     #[test]
     fn box_cylinder_and_table() {
         let b = Obstacle::new(
+            PartId::Body(0),
             "box",
             Solid::Box {
                 min: Vec3::ZERO,
@@ -143,6 +149,7 @@ mod tests {
         assert!(!b.hits_capsule(Vec3::new(-1.0, 0.5, 1.2), Vec3::new(2.0, 0.5, 1.2), 0.1));
         assert!(b.hits_capsule(Vec3::new(-1.0, 0.5, 1.2), Vec3::new(2.0, 0.5, 1.2), 0.25));
         let c = Obstacle::new(
+            PartId::Obstacle(0),
             "cyl",
             Solid::Cylinder {
                 centre: [0.0, 0.0],
@@ -160,7 +167,7 @@ mod tests {
         // Above the top face but within reach of the radius.
         assert!(c.hits_capsule(Vec3::new(-0.5, 0.0, 2.05), Vec3::new(0.5, 0.0, 2.05), 0.1));
         assert!(!c.hits_capsule(Vec3::new(-0.5, 0.0, 2.2), Vec3::new(0.5, 0.0, 2.2), 0.1));
-        let t = Obstacle::new("table", Solid::Below { z: 0.0 });
+        let t = Obstacle::new(PartId::Table, "table", Solid::Below { z: 0.0 });
         assert!(t.hits_capsule(Vec3::new(0.0, 0.0, 0.05), Vec3::new(1.0, 0.0, 0.5), 0.06));
         assert!(!t.hits_capsule(Vec3::new(0.0, 0.0, 0.05), Vec3::new(1.0, 0.0, 0.5), 0.04));
     }

@@ -301,7 +301,11 @@ mod tests {
             half_height: 0.2,
         };
         assert!((cyl.lowest() - 0.8).abs() < 1e-12);
-        let table = Obstacle::new("table", Solid::Below { z: 0.85 });
+        let table = Obstacle::new(
+            crate::collide::PartId::Table,
+            "table",
+            Solid::Below { z: 0.85 },
+        );
         assert!(cyl.hits(&table));
         // Distances agree with the closed form: box face at x = 1 along the long axis.
         let probe = Shape::Capsule {

@@ -205,7 +205,7 @@ function main() {
     timeLabel.textContent = time.toFixed(1) + " / " + T.toFixed(1) + " s";
     document.querySelectorAll(".step").forEach((d, i) => d.classList.toggle("on", kf.step === i));
     draw(BOX, mul(translate(0.15, 0, -0.01), scale(0.6, 0.5, 0.01)), COLORS.table);
-    for (const s of SCENE.solids) drawSolid(s, s.name.includes("roller") ? COLORS.roller : COLORS.machine);
+    for (const s of SCENE.solids) drawSolid(s, s.group === "roller" ? COLORS.roller : COLORS.machine);
     drawSolid({ kind: "cylinder", m: kf.punch, size: SCENE.punch_size }, COLORS.punch);
     for (const c of kf.capsules) {
       const a = c.slice(0, 3), b = c.slice(3, 6), r = c[6];

@@ -24,6 +24,8 @@ const WIRE_CHORD: f64 = 0.4e-3;
 #[derive(Clone, Serialize)]
 struct Solid {
     name: String,
+    /// What it is, for colouring: table, roller, punch, machine, obstacle, wire, gripper.
+    group: &'static str,
     /// "box" (half extents) or "cylinder" (radius, radius, half height), along `m`'s z.
     kind: &'static str,
     /// Column-major 4×4 pose (m).
@@ -80,10 +82,11 @@ fn mat(f: &Frame) -> [f64; 16] {
     ]
 }
 
-fn solid(name: &str, s: &Shape) -> Option<Solid> {
+fn solid(name: &str, group: &'static str, s: &Shape) -> Option<Solid> {
     match *s {
         Shape::Box { pose, half } => Some(Solid {
             name: name.into(),
+            group,
             kind: "box",
             m: mat(&pose),
             size: half.to_array(),
@@ -94,6 +97,7 @@ fn solid(name: &str, s: &Shape) -> Option<Solid> {
             half_height,
         } => Some(Solid {
             name: name.into(),
+            group,
             kind: "cylinder",
             m: mat(&pose),
             size: [radius, radius, half_height],
@@ -166,8 +170,8 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
     let solids: Vec<Solid> = cell
         .solids
         .iter()
-        .filter(|(n, _)| n != "punch roller")
-        .filter_map(|(n, s)| solid(n, s))
+        .filter(|s| s.id != crate::collide::PartId::Punch)
+        .filter_map(|s| solid(&s.name, s.id.group(), &s.shape))
         .collect();
 
     // Wire shapes: straight, then per step the partial winds and the result.
@@ -236,7 +240,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
                 Shape::Capsule { a, b, radius } => {
                     capsules.push([a.x, a.y, a.z, b.x, b.y, b.z, radius])
                 }
-                other => grip.extend(solid(name, &other)),
+                other => grip.extend(solid(name, "gripper", &other)),
             }
         }
         (capsules, grip)

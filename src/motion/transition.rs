@@ -72,11 +72,7 @@ fn describe(f: LinearFailure) -> String {
 }
 
 fn contact_text(c: &Contact) -> String {
-    match c {
-        Contact::SelfCollision(a, b) => format!("self-collision of {a} and {b}"),
-        Contact::Obstacle { robot, solid } => format!("{robot} hits {solid}"),
-        Contact::Wire { s, with } => format!("held wire (s = {:.1} mm) hits {with}", s * 1e3),
-    }
+    c.to_string()
 }
 
 /// A straight move's validity test: the arm, gripper and `held` wire free in `cell`,

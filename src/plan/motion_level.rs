@@ -378,7 +378,7 @@ impl<'a> PlanChecker<'a> {
             Some(c) => Err(LegFailure::Motion(TransitionFailure {
                 grasp: track.grasp,
                 phase: Phase::Place,
-                why: format!("the bend would swing the wire into the robot: {c:?}"),
+                why: format!("the bend would swing the wire into the robot: {c}"),
             })),
         }
     }

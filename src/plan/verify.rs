@@ -512,7 +512,7 @@ impl Dense<'_> {
                     let label = &self.label;
                     return (
                         count,
-                        Some(format!("{label}: collision near waypoint {w}: {c:?}")),
+                        Some(format!("{label}: collision near waypoint {w}: {c}")),
                     );
                 }
             }

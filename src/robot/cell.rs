@@ -3,7 +3,7 @@
 //! and against themselves.
 
 use super::{Arm, HandE, Joints};
-use crate::collide::{Bounded, Obstacle, Shape, Solid};
+use crate::collide::{Bounded, Obstacle, PartId, Shape, Solid};
 use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
 use crate::wire::Segment;
@@ -37,10 +37,45 @@ fn on_line(line: &(Vec3, Vec3), p: Vec3) -> bool {
 pub enum Contact {
     /// Two robot parts (links or gripper) overlap.
     SelfCollision(&'static str, &'static str),
-    /// A robot part touches a named cell solid (a machine part, the table, an obstacle).
-    Obstacle { robot: &'static str, solid: String },
+    /// A robot part touches a cell solid (a machine part, the table, an obstacle, the
+    /// lying wire); `solid` is its name for people.
+    Obstacle {
+        robot: &'static str,
+        part: PartId,
+        solid: String,
+    },
     /// The held wire (at arc length `s`) touches a cell solid or the robot.
     Wire { s: f64, with: String },
+}
+
+/// A solid of the cell in world coordinates: what it is, and its name for people.
+#[derive(Clone, Debug)]
+pub struct CellSolid {
+    pub id: PartId,
+    pub name: String,
+    pub shape: Shape,
+}
+
+impl CellSolid {
+    fn new(id: PartId, name: impl Into<String>, shape: Shape) -> Self {
+        CellSolid {
+            id,
+            name: name.into(),
+            shape,
+        }
+    }
+}
+
+impl std::fmt::Display for Contact {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Contact::SelfCollision(a, b) => write!(f, "self-collision of {a} and {b}"),
+            Contact::Obstacle { robot, solid, .. } => write!(f, "{robot} hits {solid}"),
+            Contact::Wire { s, with } => {
+                write!(f, "held wire (s = {:.1} mm) hits {with}", s * 1e3)
+            }
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -51,7 +86,7 @@ pub struct Cell {
     /// The bender frame in the world.
     pub machine_pose: Frame,
     /// Machine parts, rollers and extra obstacles in world coordinates.
-    pub solids: Vec<(String, Shape)>,
+    pub solids: Vec<CellSolid>,
     pub table: Obstacle,
     /// Centre axis to punch axis (m), to move the punch.
     punch_orbit: f64,
@@ -81,14 +116,19 @@ impl Cell {
         base: Frame,
         machine_pose: Frame,
         machine: &Machine,
-        extra: Vec<(String, Shape)>,
+        extra: Vec<CellSolid>,
     ) -> Cell {
-        let mut solids: Vec<(String, Shape)> = machine
+        let mut solids: Vec<CellSolid> = machine
             .body
             .iter()
-            .filter_map(|p| {
+            .enumerate()
+            .filter_map(|(i, p)| {
                 let shape = Shape::from_solid(&p.shape.to_solid())?;
-                Some((p.name.clone(), shape.placed(&machine_pose)))
+                Some(CellSolid::new(
+                    PartId::Body(i),
+                    p.name.clone(),
+                    shape.placed(&machine_pose),
+                ))
             })
             .collect();
         let h = machine.roller_half_height();
@@ -100,19 +140,22 @@ impl Cell {
             radius: r - shrink,
             half_height: h,
         };
-        solids.push((
-            "centre roller".into(),
+        solids.push(CellSolid::new(
+            PartId::CentreRoller,
+            "centre roller",
             roller(0.0, machine.centre_radius()).placed(&machine_pose),
         ));
-        solids.push((
-            "die roller".into(),
+        solids.push(CellSolid::new(
+            PartId::DieRoller,
+            "die roller",
             roller(machine.centre_distance(), machine.side_radius()).placed(&machine_pose),
         ));
         // The robot moves only while the punch waits at its zero.
         let zero = machine.punch.zero_deg.to_radians();
         let c = machine.centre_distance();
-        solids.push((
-            "punch roller".into(),
+        solids.push(CellSolid::new(
+            PartId::Punch,
+            "punch roller",
             Shape::Cylinder {
                 pose: Frame::from_translation(Vec3::new(c * zero.cos(), c * zero.sin(), 0.0)),
                 radius: machine.side_radius() - shrink,
@@ -121,14 +164,14 @@ impl Cell {
             .placed(&machine_pose),
         ));
         solids.extend(extra);
-        let solid_bounds = solids.iter().map(|(_, s)| Bounded::new(*s)).collect();
+        let solid_bounds = solids.iter().map(|s| Bounded::new(s.shape)).collect();
         let mut cell = Cell {
             arm,
             base,
             machine_pose,
             solids,
             solid_bounds,
-            table: Obstacle::new("table", Solid::Below { z: 0.0 }),
+            table: Obstacle::new(PartId::Table, "table", Solid::Below { z: 0.0 }),
             punch_orbit: c,
             self_pairs: Vec::new(),
         };
@@ -140,10 +183,11 @@ impl Cell {
     /// instead of its zero: where it waits between two bends.
     pub fn with_punch_at(&self, angle: f64) -> Cell {
         let mut cell = self.clone();
-        for (k, (name, shape)) in cell.solids.iter_mut().enumerate() {
-            if name != "punch roller" {
+        for (k, solid) in cell.solids.iter_mut().enumerate() {
+            if solid.id != PartId::Punch {
                 continue;
             }
+            let shape = &mut solid.shape;
             if let Shape::Cylinder {
                 radius,
                 half_height,
@@ -170,14 +214,14 @@ impl Cell {
             return self.clone();
         };
         let mut cell = self.with_punch_at(first);
-        let Some(punch) = cell.solids.iter().position(|(n, _)| n == "punch roller") else {
+        let Some(punch) = cell.solids.iter().position(|s| s.id == PartId::Punch) else {
             return cell;
         };
         for &a in rest {
             let moved = self.with_punch_at(a);
-            let (name, shape) = moved.solids[punch].clone();
-            cell.solids.push((name, shape));
-            cell.solid_bounds.push(Bounded::new(shape));
+            let solid = moved.solids[punch].clone();
+            cell.solid_bounds.push(Bounded::new(solid.shape));
+            cell.solids.push(solid);
         }
         cell
     }
@@ -193,7 +237,8 @@ impl Cell {
                 b: placement.point(g.b),
                 radius,
             };
-            cell.solids.push((
+            cell.solids.push(CellSolid::new(
+                PartId::Wire,
                 format!("wire at s = {:.1} mm", 0.5e3 * (g.s0 + g.s1)),
                 shape,
             ));
@@ -325,14 +370,16 @@ impl Cell {
             if part.lo.z < 0.0 && part.shape.hits(&self.table) {
                 return Some(Contact::Obstacle {
                     robot: name,
+                    part: PartId::Table,
                     solid: "table".into(),
                 });
             }
-            for (solid, (sname, _)) in self.solid_bounds.iter().zip(&self.solids) {
-                if part.intersects(solid) {
+            for (bounds, solid) in self.solid_bounds.iter().zip(&self.solids) {
+                if part.intersects(bounds) {
                     return Some(Contact::Obstacle {
                         robot: name,
-                        solid: sname.clone(),
+                        part: solid.id,
+                        solid: solid.name.clone(),
                     });
                 }
             }
@@ -375,10 +422,10 @@ impl Cell {
                     best = (above, p.name, "table".into());
                 }
             }
-            for (name, solid) in &self.solids {
-                let d = shape.distance(solid);
+            for solid in &self.solids {
+                let d = shape.distance(&solid.shape);
                 if d < best.0 {
-                    best = (d, p.name, name.clone());
+                    best = (d, p.name, solid.name.clone());
                 }
             }
         }
@@ -409,14 +456,16 @@ impl Cell {
             if parts[k].link > 0 && part.lo.z < 0.0 && part.shape.hits(&self.table) {
                 return Some(Contact::Obstacle {
                     robot: parts[k].name,
+                    part: PartId::Table,
                     solid: "table".into(),
                 });
             }
-            for (solid, (name, _)) in self.solid_bounds.iter().zip(&self.solids) {
-                if part.intersects(solid) {
+            for (bounds, solid) in self.solid_bounds.iter().zip(&self.solids) {
+                if part.intersects(bounds) {
                     return Some(Contact::Obstacle {
                         robot: parts[k].name,
-                        solid: name.clone(),
+                        part: solid.id,
+                        solid: solid.name.clone(),
                     });
                 }
             }
@@ -452,7 +501,7 @@ impl Cell {
                     .iter()
                     .zip(&self.solids)
                     .filter(|(b, _)| b.boxes_meet(lo, hi))
-                    .map(|(b, (name, _))| (b, name.as_str(), false, true)),
+                    .map(|(b, solid)| (b, solid.name.as_str(), false, true)),
             );
         }
         for (g, w) in held.segments.iter().zip(&wire) {
@@ -536,7 +585,13 @@ mod tests {
         // Reaching down through the table.
         let down = [0.0, 0.6, 0.0, -FRAC_PI_2, 0.0, 0.0];
         assert!(
-            matches!(c.collides(&down, &g, None), Some(Contact::Obstacle { ref solid, .. }) if solid == "table"),
+            matches!(
+                c.collides(&down, &g, None),
+                Some(Contact::Obstacle {
+                    part: PartId::Table,
+                    ..
+                })
+            ),
             "{:?}",
             c.collides(&down, &g, None)
         );

@@ -135,7 +135,14 @@ impl CellFile {
         let extra = self
             .obstacles
             .iter()
-            .filter_map(|o| Some((o.name.clone(), Shape::from_solid(&o.shape.to_solid())?)))
+            .enumerate()
+            .filter_map(|(i, o)| {
+                Some(super::cell::CellSolid {
+                    id: crate::collide::PartId::Obstacle(i),
+                    name: o.name.clone(),
+                    shape: Shape::from_solid(&o.shape.to_solid())?,
+                })
+            })
             .collect();
         Cell::new(
             arm,

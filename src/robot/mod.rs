@@ -11,7 +11,7 @@ mod gripper;
 mod ik;
 
 pub use arm::{Arm, Dh, JointLimits, Joints};
-pub use cell::{Cell, Contact, HeldWire};
+pub use cell::{Cell, CellSolid, Contact, HeldWire};
 pub use cell_file::{CellFile, ObstacleEntry, Placement};
 pub use geometry::LinkCapsule;
 pub use gripper::{HandE, PAD};

@@ -14,7 +14,7 @@ pub use contact::first_contact;
 pub use reason::{Infeasible, Phase};
 
 use crate::bend::{BendSet, arc_piece, twisted_frame};
-use crate::collide::{Obstacle, Solid};
+use crate::collide::{Obstacle, PartId, Solid};
 use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
 use crate::machine::Tooling;
 use crate::wire::{Segment, WireState, split_segments};
@@ -160,19 +160,23 @@ impl Simulator {
         let mut fixed: Vec<Obstacle> = machine
             .body
             .iter()
-            .map(|p| Obstacle::new(p.name.clone(), p.shape.to_solid()))
+            .enumerate()
+            .map(|(i, p)| Obstacle::new(PartId::Body(i), p.name.clone(), p.shape.to_solid()))
             .collect();
         fixed.push(Obstacle::new(
+            PartId::Table,
             "table",
             Solid::Below {
                 z: -tooling.plane_height,
             },
         ));
         fixed.push(Obstacle::new(
+            PartId::CentreRoller,
             "centre roller",
             roller([0.0, 0.0], tooling.centre_radius - shrink, h),
         ));
         fixed.push(Obstacle::new(
+            PartId::DieRoller,
             "die roller",
             roller([c, 0.0], tooling.side_radius - shrink, h),
         ));
@@ -198,6 +202,7 @@ impl Simulator {
     fn punch(&self, angle: f64) -> Obstacle {
         let r = self.tooling.side_radius - self.tooling.collision_shrink;
         Obstacle::new(
+            PartId::Punch,
             "punch roller",
             roller(
                 [self.c * angle.cos(), self.c * angle.sin()],
@@ -556,7 +561,7 @@ impl Simulator {
         let obstacles: Vec<&Obstacle> = self
             .fixed
             .iter()
-            .filter(|o| o.name != "centre roller")
+            .filter(|o| o.id != PartId::CentreRoller)
             .filter(|o| o.overlaps_aabb(lo, hi))
             .collect();
         let held: Vec<Segment> = held.iter().copied().filter(|g| touches(g.a, g.b)).collect();
