@@ -469,13 +469,26 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         });
         r.motions_checked += 1;
     }
-    // Motions are independent here: on two cores this halves `check` (and `plan`, which
-    // runs the same verification).
-    let results: Vec<(usize, Option<String>)> =
-        dense.par_iter().map(|d| d.run(&fine, limits)).collect();
-    for (count, violation) in results {
+    // Every edge of every motion is independent here: spread over the cores, which
+    // halves `check` (and `plan`, which runs the same verification) on two.
+    let edges: Vec<(usize, usize)> = dense
+        .iter()
+        .enumerate()
+        .flat_map(|(m, d)| (0..d.motion.q.len().saturating_sub(1)).map(move |w| (m, w)))
+        .collect();
+    let results: Vec<(usize, Option<String>)> = edges
+        .par_iter()
+        .map(|&(m, w)| dense[m].edge(w, &fine, limits))
+        .collect();
+    // The first violation of each motion, in order.
+    let mut reported = vec![false; dense.len()];
+    for (&(m, _), (count, violation)) in edges.iter().zip(results) {
         r.configurations_checked += count;
-        r.violations.extend(violation);
+        if let Some(v) = violation
+            && !std::mem::replace(&mut reported[m], true)
+        {
+            r.violations.push(v);
+        }
     }
 }
 
@@ -490,34 +503,28 @@ struct Dense<'a> {
 }
 
 impl Dense<'_> {
-    fn run(&self, fine: &RrtConfig, limits: &crate::robot::JointLimits) -> (usize, Option<String>) {
-        let q_path = &self.motion.q;
-        let mut count = 0;
-        for w in 0..q_path.len().saturating_sub(1) {
-            let (a, b) = (q_path[w], q_path[w + 1]);
-            let steps = edge_steps(&a, &b, fine);
-            for s in 0..=steps {
-                let q = lerp(&a, &b, s as f64 / steps as f64);
-                count += 1;
-                if !limits.contains(&q) {
-                    let label = &self.label;
-                    return (
-                        count,
-                        Some(format!(
-                            "{label}: outside the joint limits near waypoint {w}"
-                        )),
-                    );
-                }
-                if let Some(c) = self.cell.collides(&q, &self.hand, self.held.as_ref()) {
-                    let label = &self.label;
-                    return (
-                        count,
-                        Some(format!("{label}: collision near waypoint {w}: {c}")),
-                    );
-                }
+    /// Edge `w` (waypoint `w` to `w + 1`): configurations checked and the first problem.
+    fn edge(
+        &self,
+        w: usize,
+        fine: &RrtConfig,
+        limits: &crate::robot::JointLimits,
+    ) -> (usize, Option<String>) {
+        let (a, b) = (self.motion.q[w], self.motion.q[w + 1]);
+        let steps = edge_steps(&a, &b, fine);
+        let label = &self.label;
+        for s in 0..=steps {
+            let q = lerp(&a, &b, s as f64 / steps as f64);
+            if !limits.contains(&q) {
+                let why = format!("{label}: outside the joint limits near waypoint {w}");
+                return (s + 1, Some(why));
+            }
+            if let Some(c) = self.cell.collides(&q, &self.hand, self.held.as_ref()) {
+                let why = format!("{label}: collision near waypoint {w}: {c}");
+                return (s + 1, Some(why));
             }
         }
-        (count, None)
+        (steps + 1, None)
     }
 }
 

@@ -93,6 +93,39 @@ pub struct Cell {
     solid_bounds: Vec<Bounded>,
     /// Robot part pairs tested for self-collision (indices into `robot_parts`).
     self_pairs: Vec<(usize, usize)>,
+    /// A wire lying still in the cell (a regrasp), tested as one group: most robot parts
+    /// are far from all of it.
+    lying: Option<std::sync::Arc<LyingWire>>,
+}
+
+/// The capsules of a wire lying in the world, with their arc lengths and the box
+/// around them all.
+#[derive(Debug)]
+struct LyingWire {
+    capsules: Vec<(f64, Bounded)>,
+    lo: Vec3,
+    hi: Vec3,
+}
+
+impl LyingWire {
+    /// The first capsule `part` meets: where along the wire (m).
+    fn hit_by(&self, part: &Bounded) -> Option<f64> {
+        if !part.boxes_meet(self.lo, self.hi) {
+            return None;
+        }
+        self.capsules
+            .iter()
+            .find(|(_, c)| part.intersects(c))
+            .map(|(s, _)| *s)
+    }
+}
+
+fn lying_contact(robot: &'static str, s: f64) -> Contact {
+    Contact::Obstacle {
+        robot,
+        part: PartId::Wire,
+        solid: format!("the wire at s = {:.1} mm", s * 1e3),
+    }
 }
 
 /// One robot part: a link capsule or a gripper shape, attached to a link frame
@@ -174,6 +207,7 @@ impl Cell {
             table: Obstacle::new(PartId::Table, "table", Solid::Below { z: 0.0 }),
             punch_orbit: c,
             self_pairs: Vec::new(),
+            lying: None,
         };
         cell.self_pairs = cell.find_self_pairs();
         cell
@@ -230,20 +264,23 @@ impl Cell {
     /// `placement`, wire → world): an obstacle for a robot that is not holding it, as
     /// while the gripper lets go of the wire and takes it elsewhere (a regrasp).
     pub fn with_lying_wire(&self, segments: &[Segment], radius: f64, placement: &Frame) -> Cell {
+        let capsules: Vec<(f64, Bounded)> = segments
+            .iter()
+            .map(|g| {
+                let shape = Shape::Capsule {
+                    a: placement.point(g.a),
+                    b: placement.point(g.b),
+                    radius,
+                };
+                (0.5 * (g.s0 + g.s1), Bounded::new(shape))
+            })
+            .collect();
+        let (lo, hi) = capsules.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), (_, c)| (lo.min(c.lo), hi.max(c.hi)),
+        );
         let mut cell = self.clone();
-        for g in segments {
-            let shape = Shape::Capsule {
-                a: placement.point(g.a),
-                b: placement.point(g.b),
-                radius,
-            };
-            cell.solids.push(CellSolid::new(
-                PartId::Wire,
-                format!("wire at s = {:.1} mm", 0.5e3 * (g.s0 + g.s1)),
-                shape,
-            ));
-            cell.solid_bounds.push(Bounded::new(shape));
-        }
+        cell.lying = Some(std::sync::Arc::new(LyingWire { capsules, lo, hi }));
         cell
     }
 
@@ -383,6 +420,9 @@ impl Cell {
                     });
                 }
             }
+            if let Some(s) = self.lying.as_ref().and_then(|l| l.hit_by(part)) {
+                return Some(lying_contact(name, s));
+            }
         }
         let held = held?;
         let wire_to_world = tcp.then(&held.to_tcp);
@@ -468,6 +508,9 @@ impl Cell {
                         solid: solid.name.clone(),
                     });
                 }
+            }
+            if let Some(s) = self.lying.as_ref().and_then(|l| l.hit_by(part)) {
+                return Some(lying_contact(parts[k].name, s));
             }
         }
         let held = held?;
@@ -561,6 +604,43 @@ mod tests {
             let c = f.build(&Machine::default());
             assert_eq!(c.collides(&up, &g, None), None, "{name}");
         }
+    }
+
+    #[test]
+    fn a_lying_wire_is_an_obstacle_where_it_lies() {
+        let c = cell();
+        let open = HandE::open_around(1.6e-3);
+        let up = [0.0, -FRAC_PI_2, 0.0, -FRAC_PI_2, 0.0, 0.0];
+        assert_eq!(c.collides(&up, &open, None), None);
+        let tcp = c.tcp(&up);
+        // Across the fingers (along the TCP's x): hits; along the TCP's y, between the
+        // open fingers: free; far away: free.
+        let wire = |dir: Vec3, offset: Vec3| {
+            let a = tcp.pos + offset - tcp.rot * dir * 0.05;
+            let b = tcp.pos + offset + tcp.rot * dir * 0.05;
+            vec![crate::wire::Segment {
+                a,
+                b,
+                s0: 0.1,
+                s1: 0.2,
+            }]
+        };
+        let across = c.with_lying_wire(&wire(Vec3::X, Vec3::ZERO), 0.8e-3, &Frame::IDENTITY);
+        assert!(matches!(
+            across.collides(&up, &open, None),
+            Some(Contact::Obstacle {
+                part: PartId::Wire,
+                ..
+            })
+        ));
+        let between = c.with_lying_wire(&wire(Vec3::Y, Vec3::ZERO), 0.8e-3, &Frame::IDENTITY);
+        assert_eq!(between.collides(&up, &open, None), None);
+        let far = c.with_lying_wire(
+            &wire(Vec3::X, Vec3::new(0.0, 0.0, 0.3)),
+            0.8e-3,
+            &Frame::IDENTITY,
+        );
+        assert_eq!(far.collides(&up, &open, None), None);
     }
 
     #[test]
