@@ -7,7 +7,7 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 use wirebend::machine::{Machine, Tooling};
 use wirebend::plan::document::{Input, Status};
 use wirebend::plan::experiment::experiment_set;
-use wirebend::plan::motion_level::{MotionConfig, PlanChecker};
+use wirebend::plan::motion_level::{LegCache, MotionConfig, PlanChecker};
 use wirebend::plan::planner::{Settings, default_rrt, plan_bend_set};
 use wirebend::plan::verify::verify;
 use wirebend::robot::{CellFile, HandE};
@@ -37,7 +37,8 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
             regrasp: true,
             deadline: None,
         };
-        let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config);
+        let cache = LegCache::default();
+        let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config, &cache);
         assert!(!checker.future_depends_on_set_only());
         let out = search(&checker, &Limits::default(), &mut PrefixTrie::new());
         let (brute, _) = brute_force(&checker);

@@ -4,6 +4,7 @@
 
 pub mod document;
 pub mod experiment;
+pub mod leg_cache;
 pub mod motion_level;
 pub mod planner;
 pub mod verify;

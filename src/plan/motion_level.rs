@@ -21,6 +21,7 @@
 
 use super::Step;
 pub use super::document::LegKind;
+use super::leg_cache::Memo;
 use crate::bend::BendSet;
 use crate::geom::Frame;
 use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict};
@@ -33,7 +34,7 @@ use crate::search::Checker;
 use crate::sim::{Direction, Infeasible, MachineStep, Simulator};
 use crate::wire::WireState;
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 /// Motion-level settings.
 #[derive(Clone, Debug)]
@@ -222,8 +223,35 @@ const REGRASP_ATTEMPTS: usize = 3;
 /// Pads are kept this far from an arc or the wire's end (m).
 const PAD_MARGIN: f64 = 2e-3;
 
-/// Drop the cache when it grows past this many legs (long searches).
-const CACHE_LIMIT: usize = 200_000;
+/// The motion level's memo tables (`plan::leg_cache`): legs, pose verdicts, regrasp
+/// candidates, each keyed by what determines it.
+pub struct LegCache {
+    legs: Memo<LegKey, LegResult>,
+    poses: Memo<PoseKey, Verdict>,
+    candidates: Memo<CandidateKey, Arc<Vec<Track>>>,
+}
+
+impl LegCache {
+    /// Tables of at most `limit` entries each (`leg_cache::DEFAULT_LIMIT` for plans).
+    pub fn new(limit: usize) -> Self {
+        LegCache {
+            legs: Memo::new(limit),
+            poses: Memo::new(limit),
+            candidates: Memo::new(limit),
+        }
+    }
+
+    /// Legs planned (or failed) so far.
+    pub fn legs(&self) -> usize {
+        self.legs.len()
+    }
+}
+
+impl Default for LegCache {
+    fn default() -> Self {
+        LegCache::new(super::leg_cache::DEFAULT_LIMIT)
+    }
+}
 
 pub struct PlanChecker<'a> {
     pub sim: &'a Simulator,
@@ -234,9 +262,7 @@ pub struct PlanChecker<'a> {
     pub config: MotionConfig,
     cumulative: Vec<f64>,
     tracks: Arc<Vec<Track>>,
-    cache: Mutex<HashMap<LegKey, LegResult>>,
-    poses: Mutex<HashMap<PoseKey, Verdict>>,
-    candidates: Mutex<HashMap<CandidateKey, Arc<Vec<Track>>>>,
+    cache: &'a LegCache,
 }
 
 impl<'a> PlanChecker<'a> {
@@ -249,6 +275,7 @@ impl<'a> PlanChecker<'a> {
         cell: &'a Cell,
         gripper: &'a HandE,
         config: MotionConfig,
+        cache: &'a LegCache,
     ) -> Self {
         // Without regrasps only the grip allowance stays straight whatever the order.
         let reach = if config.regrasp {
@@ -308,9 +335,7 @@ impl<'a> PlanChecker<'a> {
             config,
             cumulative,
             tracks: Arc::new(tracks.into_iter().map(|(t, _)| t).collect()),
-            cache: Mutex::new(HashMap::new()),
-            poses: Mutex::new(HashMap::new()),
-            candidates: Mutex::new(HashMap::new()),
+            cache,
         }
     }
 
@@ -571,7 +596,7 @@ impl<'a> PlanChecker<'a> {
                     prefix_key(&state.steps, j),
                     Role::Into,
                 );
-                self.cache.lock().expect("cache lock").insert(key, result);
+                self.cache.legs.insert(key, result);
                 if failed {
                     return None;
                 }
@@ -590,8 +615,8 @@ impl<'a> PlanChecker<'a> {
         role: Role,
     ) -> LegResult {
         let key: LegKey = (track, seg.start, seg.from, prefix_key(steps, j), role);
-        if let Some(r) = self.cache.lock().expect("cache lock").get(&key) {
-            return r.clone();
+        if let Some(r) = self.cache.legs.get(&key) {
+            return r;
         }
         let span = tracing::debug_span!("leg", placement = j, grasp = track.grasp, ?role);
         let _entered = span.enter();
@@ -615,11 +640,7 @@ impl<'a> PlanChecker<'a> {
             why = ?r.as_ref().err(),
             "leg planned"
         );
-        let mut cache = self.cache.lock().expect("cache lock");
-        if cache.len() >= CACHE_LIMIT {
-            cache.clear();
-        }
-        cache.insert(key, r.clone());
+        self.cache.legs.insert(key, r.clone());
         r
     }
 
@@ -724,16 +745,7 @@ impl<'a> PlanChecker<'a> {
     }
 
     fn cached_verdict(&self, key: PoseKey, compute: impl FnOnce() -> Verdict) -> Verdict {
-        if let Some(v) = self.poses.lock().expect("pose cache").get(&key) {
-            return v.clone();
-        }
-        let v = compute();
-        let mut cache = self.poses.lock().expect("pose cache");
-        if cache.len() >= CACHE_LIMIT {
-            cache.clear();
-        }
-        cache.insert(key, v.clone());
-        v
+        self.cache.poses.get_or_insert_with(key, compute)
     }
 
     /// Every leg of `track` in segment `k` of `segs`, into placements `start..=upto`
@@ -794,8 +806,8 @@ impl<'a> PlanChecker<'a> {
     /// the held end first: it stays on the held side of the most bends to come).
     fn regrasp_candidates(&self, steps: &[Arc<Placed>], j: usize) -> Arc<Vec<Track>> {
         let key = prefix_key(steps, j);
-        if let Some(c) = self.candidates.lock().expect("candidates").get(&key) {
-            return c.clone();
+        if let Some(c) = self.cache.candidates.get(&key) {
+            return c;
         }
         let done: Vec<usize> = steps[..j].iter().map(|p| p.bend).collect();
         let fitting: Vec<usize> = (0..self.grasps.len())
@@ -841,10 +853,7 @@ impl<'a> PlanChecker<'a> {
             }
         }
         let tracks = Arc::new(tracks);
-        self.candidates
-            .lock()
-            .expect("candidates")
-            .insert(key, tracks.clone());
+        self.cache.candidates.insert(key, tracks.clone());
         tracks
     }
 

@@ -2,7 +2,9 @@
 //! composed → the `Plan` document.
 
 use super::document::*;
-use super::motion_level::{Blocked, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs};
+use super::motion_level::{
+    Blocked, LegCache, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs,
+};
 use super::{Step, pick_and_places, regrasp_then_travel};
 use crate::bend::{BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
@@ -269,7 +271,10 @@ pub fn plan_bend_set(
         roll_step: settings.roll_step,
     };
     progress("ranking grasps");
-    let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config);
+    // The planner owns the motion level's memo: the re-search after a failed transit
+    // depends on the failure staying recorded.
+    let cache = LegCache::default();
+    let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config, &cache);
     phases.insert("grasps".into(), t.elapsed().as_secs_f64());
 
     let t = Instant::now();
