@@ -215,6 +215,49 @@ fn corrupted_plans_are_reported_not_panicked_on() {
     let c = wirebend(&["check", f.to_str().unwrap()]);
     assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
     assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
+    // What the machine and the cell execute is re-derived, never trusted: each edit
+    // alone is a violation naming what was edited.
+    let edits: [(&str, fn(&mut serde_json::Value), &str); 6] = [
+        (
+            "zero-steps.json",
+            |p| p["sequence"][0]["motor_end_steps"] = 0.into(),
+            "motor end",
+        ),
+        (
+            "park.json",
+            |p| p["sequence"][1]["punch_park"] = 0.2.into(),
+            "park angle",
+        ),
+        (
+            "duration.json",
+            |p| p["sequence"][0]["duration"] = (-1.0).into(),
+            "machine time",
+        ),
+        (
+            "ready.json",
+            |p| p["motions"][0]["punch_ready_at"] = serde_json::Value::Null,
+            "the punch is recorded to turn",
+        ),
+        (
+            "choice.json",
+            |p| p["sequence"][0]["choice"] = "lift".into(),
+            "made by lift",
+        ),
+        (
+            "grasp.json",
+            |p| p["grasps"][0]["roll"] = 0.3.into(),
+            "recorded TCP frame",
+        ),
+    ];
+    let pristine: serde_json::Value = serde_json::from_str(&good).unwrap();
+    for (name, edit, says) in edits {
+        let mut p = pristine.clone();
+        edit(&mut p);
+        let f = temp_file(name, &p.to_string());
+        let c = wirebend(&["check", f.to_str().unwrap()]);
+        assert_eq!(c.status.code(), Some(2), "{name}: {}", stdout(&c));
+        assert!(stdout(&c).contains(says), "{name}: {}", stdout(&c));
+    }
     // Another format.
     let mut other: serde_json::Value = serde_json::from_str(&good).unwrap();
     other["format"] = 7.into();

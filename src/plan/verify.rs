@@ -139,10 +139,44 @@ pub fn verify(plan: &Plan) -> Report {
                         placement.pos.distance(step.placement.pos) * 1e3
                     ));
                 }
+                // What the machine executes is re-derived, not trusted: its park
+                // angle (within the punch's travel), motor steps and time.
+                let park = o.machine.park_angle(sim.tooling.park_clearance);
+                if !sim.tooling.punch_reaches(step.punch_park) {
+                    v.push(format!(
+                        "{label}: park angle {:.3}° is outside the punch's travel",
+                        step.punch_park.to_degrees()
+                    ));
+                }
+                for (name, want, got) in [
+                    (
+                        "motor start",
+                        o.machine.motor_start_steps,
+                        step.motor_start_steps,
+                    ),
+                    ("motor end", o.machine.motor_end_steps, step.motor_end_steps),
+                ] {
+                    if want != got {
+                        v.push(format!(
+                            "{label}: {name} {got} microsteps recorded, {want} derived"
+                        ));
+                    }
+                }
+                let travel = (park - o.machine.punch_start).abs()
+                    + (o.machine.punch_start - o.machine.punch_end).abs()
+                    + (o.machine.punch_end - park).abs();
+                let duration = sim.tooling.punch_time(travel);
+                if !(step.duration - duration).abs().le(&1e-9) {
+                    v.push(format!(
+                        "{label}: machine time {:.4} s recorded, {duration:.4} s derived",
+                        step.duration
+                    ));
+                }
                 for (name, a, b) in [
                     ("plate angle", o.machine.plate_angle, step.plate_angle),
                     ("punch start", o.machine.punch_start, step.punch_start),
                     ("punch end", o.machine.punch_end, step.punch_end),
+                    ("park angle", park, step.punch_park),
                 ] {
                     if (a - b).abs() > 1e-6 {
                         v.push(format!(
@@ -340,6 +374,24 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 motion.grasp + 1
             ));
             continue;
+        }
+        // When the punch turns to the next bend's start: before the approach (the wire is
+        // not there yet), after a pull (its way past the wire is checked with the bends),
+        // never during a retreat or a regrasp; in a pick-and-place, only once the wire
+        // is out of the rollers (checked below against the punch's whole sweep).
+        let last_index = motion.q.len() - 1;
+        let ready_ok = match motion.kind {
+            LegKind::Approach => motion.punch_ready_at == Some(0),
+            LegKind::Pull => motion.punch_ready_at == Some(last_index),
+            LegKind::PickAndPlace => motion.punch_ready_at.is_some_and(|i| i <= last_index),
+            LegKind::Retreat | LegKind::Regrasp => motion.punch_ready_at.is_none(),
+        };
+        if !ready_ok {
+            r.violations.push(format!(
+                "{label}: the punch is recorded to turn at waypoint {:?}, which a {} does not allow",
+                motion.punch_ready_at,
+                kind_name(motion.kind)
+            ));
         }
         if motion.kind == LegKind::Pull {
             let k = into.expect("a pull leads into a step");
