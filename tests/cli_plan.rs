@@ -181,6 +181,9 @@ fn an_impossible_shape_exits_2_with_reasons_per_bend() {
     assert!(stdout(&c).contains("not a plan to run"), "{}", stdout(&c));
 }
 
+/// An edit of a plan.json, for the verifier to catch.
+type Edit = fn(&mut serde_json::Value);
+
 #[test]
 fn corrupted_plans_are_reported_not_panicked_on() {
     let dir = out_dir("corrupt");
@@ -217,7 +220,7 @@ fn corrupted_plans_are_reported_not_panicked_on() {
     assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
     // What the machine and the cell execute is re-derived, never trusted: each edit
     // alone is a violation naming what was edited.
-    let edits: [(&str, fn(&mut serde_json::Value), &str); 6] = [
+    let edits: [(&str, Edit, &str); 6] = [
         (
             "zero-steps.json",
             |p| p["sequence"][0]["motor_end_steps"] = 0.into(),
