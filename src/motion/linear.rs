@@ -2,9 +2,10 @@ use crate::geom::{Frame, Mat3};
 use crate::robot::{Arm, Joints};
 use parry3d_f64::glamx::DQuat;
 
-/// Why a straight Cartesian move fails, and where along it (0..1).
+/// Why a straight Cartesian move fails, and where along it (0..1). `E` is what the
+/// validity test reports (a `Contact` in the planner).
 #[derive(Clone, Debug, PartialEq)]
-pub enum LinearFailure {
+pub enum LinearFailure<E = crate::robot::Contact> {
     NoIk {
         at: f64,
     },
@@ -16,8 +17,24 @@ pub enum LinearFailure {
     },
     Invalid {
         at: f64,
-        why: String,
+        why: E,
     },
+}
+
+impl<E: std::fmt::Display> std::fmt::Display for LinearFailure<E> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LinearFailure::NoIk { at } => write!(f, "no IK {:.0}% along the move", at * 100.0),
+            LinearFailure::Discontinuous { at, jump } => write!(
+                f,
+                "the arm would change posture {:.0}% along the move (a {jump:.2} rad jump)",
+                at * 100.0
+            ),
+            LinearFailure::Invalid { at, why } => {
+                write!(f, "{why} {:.0}% along the move", at * 100.0)
+            }
+        }
+    }
 }
 
 /// Moves the flange in a straight line from `from` to `to` (base-frame flange poses;
@@ -27,7 +44,7 @@ pub enum LinearFailure {
 /// samples; `valid` checks each sample (collisions), the start included: a move may
 /// begin at a posture nobody has checked yet (an IK solution at a placement).
 #[allow(clippy::too_many_arguments)]
-pub fn linear_move(
+pub fn linear_move<E>(
     arm: &Arm,
     start: &Joints,
     from: &Frame,
@@ -35,8 +52,8 @@ pub fn linear_move(
     max_step: f64,
     reach: f64,
     max_joint_step: f64,
-    valid: impl Fn(&Joints) -> Result<(), String>,
-) -> Result<Vec<Joints>, LinearFailure> {
+    valid: impl Fn(&Joints) -> Result<(), E>,
+) -> Result<Vec<Joints>, LinearFailure<E>> {
     let qa = DQuat::from_mat3(&from.rot);
     let mut qb = DQuat::from_mat3(&to.rot);
     if qa.dot(qb) < 0.0 {
@@ -80,7 +97,8 @@ mod tests {
         let q0 = [0.2, -1.4, 1.6, -1.8, -1.57, 0.3];
         let from = arm.fk(&q0);
         let to = Frame::new(from.rot, from.pos + Vec3::new(0.0, 0.0, 0.05));
-        let path = linear_move(&arm, &q0, &from, &to, 1e-3, 0.6, 0.05, |_| Ok(())).unwrap();
+        let path =
+            linear_move::<String>(&arm, &q0, &from, &to, 1e-3, 0.6, 0.05, |_| Ok(())).unwrap();
         assert_eq!(path.len(), 51);
         for (k, q) in path.iter().enumerate() {
             let f = arm.fk(q);
@@ -93,7 +111,7 @@ mod tests {
         // Out of reach: reported with where it failed (the joints race near the edge of
         // the workspace, or the pose leaves it).
         let far = Frame::new(from.rot, from.pos + Vec3::new(2.0, 0.0, 0.0));
-        match linear_move(&arm, &q0, &from, &far, 1e-2, 0.6, 0.05, |_| Ok(())) {
+        match linear_move::<String>(&arm, &q0, &from, &far, 1e-2, 0.6, 0.05, |_| Ok(())) {
             Err(LinearFailure::NoIk { at }) | Err(LinearFailure::Discontinuous { at, .. }) => {
                 assert!(at > 0.0 && at < 0.5, "{at}")
             }
@@ -101,7 +119,7 @@ mod tests {
         }
         // A start that is itself invalid fails at 0 %, before any sample is taken.
         match linear_move(&arm, &q0, &from, &to, 1e-3, 0.6, 0.05, |_| {
-            Err("start".into())
+            Err::<(), String>("start".into())
         }) {
             Err(LinearFailure::Invalid { at, why }) => assert!(at == 0.0 && why == "start"),
             other => panic!("{other:?}"),

@@ -11,8 +11,8 @@ pub use linear::{LinearFailure, linear_move};
 pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
 pub use timing::{CORNER, Trajectory, time_parameterise, time_parameterise_smooth};
 pub use transition::{
-    Hold, LIFT, Phase, REGRASP_CLEARANCE, TransitionFailure, connect, descend, lift_and_descents,
-    regrasp, retreat, transition,
+    Hold, LIFT, Phase, Problem, REGRASP_CLEARANCE, TransitionFailure, connect, descend,
+    lift_and_descents, regrasp, retreat, transition,
 };
 
 use crate::robot::Joints;

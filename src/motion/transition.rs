@@ -23,7 +23,69 @@ pub struct TransitionFailure {
     /// The grasp's index in the planner's grasp list.
     pub grasp: usize,
     pub phase: Phase,
-    pub why: String,
+    pub why: Problem,
+}
+
+/// What stopped a motion, typed; `Display` says it for people.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Problem {
+    /// A straight move failed; `doing` is what it was for ("" when the phase says it).
+    Straight {
+        doing: &'static str,
+        failure: LinearFailure,
+    },
+    /// A pose on the way collides; `at` says which ("lifted out", "above the placement").
+    Pose {
+        at: &'static str,
+        contact: Contact,
+    },
+    /// RRT-Connect found no path; `between` names the two ends.
+    NoPath {
+        between: &'static str,
+        failure: MotionFailure,
+    },
+    /// After a pull the punch cannot turn past the wire to the next start (rad).
+    PunchBlocked {
+        from: f64,
+        to: f64,
+    },
+    /// The placement has no IK solution.
+    NoIk,
+    /// The bend would swing the wire into the robot.
+    SwingsIntoRobot(Contact),
+    NoSegments,
+}
+
+impl std::fmt::Display for Problem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Problem::Straight { doing: "", failure } => write!(f, "{failure}"),
+            Problem::Straight { doing, failure } => write!(f, "{doing}: {failure}"),
+            Problem::Pose { at, contact } => write!(f, "{at}, {contact}"),
+            Problem::NoPath { between, failure } => match failure {
+                MotionFailure::StartInvalid => write!(f, "{between}: the start collides"),
+                MotionFailure::NoValidGoal => write!(f, "{between}: every goal collides"),
+                MotionFailure::Budget { iterations } => {
+                    write!(f, "{between}: no path within {iterations} iterations")
+                }
+            },
+            Problem::PunchBlocked { from, to } => write!(
+                f,
+                "after pulling, the punch cannot turn from {:.1}° to its start {:.1}° past the wire",
+                from.to_degrees(),
+                to.to_degrees()
+            ),
+            Problem::NoIk => write!(f, "the placement has no IK solution"),
+            Problem::SwingsIntoRobot(c) => {
+                write!(f, "the bend would swing the wire into the robot: {c}")
+            }
+            Problem::NoSegments => write!(f, "the wire has no segments"),
+        }
+    }
+}
+
+fn straight(failure: LinearFailure) -> Problem {
+    Problem::Straight { doing: "", failure }
 }
 
 /// The wire as the robot holds it: its segments (wire coordinates), the grasp (TCP in
@@ -60,31 +122,16 @@ impl Hold<'_> {
 /// How high the wire is lifted out of the rollers before a transit (m).
 pub const LIFT: f64 = 0.05;
 
-fn describe(f: LinearFailure) -> String {
-    match f {
-        LinearFailure::NoIk { at } => format!("no IK {:.0}% along the move", at * 100.0),
-        LinearFailure::Discontinuous { at, jump } => format!(
-            "the arm would change posture {:.0}% along the move (a {jump:.2} rad jump)",
-            at * 100.0
-        ),
-        LinearFailure::Invalid { at, why } => format!("{why} {:.0}% along the move", at * 100.0),
-    }
-}
-
-fn contact_text(c: &Contact) -> String {
-    c.to_string()
-}
-
 /// A straight move's validity test: the arm, gripper and `held` wire free in `cell`,
 /// or the first contact in words.
 fn free_of<'a>(
     cell: &'a Cell,
     gripper: &'a HandE,
     held: &'a HeldWire<'a>,
-) -> impl Fn(&Joints) -> Result<(), String> + Copy + 'a {
+) -> impl Fn(&Joints) -> Result<(), Contact> + Copy + 'a {
     move |q: &Joints| match cell.collides(q, gripper, Some(held)) {
         None => Ok(()),
-        Some(c) => Err(contact_text(&c)),
+        Some(c) => Err(c),
     }
 }
 
@@ -112,10 +159,10 @@ pub fn transition(
     if pull {
         // Feed along the held straight first, then twist in place: turning while the
         // last arc still hugs the centre roller would swing it through the roller.
-        let first = hold.segments.first().ok_or_else(|| TransitionFailure {
+        let first = hold.segments.first().ok_or(TransitionFailure {
             grasp: hold.grasp,
             phase: Phase::Pull,
-            why: "the wire has no segments".into(),
+            why: Problem::NoSegments,
         })?;
         let axis = (first.b - first.a).normalize();
         let line_dir = from.rot * axis;
@@ -126,7 +173,7 @@ pub fn transition(
         let pull_failure = |f| TransitionFailure {
             grasp: hold.grasp,
             phase: Phase::Pull,
-            why: describe(f),
+            why: straight(f),
         };
         let tcp_fed = fed.then(&hold.tcp_in_wire);
         let mut path = linear_move(
@@ -198,14 +245,17 @@ pub fn lift_and_descents(
     .map_err(|f| TransitionFailure {
         grasp: hold.grasp,
         phase: Phase::Lift,
-        why: describe(f),
+        why: straight(f),
     })?;
     let top = *lift.last().expect("a move has samples");
     if let Some(c) = cell.collides(&top, gripper, Some(&free)) {
         return Err(TransitionFailure {
             grasp: hold.grasp,
             phase: Phase::Lift,
-            why: format!("lifted out, {}", contact_text(&c)),
+            why: Problem::Pose {
+                at: "lifted out",
+                contact: c,
+            },
         });
     }
     let mut descents = Vec::new();
@@ -237,18 +287,21 @@ pub fn lift_and_descents(
                 match cell.collides(&down[0], gripper, Some(&free)) {
                     None => descents.push(down),
                     Some(c) => {
-                        last_failure = Some(format!("above the placement, {}", contact_text(&c)))
+                        last_failure = Some(Problem::Pose {
+                            at: "above the placement",
+                            contact: c,
+                        })
                     }
                 }
             }
-            Err(f) => last_failure = Some(describe(f)),
+            Err(f) => last_failure = Some(straight(f)),
         }
     }
     if descents.is_empty() {
         return Err(TransitionFailure {
             grasp: hold.grasp,
             phase: Phase::Place,
-            why: last_failure.unwrap_or_else(|| "the placement has no IK solution".into()),
+            why: last_failure.unwrap_or(Problem::NoIk),
         });
     }
     Ok((lift, descents))
@@ -271,12 +324,9 @@ pub fn connect(
     let transit = rrt_connect(&top, &goals, rrt, valid).map_err(|f| TransitionFailure {
         grasp: hold.grasp,
         phase: Phase::Transit,
-        why: match f {
-            MotionFailure::StartInvalid => "the lifted wire collides".into(),
-            MotionFailure::NoValidGoal => "every posture above the placement collides".into(),
-            MotionFailure::Budget { iterations } => {
-                format!("no path within {iterations} iterations")
-            }
+        why: Problem::NoPath {
+            between: "from the lifted wire to above the placement",
+            failure: f,
         },
     })?;
     let transit = shortcut(&transit, rrt, 60, valid);
@@ -341,7 +391,7 @@ fn vertical(
     .map_err(|f| TransitionFailure {
         grasp: hold.grasp,
         phase,
-        why: describe(f),
+        why: straight(f),
     })
 }
 
@@ -368,10 +418,14 @@ pub fn regrasp(
     let flange = |tcp: &Frame| cell.flange_for(tcp);
     let free = |q: &Joints| match cell.collides(q, open, None) {
         None => Ok(()),
-        Some(c) => Err(contact_text(&c)),
+        Some(c) => Err(c),
     };
     let backed = |tcp: &Frame| Frame::new(tcp.rot, tcp.pos - tcp.rot.col(2) * REGRASP_CLEARANCE);
-    let failure = |phase, why: String| TransitionFailure { grasp, phase, why };
+    let failure = |why: Problem| TransitionFailure {
+        grasp,
+        phase: Phase::Regrasp,
+        why,
+    };
     let away = linear_move(
         &cell.arm,
         start,
@@ -382,7 +436,12 @@ pub fn regrasp(
         0.1,
         free,
     )
-    .map_err(|f| failure(Phase::Regrasp, format!("letting go: {}", describe(f))))?;
+    .map_err(|f| {
+        failure(Problem::Straight {
+            doing: "letting go",
+            failure: f,
+        })
+    })?;
     let mut come_in = linear_move(
         &cell.arm,
         goal,
@@ -394,25 +453,19 @@ pub fn regrasp(
         free,
     )
     .map_err(|f| {
-        failure(
-            Phase::Regrasp,
-            format!("taking the new grasp: {}", describe(f)),
-        )
+        failure(Problem::Straight {
+            doing: "taking the new grasp",
+            failure: f,
+        })
     })?;
     come_in.reverse();
     let valid = |q: &Joints| cell.collides(q, open, None).is_none();
     let top = *away.last().expect("a move has samples");
     let transit = rrt_connect(&top, &[come_in[0]], rrt, valid).map_err(|f| {
-        failure(
-            Phase::Regrasp,
-            match f {
-                MotionFailure::StartInvalid => "the backed-off gripper collides".into(),
-                MotionFailure::NoValidGoal => "above the new grasp, the gripper collides".into(),
-                MotionFailure::Budget { iterations } => {
-                    format!("no way to the new grasp within {iterations} iterations")
-                }
-            },
-        )
+        failure(Problem::NoPath {
+            between: "from the backed-off gripper to above the new grasp",
+            failure: f,
+        })
     })?;
     let transit = shortcut(&transit, rrt, 60, valid);
     let mut path = away;

@@ -26,8 +26,8 @@ use crate::bend::BendSet;
 use crate::geom::Frame;
 use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict};
 use crate::motion::{
-    Hold, Phase, RrtConfig, TransitionFailure, connect, descend, joint_distance, lift_and_descents,
-    retreat, transition,
+    Hold, Phase, Problem, RrtConfig, TransitionFailure, connect, descend, joint_distance,
+    lift_and_descents, retreat, transition,
 };
 use crate::robot::{Cell, Contact, HandE, Joints};
 use crate::search::Checker;
@@ -403,7 +403,7 @@ impl<'a> PlanChecker<'a> {
             Some(c) => Err(LegFailure::Motion(TransitionFailure {
                 grasp: track.grasp,
                 phase: Phase::Place,
-                why: format!("the bend would swing the wire into the robot: {c}"),
+                why: Problem::SwingsIntoRobot(c),
             })),
         }
     }
@@ -477,11 +477,10 @@ impl<'a> PlanChecker<'a> {
             failure = Some(TransitionFailure {
                 grasp: track.grasp,
                 phase: Phase::Pull,
-                why: format!(
-                    "after pulling, the punch cannot turn from {:.1}° to its start {:.1}° past the wire",
-                    parked.to_degrees(),
-                    placed.machine.punch_start.to_degrees()
-                ),
+                why: Problem::PunchBlocked {
+                    from: parked,
+                    to: placed.machine.punch_start,
+                },
             });
         }
         if punch_clear {
