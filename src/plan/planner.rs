@@ -290,6 +290,8 @@ pub fn plan_bend_set(
     let mut stats = crate::search::Stats::default();
     let mut completed = None;
     let mut previous: Option<Vec<usize>> = None;
+    // Per bend, what blocked it over every round (for a limit reached too).
+    let mut counts: Vec<BTreeMap<String, u64>> = vec![BTreeMap::new(); set.bends.len()];
     let answer = loop {
         let limits = Limits {
             time: Some(deadline.saturating_duration_since(Instant::now())),
@@ -306,6 +308,11 @@ pub fn plan_bend_set(
         // One engine and one trie for both modes: a failure recorded in one round (a
         // transit that could not be planned) prunes every later round.
         let round = run(&checker, &limits, mode, &mut trie);
+        for (sum, round_counts) in counts.iter_mut().zip(&round.counts) {
+            for (k, v) in round_counts {
+                *sum.entry((*k).to_string()).or_default() += v;
+            }
+        }
         let answer = round.answer;
         stats.nodes += round.stats.nodes;
         stats.checks += round.stats.checks;
@@ -380,12 +387,14 @@ pub fn plan_bend_set(
                 Some(BlockedReport {
                     bend,
                     reason: format!(
-                        "the search stopped at its time limit ({:.0} s) before deciding; the longest start found is blocked at bend {} by: {}",
+                        "the search stopped at its time limit ({:.0} s) before deciding; its deepest prefix made {} of {} bends; the longest start found is blocked at bend {} by: {}",
                         settings.time_limit.as_secs_f64(),
+                        stats.deepest,
+                        set.bends.len(),
                         bend + 1,
                         reason.map(|r| r.to_string()).unwrap_or_default()
                     ),
-                    counts: Vec::new(),
+                    counts: counts.clone(),
                 }),
             )
         }

@@ -19,6 +19,9 @@ pub struct Run<R, C> {
     /// order there is up to K, a `NoOrder` is a proof.
     pub complete: bool,
     pub stats: Stats,
+    /// Per bend: how often each reason blocked it, whatever the answer (for a limit
+    /// reached too, so a report can say what was in the way so far).
+    pub counts: Vec<BTreeMap<&'static str, u64>>,
 }
 
 /// Runs the search in `mode`. Failures found are recorded in `trie` (which may hold
@@ -68,7 +71,7 @@ pub fn run<'a, K: Checker>(
         },
         None if e.stopped => Answer::LimitReached,
         None => Answer::NoOrder {
-            blocked: e.blocked,
+            blocked: e.blocked.clone(),
             examples: e.examples,
         },
     };
@@ -77,6 +80,7 @@ pub fn run<'a, K: Checker>(
         solutions: e.solutions,
         complete: !e.stopped,
         stats: e.stats,
+        counts: e.blocked,
     }
 }
 
