@@ -109,7 +109,11 @@ fn a_3d_meander_plans_with_regrasps_and_passes_check() {
         script.matches("wb_machine(\"RELEASE").count(),
         regrasps.len()
     );
-    // Without regrasps the same part has no plan within a short limit.
+    // Without regrasps the same part has no plan within a short limit: exit 3 (a limit
+    // is not "no plan"), within the limit plus a second, with a progress line on stderr
+    // (it is not a terminal) and the deepest prefix in the report; `check` agrees.
+    let held = out_dir("meander-held");
+    let t = std::time::Instant::now();
     let o = wirebend(&[
         "plan",
         "examples/parts/meander3d.csv",
@@ -117,12 +121,17 @@ fn a_3d_meander_plans_with_regrasps_and_passes_check() {
         "--hold",
         "start",
         "--time-limit",
-        "5",
-        "--quiet",
+        "6",
         "-o",
-        out_dir("meander-held").to_str().unwrap(),
+        held.to_str().unwrap(),
     ]);
-    assert_ne!(o.status.code(), Some(0), "{}", stdout(&o));
+    let took = t.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(3), "{}", stdout(&o));
+    assert!(took < 7.0 + 3.0, "{took} s for a 6 s limit");
+    assert!(stderr(&o).contains("searching: "), "{}", stderr(&o));
+    assert!(stdout(&o).contains("deepest prefix made"), "{}", stdout(&o));
+    let c = wirebend(&["check", held.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(3), "{}", stdout(&c));
 }
 
 #[test]
