@@ -67,7 +67,7 @@ fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()
     println!(
         "| part | bends | status | regrasps | pulls | pick-and-places | plan time (s) | cycle time (s) |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let mut times = Vec::new();
     let mut planned = 0;
     for name in PARTS {
@@ -225,12 +225,13 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     );
     let mut rows = Vec::new();
     println!(
-        "| n | planned | no plan | limit | rejected | median (ms) | max (ms) | of which verification, median (ms) |"
+        "| n | planned | no plan | limit | rejected | median (ms) | max (ms) | of which verification, median (ms) | grasp ranking, median (ms) |"
     );
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for n in 3..=8 {
         let (mut planned, mut none, mut limit, mut rejected) = (0, 0, 0, 0);
         let mut verify_times = Vec::new();
+        let mut grasp_times = Vec::new();
         let mut times = Vec::new();
         for _ in 0..args.sets {
             let Some(set) = experiment_set(&mut rng, n, args.max_angle.to_radians(), &sim, 50)
@@ -244,6 +245,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             let tv = Instant::now();
             let p = self_verified(planned_set);
             verify_times.push(tv.elapsed().as_secs_f64() * 1e3);
+            grasp_times.push(p.stats.phase_seconds.get("grasps").copied().unwrap_or(0.0) * 1e3);
             times.push(t.elapsed().as_secs_f64() * 1e3);
             match p.status {
                 Status::Planned => planned += 1,
@@ -255,8 +257,9 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
         let max = times.iter().copied().fold(0.0, f64::max);
         let med = median(&mut times);
         let verify = median(&mut verify_times);
+        let grasps = median(&mut grasp_times);
         println!(
-            "| {n} | {planned} | {none} | {limit} | {rejected} | {med:.1} | {max:.1} | {verify:.1} |"
+            "| {n} | {planned} | {none} | {limit} | {rejected} | {med:.1} | {max:.1} | {verify:.1} | {grasps:.1} |"
         );
         rows.push((n, med, max));
     }
