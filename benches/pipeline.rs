@@ -144,11 +144,10 @@ fn cell_collision_check_held_wire(bencher: divan::Bencher) {
     use wirebend::robot::{Cell, HandE, HeldWire};
     use wirebend::wire::WireState;
     let set = evenly_bent_set(10);
-    let r = set.bend_radius;
     let cum = set.cumulative_rotations();
     let mut wire = WireState::straight(&set);
-    for (i, b) in set.bends.iter().enumerate() {
-        wire = wire.with_bend(b.s, cum[i], b.angle, b.lift, r);
+    for (i, c) in cum.iter().enumerate() {
+        wire = wire.with_bend(&wirebend::bend::Winding::of(&set, i, *c));
     }
     let cell = Cell::default_with(&Machine::default());
     let gripper = HandE::closed_on(1.6e-3);

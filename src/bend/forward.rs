@@ -27,22 +27,52 @@ pub fn bend_screw(w: &Frame, r: f64, lift: f64) -> Screw {
     }
 }
 
-/// The arc (helix) piece of a bend starting at arc length `s` on a wire whose
-/// material frame there is `material`.
-pub fn arc_piece(
-    material: &Frame,
-    s: f64,
-    cumulative_rotation: f64,
-    angle: f64,
-    lift: f64,
-    bend_radius: f64,
-) -> Piece {
-    let w = twisted_frame(material, cumulative_rotation, angle);
+/// One bend as the machine winds it: where on the wire, its plane's cumulative rotation,
+/// the winding angle, the lift and the bend radius (m, rad). One value instead of five
+/// loose numbers through every function that winds an arc.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Winding {
+    pub s: f64,
+    pub cumulative_rotation: f64,
+    pub angle: f64,
+    pub lift: f64,
+    pub bend_radius: f64,
+}
+
+impl Winding {
+    /// Bend `i` of `set`, its plane turned by `cumulative_rotation` (from
+    /// `BendSet::cumulative_rotations`).
+    pub fn of(set: &BendSet, i: usize, cumulative_rotation: f64) -> Winding {
+        let b = set.bends[i];
+        Winding {
+            s: b.s,
+            cumulative_rotation,
+            angle: b.angle,
+            lift: b.lift,
+            bend_radius: set.bend_radius,
+        }
+    }
+
+    /// The same bend wound only by `angle` (a stage of the winding).
+    pub fn partial(&self, angle: f64) -> Winding {
+        Winding { angle, ..*self }
+    }
+
+    /// Length of wire in the arc (helix) (m).
+    pub fn arc_length(&self) -> f64 {
+        self.angle.abs() * self.bend_radius / self.lift.cos()
+    }
+}
+
+/// The arc (helix) piece of a winding on a wire whose material frame at its start is
+/// `material`.
+pub fn arc_piece(material: &Frame, w: &Winding) -> Piece {
+    let twisted = twisted_frame(material, w.cumulative_rotation, w.angle);
     Piece {
-        s0: s,
-        length: angle.abs() * bend_radius / lift.cos(),
+        s0: w.s,
+        length: w.arc_length(),
         start: *material,
-        screw: Some(bend_screw(&w, bend_radius, lift)),
+        screw: Some(bend_screw(&twisted, w.bend_radius, w.lift)),
     }
 }
 
@@ -66,7 +96,7 @@ pub fn forward_chain(set: &BendSet) -> Chain {
             frame = p.end_frame();
             pieces.push(p);
         }
-        let arc = arc_piece(&frame, b.s, cumulative[i], b.angle, b.lift, set.bend_radius);
+        let arc = arc_piece(&frame, &Winding::of(set, i, cumulative[i]));
         frame = arc.end_frame();
         s = b.s + arc.length;
         pieces.push(arc);

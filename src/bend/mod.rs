@@ -13,7 +13,7 @@ mod lift;
 mod lra;
 
 pub use build::{BendParams, Built, FromCurve, Merge, bend_set_from_curve, build_bend_set};
-pub use forward::{arc_piece, bend_screw, forward_chain, twisted_frame};
+pub use forward::{Winding, arc_piece, bend_screw, forward_chain, twisted_frame};
 pub use lift::{LiftNote, lift_where_possible, with_lift};
 pub use lra::{LraRow, lra_csv, lra_rows, lra_table};
 

@@ -191,11 +191,8 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         for k in 1..BEND_STAGES {
             let f = k as f64 / BEND_STAGES as f64;
             let partial = state.with_bend(
-                b.s,
-                cumulative[step.bend],
-                b.angle * f,
-                b.lift,
-                set.bend_radius,
+                &crate::bend::Winding::of(set, step.bend, cumulative[step.bend])
+                    .partial(b.angle * f),
             );
             stages.push(wires.len());
             wires.push(points(&partial));

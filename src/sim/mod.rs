@@ -13,7 +13,7 @@ mod reason;
 pub use contact::first_contact;
 pub use reason::{Infeasible, Phase};
 
-use crate::bend::{BendSet, arc_piece, twisted_frame};
+use crate::bend::{BendSet, Winding, arc_piece, twisted_frame};
 use crate::collide::{Obstacle, PartId, Solid};
 use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
 use crate::machine::Tooling;
@@ -343,7 +343,14 @@ impl Simulator {
 
         // The bend itself. The held part's segments do not change; the part beyond
         // the arc moves rigidly, so only the arc is sampled anew.
-        let bent = state.with_bend(s, cumulative_rotation, bend.angle, bend.lift, r);
+        let winding = Winding {
+            s,
+            cumulative_rotation,
+            angle: bend.angle,
+            lift: bend.lift,
+            bend_radius: r,
+        };
+        let bent = state.with_bend(&winding);
         let far = split_at(&before.free, s + arc_len).free;
         // `with_bend` keeps the held segments, then the arc's, then the far part's.
         let moved_start = before.held.len();
@@ -372,18 +379,7 @@ impl Simulator {
         }
 
         // During: the free part sweeps with the punch.
-        self.check_sweep(
-            state,
-            &held_placed,
-            &far,
-            &material,
-            s,
-            arc_len,
-            cumulative_rotation,
-            bend.angle,
-            bend.lift,
-            &physical,
-        )?;
+        self.check_sweep(state, &held_placed, &far, &material, &winding, &physical)?;
 
         // After: what moved against the machine, the unmoved held part against the
         // punch at its end angle (the rest it met before), and the wire against itself.
@@ -509,25 +505,21 @@ impl Simulator {
     /// part. Conservative: an interval is cleared by one test at its middle with the wire
     /// grown by the farthest any point travels in half of it; otherwise it is halved,
     /// down to a travel of `SWEEP_RESOLUTION`.
-    #[allow(clippy::too_many_arguments)]
     fn check_sweep(
         &self,
         state: &WireState,
         held: &[Segment],
         far: &[Segment],
         material: &Frame,
-        s: f64,
-        arc_len: f64,
-        cumulative_rotation: f64,
-        angle: f64,
-        lift: f64,
+        winding: &Winding,
         physical: &Frame,
     ) -> Result<(), Infeasible> {
         if far.is_empty() {
             return Ok(());
         }
-        let r = self.tooling.bend_radius;
-        let wrap = Wrap::new(state, material, s, cumulative_rotation, angle, lift, r);
+        let (r, angle, lift) = (winding.bend_radius, winding.angle, winding.lift);
+        let arc_len = winding.arc_length();
+        let wrap = Wrap::new(state, material, winding);
         let carry = |w: f64| physical.then(&wrap.carry(w));
         let start = moved(far, physical);
         let r_max = start
@@ -631,24 +623,16 @@ struct Wrap {
 }
 
 impl Wrap {
-    fn new(
-        state: &WireState,
-        material: &Frame,
-        s: f64,
-        cumulative_rotation: f64,
-        angle: f64,
-        lift: f64,
-        r: f64,
-    ) -> Self {
-        let arc = arc_piece(material, s, cumulative_rotation, angle, lift, r);
-        let old_far_start = state.frame_at(s + arc.length).inverse();
+    fn new(state: &WireState, material: &Frame, winding: &Winding) -> Self {
+        let arc = arc_piece(material, winding);
+        let old_far_start = state.frame_at(winding.s + arc.length).inverse();
         Wrap {
             screw: arc.screw.expect("an arc piece winds"),
             hang_rot: material.rot * old_far_start.rot,
             hang_pos: old_far_start.pos,
             material: *material,
             arc_len: arc.length,
-            theta: angle.abs(),
+            theta: winding.angle.abs(),
         }
     }
 
@@ -700,14 +684,13 @@ mod tests {
             ],
         );
         let cum = set.cumulative_rotations();
-        let r = set.bend_radius;
         // Bend 2 first, then check bend 1's sweep on the bent wire.
-        let b2 = set.bends[1];
-        let state = WireState::straight(&set).with_bend(b2.s, cum[1], b2.angle, b2.lift, r);
+        let state = WireState::straight(&set).with_bend(&Winding::of(&set, 1, cum[1]));
         let b = set.bends[0];
         let material = state.frame_at(b.s);
-        let wrap = Wrap::new(&state, &material, b.s, cum[0], b.angle, b.lift, r);
-        let bent = state.with_bend(b.s, cum[0], b.angle, b.lift, r);
+        let first = Winding::of(&set, 0, cum[0]);
+        let wrap = Wrap::new(&state, &material, &first);
+        let bent = state.with_bend(&first);
         let end = b.s + set.arc_length(0);
         for k in 0..=10 {
             let q = end + (set.stock_length - end) * k as f64 / 10.0;
@@ -717,7 +700,7 @@ mod tests {
         }
         // Half-way, the far part's first point hangs off the half-wound arc's end.
         let half = wrap.carry(b.angle / 2.0).point(state.frame_at(end).pos);
-        let partial = arc_piece(&material, b.s, cum[0], b.angle / 2.0, b.lift, r);
+        let partial = arc_piece(&material, &first.partial(b.angle / 2.0));
         let expected =
             partial
                 .end_frame()

@@ -2,7 +2,7 @@
 //! wire's own coordinates (the held end stays where it is), and its sampling into
 //! capsules for collision tests.
 
-use crate::bend::{BendSet, arc_piece};
+use crate::bend::{BendSet, Winding, arc_piece};
 use crate::geom::{Chain, Frame, Piece, Vec3};
 
 /// Chord error of the collision segments every wire state carries (m).
@@ -56,16 +56,10 @@ impl WireState {
     /// The wire after winding an arc at `s`: the part before `s` does not move, the
     /// arc replaces whatever lay in its window (an older arc included), and the rest
     /// follows the arc's end rigidly.
-    pub fn with_bend(
-        &self,
-        s: f64,
-        cumulative_rotation: f64,
-        angle: f64,
-        lift: f64,
-        bend_radius: f64,
-    ) -> WireState {
+    pub fn with_bend(&self, w: &Winding) -> WireState {
+        let s = w.s;
         let material = self.frame_at(s);
-        let arc = arc_piece(&material, s, cumulative_rotation, angle, lift, bend_radius);
+        let arc = arc_piece(&material, w);
         let end = s + arc.length;
         let total = self.length();
         let follow = arc.end_frame().then(&self.frame_at(end).inverse());
@@ -179,8 +173,7 @@ mod tests {
         for order in [[0, 1, 2], [2, 1, 0], [1, 0, 2], [2, 0, 1]] {
             let mut w = WireState::straight(&set);
             for &i in &order {
-                let b = set.bends[i];
-                w = w.with_bend(b.s, cum[i], b.angle, b.lift, set.bend_radius);
+                w = w.with_bend(&Winding::of(&set, i, cum[i]));
             }
             assert!((w.length() - set.stock_length).abs() < 1e-12);
             // The incrementally kept segments follow the exact shape.
@@ -218,9 +211,16 @@ mod tests {
     #[test]
     fn newer_arc_replaces_an_overlapping_one() {
         let set = set();
-        let w = WireState::straight(&set).with_bend(0.12, 0.0, FRAC_PI_2, 0.0, set.bend_radius);
+        let at = |s: f64, angle: f64| Winding {
+            s,
+            cumulative_rotation: 0.0,
+            angle,
+            lift: 0.0,
+            bend_radius: set.bend_radius,
+        };
+        let w = WireState::straight(&set).with_bend(&at(0.12, FRAC_PI_2));
         // A second bend starting inside the first arc.
-        let w2 = w.with_bend(0.125, 0.0, 0.5, 0.0, set.bend_radius);
+        let w2 = w.with_bend(&at(0.125, 0.5));
         assert!((w2.length() - set.stock_length).abs() < 1e-12);
         // The old arc keeps what lies outside the new window: before 0.125 and after
         // its end at 0.125 + 0.5·R.
