@@ -1,6 +1,7 @@
-//! Boolean collision tests between wire capsules and solids (boxes, vertical
-//! cylinders, the table's half-space), backed by parry3d-f64 with AABB rejection
-//! first: most capsules are far from most solids, so the exact test rarely runs.
+//! The collision vocabulary, parry style: one posed shape type (`Shape`: capsules,
+//! boxes, cylinders, the table's half-space), one wrapper with its bounds computed once
+//! (`Bounded`), and named parts keyed by an id (`Part`, `PartId`) for the machine, the
+//! cell and the wire. The simulator, the robot's cell and the verifier all test with it.
 
 mod part;
 mod shape;
@@ -8,127 +9,67 @@ mod shape;
 pub use part::PartId;
 pub use shape::{Bounded, Shape};
 
-use crate::geom::Vec3;
-use parry3d_f64::glamx::{DPose3, DQuat};
-use parry3d_f64::query::intersection_test;
-use parry3d_f64::shape::{Capsule, Cuboid, Cylinder};
+use crate::geom::{Frame, Vec3};
 
+/// A solid of the machine or the cell: what it is, its name for people, its shape in
+/// the frame it is tested in.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Solid {
-    /// Axis-aligned box.
-    Box { min: Vec3, max: Vec3 },
-    /// Cylinder with a vertical (z) axis through (x, y).
-    Cylinder {
-        centre: [f64; 2],
-        radius: f64,
-        z_min: f64,
-        z_max: f64,
-    },
-    /// Everything below height `z` (the table).
-    Below { z: f64 },
-}
-
-#[derive(Clone, Debug, PartialEq)]
-pub struct Obstacle {
+pub struct Part {
     pub id: PartId,
-    /// For people: the machine file's or cell file's name.
     pub name: String,
-    pub solid: Solid,
-    min: Vec3,
-    max: Vec3,
+    pub body: Bounded,
 }
 
-const FAR: f64 = 1e9;
-
-impl Obstacle {
-    pub fn new(id: PartId, name: impl Into<String>, solid: Solid) -> Self {
-        let (min, max) = match &solid {
-            Solid::Box { min, max } => (*min, *max),
-            Solid::Cylinder {
-                centre,
-                radius,
-                z_min,
-                z_max,
-            } => (
-                Vec3::new(centre[0] - radius, centre[1] - radius, *z_min),
-                Vec3::new(centre[0] + radius, centre[1] + radius, *z_max),
-            ),
-            Solid::Below { z } => (Vec3::new(-FAR, -FAR, -FAR), Vec3::new(FAR, FAR, *z)),
-        };
-        Obstacle {
+impl Part {
+    pub fn new(id: PartId, name: impl Into<String>, shape: Shape) -> Self {
+        Part {
             id,
             name: name.into(),
-            solid,
-            min,
-            max,
+            body: Bounded::new(shape),
         }
     }
 
-    /// Corners of this solid's axis-aligned bounding box.
+    pub fn shape(&self) -> &Shape {
+        &self.body.shape
+    }
+
+    /// The part moved by `f` (translation only for the table's half-space).
+    pub fn placed(&self, f: &Frame) -> Part {
+        Part::new(self.id, self.name.clone(), self.body.shape.placed(f))
+    }
+
+    /// Corners of the part's axis-aligned bounding box.
     pub fn bounds(&self) -> (Vec3, Vec3) {
-        (self.min, self.max)
+        (self.body.lo, self.body.hi)
     }
 
-    /// Whether this solid's bounding box meets the box `lo..hi`.
+    /// Whether the part's bounding box meets the box `lo..hi`.
     pub fn overlaps_aabb(&self, lo: Vec3, hi: Vec3) -> bool {
-        !(lo.cmpgt(self.max).any() || hi.cmplt(self.min).any())
+        self.body.boxes_meet(lo, hi)
     }
 
-    /// Whether the capsule `a–b` of radius `r` overlaps this solid.
+    /// Whether the capsule `a–b` of radius `r` overlaps the part.
     pub fn hits_capsule(&self, a: Vec3, b: Vec3, r: f64) -> bool {
-        let lo = a.min(b) - Vec3::splat(r);
-        let hi = a.max(b) + Vec3::splat(r);
-        if lo.cmpgt(self.max).any() || hi.cmplt(self.min).any() {
-            return false;
-        }
-        match &self.solid {
-            Solid::Below { z } => a.z.min(b.z) - r < *z,
-            Solid::Box { min, max } => {
-                let half = (*max - *min) * 0.5;
-                let centre = (*max + *min) * 0.5;
-                exact(
-                    a - centre,
-                    b - centre,
-                    r,
-                    &Cuboid::new(half),
-                    DPose3::IDENTITY,
-                )
-            }
-            Solid::Cylinder {
-                centre,
-                radius,
-                z_min,
-                z_max,
-            } => {
-                // A segment within the cylinder's height meets it exactly when its
-                // plan view comes within radius + r of the axis: no GJK needed.
-                if a.z.min(b.z) >= *z_min && a.z.max(b.z) <= *z_max {
-                    let axis = Vec3::new(centre[0], centre[1], 0.0);
-                    let flat = |p: Vec3| Vec3::new(p.x, p.y, 0.0);
-                    let d = crate::geom::point_segment_distance(axis, flat(a), flat(b));
-                    return d < radius + r;
-                }
-                let c = Vec3::new(centre[0], centre[1], 0.5 * (z_min + z_max));
-                // parry's cylinders stand on y; turn y onto z.
-                let pose =
-                    DPose3::from_rotation(DQuat::from_rotation_x(std::f64::consts::FRAC_PI_2));
-                exact(
-                    a - c,
-                    b - c,
-                    r,
-                    &Cylinder::new(0.5 * (z_max - z_min), *radius),
-                    pose,
-                )
-            }
-        }
+        self.body
+            .intersects(&Bounded::new(Shape::Capsule { a, b, radius: r }))
     }
 }
 
-fn exact(a: Vec3, b: Vec3, r: f64, shape: &dyn parry3d_f64::shape::Shape, pose: DPose3) -> bool {
-    let capsule = Capsule::new(a, b, r);
-    intersection_test(&DPose3::IDENTITY, &capsule, &pose, shape)
-        .map(|i| i.intersecting)
-        .unwrap_or(true)
+/// An axis-aligned box from `min` to `max`.
+pub fn aligned_box(min: Vec3, max: Vec3) -> Shape {
+    Shape::Box {
+        pose: Frame::from_translation((min + max) * 0.5),
+        half: (max - min) * 0.5,
+    }
+}
+
+/// A vertical cylinder with its axis through `centre` (x, y), from `z_min` to `z_max`.
+pub fn vertical_cylinder(centre: [f64; 2], radius: f64, z_min: f64, z_max: f64) -> Shape {
+    Shape::Cylinder {
+        pose: Frame::from_translation(Vec3::new(centre[0], centre[1], 0.5 * (z_min + z_max))),
+        radius,
+        half_height: 0.5 * (z_max - z_min),
+    }
 }
 
 #[cfg(test)]
@@ -137,26 +78,14 @@ mod tests {
 
     #[test]
     fn box_cylinder_and_table() {
-        let b = Obstacle::new(
-            PartId::Body(0),
-            "box",
-            Solid::Box {
-                min: Vec3::ZERO,
-                max: Vec3::ONE,
-            },
-        );
+        let b = Part::new(PartId::Body(0), "box", aligned_box(Vec3::ZERO, Vec3::ONE));
         assert!(b.hits_capsule(Vec3::new(-1.0, 0.5, 0.5), Vec3::new(2.0, 0.5, 0.5), 0.01));
         assert!(!b.hits_capsule(Vec3::new(-1.0, 0.5, 1.2), Vec3::new(2.0, 0.5, 1.2), 0.1));
         assert!(b.hits_capsule(Vec3::new(-1.0, 0.5, 1.2), Vec3::new(2.0, 0.5, 1.2), 0.25));
-        let c = Obstacle::new(
+        let c = Part::new(
             PartId::Obstacle(0),
             "cyl",
-            Solid::Cylinder {
-                centre: [0.0, 0.0],
-                radius: 1.0,
-                z_min: 0.0,
-                z_max: 2.0,
-            },
+            vertical_cylinder([0.0, 0.0], 1.0, 0.0, 2.0),
         );
         // Just outside the round side, then just inside.
         assert!(!c.hits_capsule(Vec3::new(1.2, -1.0, 1.0), Vec3::new(1.2, 1.0, 1.0), 0.1));
@@ -167,8 +96,14 @@ mod tests {
         // Above the top face but within reach of the radius.
         assert!(c.hits_capsule(Vec3::new(-0.5, 0.0, 2.05), Vec3::new(0.5, 0.0, 2.05), 0.1));
         assert!(!c.hits_capsule(Vec3::new(-0.5, 0.0, 2.2), Vec3::new(0.5, 0.0, 2.2), 0.1));
-        let t = Obstacle::new(PartId::Table, "table", Solid::Below { z: 0.0 });
+        let t = Part::new(PartId::Table, "table", Shape::Below { z: 0.0 });
         assert!(t.hits_capsule(Vec3::new(0.0, 0.0, 0.05), Vec3::new(1.0, 0.0, 0.5), 0.06));
         assert!(!t.hits_capsule(Vec3::new(0.0, 0.0, 0.05), Vec3::new(1.0, 0.0, 0.5), 0.04));
+        // Boxes and cylinders against the table by their lowest point.
+        assert!(t.body.intersects(&Bounded::new(aligned_box(
+            Vec3::new(0.0, 0.0, -0.01),
+            Vec3::ONE
+        ))));
+        assert!(!t.body.intersects(&c.body));
     }
 }

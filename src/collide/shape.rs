@@ -1,7 +1,7 @@
-//! Posed convex shapes for moving bodies (robot links, gripper, held wire) and their
-//! boolean tests: capsule pairs in closed form, everything else through parry.
+//! Posed shapes and their boolean tests: capsule pairs and capsules in vertical
+//! cylinders in closed form, the table's half-space by height, everything else through
+//! parry.
 
-use super::{Obstacle, Solid};
 use crate::geom::{Frame, Mat3, Vec3, segment_segment_distance2};
 use parry3d_f64::glamx::{DPose3, DQuat};
 use parry3d_f64::query::intersection_test;
@@ -25,7 +25,14 @@ pub enum Shape {
         radius: f64,
         half_height: f64,
     },
+    /// Everything below height `z`: the table.
+    Below {
+        z: f64,
+    },
 }
+
+/// Far enough to stand for infinity in the half-space's bounds (m).
+const FAR: f64 = 1e9;
 
 fn to_pose(f: &Frame) -> DPose3 {
     DPose3::from_parts(f.pos, DQuat::from_mat3(&f.rot))
@@ -58,6 +65,8 @@ impl Shape {
                 radius,
                 half_height,
             },
+            // Only ever placed by a translation (the table under the robot's base).
+            Shape::Below { z } => Shape::Below { z: z + f.pos.z },
         }
     }
 
@@ -88,6 +97,7 @@ impl Shape {
                     ) * radius;
                 (pose.pos - ext, pose.pos + ext)
             }
+            Shape::Below { z } => (Vec3::new(-FAR, -FAR, -FAR), Vec3::new(FAR, FAR, z)),
         }
     }
 
@@ -109,6 +119,10 @@ impl Shape {
             } => (
                 to_pose(&Frame::new(pose.rot * y_to_z(), pose.pos)),
                 Box::new(Cylinder::new(half_height, radius)),
+            ),
+            Shape::Below { z } => (
+                to_pose(&Frame::from_translation(Vec3::new(0.0, 0.0, z - FAR))),
+                Box::new(Cuboid::new(Vec3::splat(FAR))),
             ),
         }
     }
@@ -148,12 +162,32 @@ impl Shape {
                     .sum();
                 (pose.pos - axis * len, pose.pos + axis * len, cross.sqrt())
             }
+            Shape::Below { .. } => unreachable!("the half-space is tested by height"),
         }
     }
 
     /// The exact test, bounds not consulted. Enclosing capsules reject most pairs
     /// before parry's GJK is asked.
     fn intersects_exact(&self, other: &Shape) -> bool {
+        // The table: by the other shape's lowest point (exact for every shape here, since
+        // an axis-aligned box's lowest corner is the shape's lowest point).
+        match (self, other) {
+            (Shape::Below { z }, s) | (s, Shape::Below { z }) => {
+                return match s {
+                    Shape::Below { .. } => true,
+                    Shape::Capsule { a, b, radius } => a.z.min(b.z) - radius < *z,
+                    s => s.lowest() < *z,
+                };
+            }
+            _ => {}
+        }
+        // A capsule within a vertical cylinder's height meets it exactly when its plan
+        // view comes within radius + r of the axis: no GJK needed.
+        if let Some(hit) = capsule_in_vertical_cylinder(self, other)
+            .or_else(|| capsule_in_vertical_cylinder(other, self))
+        {
+            return hit;
+        }
         let (a, b, r1) = self.enclosing_capsule();
         let (c, d, r2) = other.enclosing_capsule();
         if segment_segment_distance2(a, b, c, d) >= (r1 + r2).powi(2) {
@@ -180,6 +214,12 @@ impl Shape {
     /// Separation of the two shapes (m), 0 when they touch or overlap. For reports; the
     /// planners use the boolean tests.
     pub fn distance(&self, other: &Shape) -> f64 {
+        match (self, other) {
+            (Shape::Below { z }, s) | (s, Shape::Below { z }) => {
+                return (s.lowest() - z).max(0.0);
+            }
+            _ => {}
+        }
         if let (
             Shape::Capsule { a, b, radius: r1 },
             Shape::Capsule {
@@ -197,54 +237,32 @@ impl Shape {
             .map(|d| d.distance)
             .unwrap_or(0.0)
     }
+}
 
-    /// Whether this shape meets a static obstacle.
-    pub fn hits(&self, o: &Obstacle) -> bool {
-        match &o.solid {
-            Solid::Below { z } => self.lowest() < *z,
-            _ => {
-                if let Shape::Capsule { a, b, radius } = *self {
-                    return o.hits_capsule(a, b, radius);
-                }
-                let (lo, hi) = self.bounds();
-                if !o.overlaps_aabb(lo, hi) {
-                    return false;
-                }
-                self.intersects(&Shape::from_obstacle(o))
-            }
-        }
+/// The plan-view test of a capsule and a vertical cylinder, when the capsule lies
+/// within the cylinder's height; `None` when it does not apply.
+fn capsule_in_vertical_cylinder(capsule: &Shape, cylinder: &Shape) -> Option<bool> {
+    let (
+        Shape::Capsule { a, b, radius: r },
+        Shape::Cylinder {
+            pose,
+            radius,
+            half_height,
+        },
+    ) = (capsule, cylinder)
+    else {
+        return None;
+    };
+    if pose.rot != Mat3::IDENTITY {
+        return None;
     }
-
-    /// A box or cylinder obstacle as a shape (the table has no finite shape).
-    fn from_obstacle(o: &Obstacle) -> Shape {
-        Shape::from_solid(&o.solid).expect("handled by Shape::hits")
+    let (z_min, z_max) = (pose.pos.z - half_height, pose.pos.z + half_height);
+    if a.z.min(b.z) < z_min || a.z.max(b.z) > z_max {
+        return None;
     }
-
-    /// An axis-aligned box or vertical cylinder as a posed shape; `None` for the
-    /// table's half-space.
-    pub fn from_solid(solid: &Solid) -> Option<Shape> {
-        Some(match solid {
-            Solid::Box { min, max } => Shape::Box {
-                pose: Frame::from_translation((*min + *max) * 0.5),
-                half: (*max - *min) * 0.5,
-            },
-            Solid::Cylinder {
-                centre,
-                radius,
-                z_min,
-                z_max,
-            } => Shape::Cylinder {
-                pose: Frame::from_translation(Vec3::new(
-                    centre[0],
-                    centre[1],
-                    0.5 * (z_min + z_max),
-                )),
-                radius: *radius,
-                half_height: 0.5 * (z_max - z_min),
-            },
-            Solid::Below { .. } => return None,
-        })
-    }
+    let flat = |p: Vec3| Vec3::new(p.x, p.y, 0.0);
+    let d = crate::geom::point_segment_distance(flat(pose.pos), flat(*a), flat(*b));
+    Some(d < radius + r)
 }
 
 /// A shape with its bounds computed once, for tests repeated against many others.
@@ -301,12 +319,10 @@ mod tests {
             half_height: 0.2,
         };
         assert!((cyl.lowest() - 0.8).abs() < 1e-12);
-        let table = Obstacle::new(
-            crate::collide::PartId::Table,
-            "table",
-            Solid::Below { z: 0.85 },
-        );
-        assert!(cyl.hits(&table));
+        let table = Shape::Below { z: 0.85 };
+        assert!(cyl.intersects(&table) && table.intersects(&cyl));
+        assert!(!cyl.intersects(&Shape::Below { z: 0.75 }));
+        assert!((cyl.distance(&Shape::Below { z: 0.7 }) - 0.1).abs() < 1e-12);
         // Distances agree with the closed form: box face at x = 1 along the long axis.
         let probe = Shape::Capsule {
             a: Vec3::new(2.0, 2.0, -1.0),

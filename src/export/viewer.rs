@@ -102,7 +102,8 @@ fn solid(name: &str, group: &'static str, s: &Shape) -> Option<Solid> {
             m: mat(&pose),
             size: [radius, radius, half_height],
         }),
-        Shape::Capsule { .. } => None,
+        // Capsules are drawn as robot links; the viewer draws its own table.
+        Shape::Capsule { .. } | Shape::Below { .. } => None,
     }
 }
 
@@ -171,7 +172,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         .solids
         .iter()
         .filter(|s| s.id != crate::collide::PartId::Punch)
-        .filter_map(|s| solid(&s.name, s.id.group(), &s.shape))
+        .filter_map(|s| solid(&s.name, s.id.group(), s.shape()))
         .collect();
 
     // Wire shapes: straight, then per step the partial winds and the result.

@@ -84,25 +84,26 @@ pub enum PartShape {
 }
 
 impl PartShape {
-    /// The solid in SI units (the file's numbers are millimetres).
-    pub fn to_solid(&self) -> crate::collide::Solid {
+    /// The part's shape in SI units, in the bender frame (the file's numbers are
+    /// millimetres).
+    pub fn to_shape(&self) -> crate::collide::Shape {
         use crate::geom::Vec3;
         match self {
-            PartShape::Box { min_mm, max_mm } => crate::collide::Solid::Box {
-                min: Vec3::from_array(*min_mm) * 1e-3,
-                max: Vec3::from_array(*max_mm) * 1e-3,
-            },
+            PartShape::Box { min_mm, max_mm } => crate::collide::aligned_box(
+                Vec3::from_array(*min_mm) * 1e-3,
+                Vec3::from_array(*max_mm) * 1e-3,
+            ),
             PartShape::Cylinder {
                 centre_mm,
                 radius_mm,
                 z_min_mm,
                 z_max_mm,
-            } => crate::collide::Solid::Cylinder {
-                centre: [centre_mm[0] * 1e-3, centre_mm[1] * 1e-3],
-                radius: radius_mm * 1e-3,
-                z_min: z_min_mm * 1e-3,
-                z_max: z_max_mm * 1e-3,
-            },
+            } => crate::collide::vertical_cylinder(
+                [centre_mm[0] * 1e-3, centre_mm[1] * 1e-3],
+                radius_mm * 1e-3,
+                z_min_mm * 1e-3,
+                z_max_mm * 1e-3,
+            ),
         }
     }
 

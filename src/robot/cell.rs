@@ -3,7 +3,7 @@
 //! and against themselves.
 
 use super::{Arm, HandE, Joints};
-use crate::collide::{Bounded, Obstacle, PartId, Shape, Solid};
+use crate::collide::{Bounded, Part, PartId, Shape};
 use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
 use crate::wire::Segment;
@@ -48,23 +48,8 @@ pub enum Contact {
     Wire { s: f64, with: String },
 }
 
-/// A solid of the cell in world coordinates: what it is, and its name for people.
-#[derive(Clone, Debug)]
-pub struct CellSolid {
-    pub id: PartId,
-    pub name: String,
-    pub shape: Shape,
-}
-
-impl CellSolid {
-    fn new(id: PartId, name: impl Into<String>, shape: Shape) -> Self {
-        CellSolid {
-            id,
-            name: name.into(),
-            shape,
-        }
-    }
-}
+/// A solid of the cell in world coordinates: what it is, its name for people, its shape.
+pub type CellSolid = Part;
 
 impl std::fmt::Display for Contact {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -87,10 +72,9 @@ pub struct Cell {
     pub machine_pose: Frame,
     /// Machine parts, rollers and extra obstacles in world coordinates.
     pub solids: Vec<CellSolid>,
-    pub table: Obstacle,
+    pub table: Part,
     /// Centre axis to punch axis (m), to move the punch.
     punch_orbit: f64,
-    solid_bounds: Vec<Bounded>,
     /// Robot part pairs tested for self-collision (indices into `robot_parts`).
     self_pairs: Vec<(usize, usize)>,
     /// A wire lying still in the cell (a regrasp), tested as one group: most robot parts
@@ -155,13 +139,12 @@ impl Cell {
             .body
             .iter()
             .enumerate()
-            .filter_map(|(i, p)| {
-                let shape = Shape::from_solid(&p.shape.to_solid())?;
-                Some(CellSolid::new(
+            .map(|(i, p)| {
+                CellSolid::new(
                     PartId::Body(i),
                     p.name.clone(),
-                    shape.placed(&machine_pose),
-                ))
+                    p.shape.to_shape().placed(&machine_pose),
+                )
             })
             .collect();
         let h = machine.roller_half_height();
@@ -197,14 +180,12 @@ impl Cell {
             .placed(&machine_pose),
         ));
         solids.extend(extra);
-        let solid_bounds = solids.iter().map(|s| Bounded::new(s.shape)).collect();
         let mut cell = Cell {
             arm,
             base,
             machine_pose,
             solids,
-            solid_bounds,
-            table: Obstacle::new(PartId::Table, "table", Solid::Below { z: 0.0 }),
+            table: Part::new(PartId::Table, "table", Shape::Below { z: 0.0 }),
             punch_orbit: c,
             self_pairs: Vec::new(),
             lying: None,
@@ -217,25 +198,24 @@ impl Cell {
     /// instead of its zero: where it waits between two bends.
     pub fn with_punch_at(&self, angle: f64) -> Cell {
         let mut cell = self.clone();
-        for (k, solid) in cell.solids.iter_mut().enumerate() {
+        let (c, pose) = (cell.punch_orbit, cell.machine_pose);
+        for solid in cell.solids.iter_mut() {
             if solid.id != PartId::Punch {
                 continue;
             }
-            let shape = &mut solid.shape;
             if let Shape::Cylinder {
                 radius,
                 half_height,
                 ..
-            } = *shape
+            } = *solid.shape()
             {
-                let c = cell.punch_orbit;
-                *shape = Shape::Cylinder {
+                let moved = Shape::Cylinder {
                     pose: Frame::from_translation(Vec3::new(c * angle.cos(), c * angle.sin(), 0.0)),
                     radius,
                     half_height,
                 }
-                .placed(&cell.machine_pose);
-                cell.solid_bounds[k] = Bounded::new(*shape);
+                .placed(&pose);
+                solid.body = Bounded::new(moved);
             }
         }
         cell
@@ -253,9 +233,7 @@ impl Cell {
         };
         for &a in rest {
             let moved = self.with_punch_at(a);
-            let solid = moved.solids[punch].clone();
-            cell.solid_bounds.push(Bounded::new(solid.shape));
-            cell.solids.push(solid);
+            cell.solids.push(moved.solids[punch].clone());
         }
         cell
     }
@@ -404,15 +382,15 @@ impl Cell {
             .map(|(name, shape)| (name, Bounded::new(shape.placed(&flange))))
             .collect();
         for (name, part) in &parts {
-            if part.lo.z < 0.0 && part.shape.hits(&self.table) {
+            if part.lo.z < 0.0 && part.intersects(&self.table.body) {
                 return Some(Contact::Obstacle {
                     robot: name,
                     part: PartId::Table,
                     solid: "table".into(),
                 });
             }
-            for (bounds, solid) in self.solid_bounds.iter().zip(&self.solids) {
-                if part.intersects(bounds) {
+            for solid in &self.solids {
+                if part.intersects(&solid.body) {
                     return Some(Contact::Obstacle {
                         robot: name,
                         part: solid.id,
@@ -463,7 +441,7 @@ impl Cell {
                 }
             }
             for solid in &self.solids {
-                let d = shape.distance(&solid.shape);
+                let d = shape.distance(solid.shape());
                 if d < best.0 {
                     best = (d, p.name, solid.name.clone());
                 }
@@ -493,15 +471,15 @@ impl Cell {
         }
         for (k, part) in placed.iter().enumerate() {
             // The base stands on the table.
-            if parts[k].link > 0 && part.lo.z < 0.0 && part.shape.hits(&self.table) {
+            if parts[k].link > 0 && part.lo.z < 0.0 && part.intersects(&self.table.body) {
                 return Some(Contact::Obstacle {
                     robot: parts[k].name,
                     part: PartId::Table,
                     solid: "table".into(),
                 });
             }
-            for (bounds, solid) in self.solid_bounds.iter().zip(&self.solids) {
-                if part.intersects(bounds) {
+            for solid in &self.solids {
+                if part.intersects(&solid.body) {
                     return Some(Contact::Obstacle {
                         robot: parts[k].name,
                         part: solid.id,
@@ -540,11 +518,10 @@ impl Cell {
             .collect();
         if held.against_cell {
             others.extend(
-                self.solid_bounds
+                self.solids
                     .iter()
-                    .zip(&self.solids)
-                    .filter(|(b, _)| b.boxes_meet(lo, hi))
-                    .map(|(b, solid)| (b, solid.name.as_str(), false, true)),
+                    .filter(|solid| solid.body.boxes_meet(lo, hi))
+                    .map(|solid| (&solid.body, solid.name.as_str(), false, true)),
             );
         }
         for (g, w) in held.segments.iter().zip(&wire) {

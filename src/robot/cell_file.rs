@@ -1,7 +1,6 @@
 //! The cell as a TOML file (mm, degrees), with the default cell compiled in.
 
 use super::{Arm, Cell};
-use crate::collide::Shape;
 use crate::geom::{Frame, Vec3, rotation};
 use crate::machine::{Machine, PartShape};
 use crate::{Error, Result};
@@ -136,12 +135,12 @@ impl CellFile {
             .obstacles
             .iter()
             .enumerate()
-            .filter_map(|(i, o)| {
-                Some(super::cell::CellSolid {
-                    id: crate::collide::PartId::Obstacle(i),
-                    name: o.name.clone(),
-                    shape: Shape::from_solid(&o.shape.to_solid())?,
-                })
+            .map(|(i, o)| {
+                super::cell::CellSolid::new(
+                    crate::collide::PartId::Obstacle(i),
+                    o.name.clone(),
+                    o.shape.to_shape(),
+                )
             })
             .collect();
         Cell::new(

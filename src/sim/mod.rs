@@ -14,7 +14,7 @@ pub use contact::first_contact;
 pub use reason::{Infeasible, Phase};
 
 use crate::bend::{BendSet, Winding, arc_piece, twisted_frame};
-use crate::collide::{Obstacle, PartId, Solid};
+use crate::collide::{Part, PartId, Shape};
 use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
 use crate::machine::Tooling;
 use crate::wire::{Segment, WireState, split_segments};
@@ -90,7 +90,7 @@ pub struct Simulator {
     rho: f64,
     half_height: f64,
     /// Body, table, centre roller and die (shrunk), in the bender frame.
-    fixed: Vec<Obstacle>,
+    fixed: Vec<Part>,
     /// Box around every fixed solid but the table, and the punch's whole circle:
     /// wire segments outside it can only meet the table.
     machine_box: (Vec3, Vec3),
@@ -157,25 +157,25 @@ impl Simulator {
         let shrink = tooling.collision_shrink;
         let h = tooling.roller_half_height;
         let c = tooling.centre_distance;
-        let mut fixed: Vec<Obstacle> = machine
+        let mut fixed: Vec<Part> = machine
             .body
             .iter()
             .enumerate()
-            .map(|(i, p)| Obstacle::new(PartId::Body(i), p.name.clone(), p.shape.to_solid()))
+            .map(|(i, p)| Part::new(PartId::Body(i), p.name.clone(), p.shape.to_shape()))
             .collect();
-        fixed.push(Obstacle::new(
+        fixed.push(Part::new(
             PartId::Table,
             "table",
-            Solid::Below {
+            Shape::Below {
                 z: -tooling.plane_height,
             },
         ));
-        fixed.push(Obstacle::new(
+        fixed.push(Part::new(
             PartId::CentreRoller,
             "centre roller",
             roller([0.0, 0.0], tooling.centre_radius - shrink, h),
         ));
-        fixed.push(Obstacle::new(
+        fixed.push(Part::new(
             PartId::DieRoller,
             "die roller",
             roller([c, 0.0], tooling.side_radius - shrink, h),
@@ -183,8 +183,8 @@ impl Simulator {
         let reach = c + tooling.side_radius;
         let machine_box = fixed
             .iter()
-            .filter(|o| !matches!(o.solid, Solid::Below { .. }))
-            .map(Obstacle::bounds)
+            .filter(|o| o.id != PartId::Table)
+            .map(Part::bounds)
             .fold(
                 (Vec3::new(-reach, -reach, -h), Vec3::new(reach, reach, h)),
                 |(lo, hi), (a, b)| (lo.min(a), hi.max(b)),
@@ -199,9 +199,9 @@ impl Simulator {
         }
     }
 
-    fn punch(&self, angle: f64) -> Obstacle {
+    fn punch(&self, angle: f64) -> Part {
         let r = self.tooling.side_radius - self.tooling.collision_shrink;
-        Obstacle::new(
+        Part::new(
             PartId::Punch,
             "punch roller",
             roller(
@@ -417,7 +417,7 @@ impl Simulator {
         &self,
         segs: &[Segment],
         pose: &Frame,
-        punch: &Obstacle,
+        punch: &Part,
         phase: Phase,
     ) -> Result<(), Infeasible> {
         let radius = self.tooling.wire_diameter / 2.0;
@@ -434,7 +434,7 @@ impl Simulator {
             } else {
                 self.fixed
                     .iter()
-                    .filter(|o| matches!(o.solid, Solid::Below { .. }))
+                    .filter(|o| o.id == PartId::Table)
                     .find(|o| o.hits_capsule(a, b, radius))
             };
             if let Some(o) = hit {
@@ -451,7 +451,7 @@ impl Simulator {
     fn check_against<'a>(
         &self,
         segs: &[Segment],
-        obstacles: impl IntoIterator<Item = &'a Obstacle> + Clone,
+        obstacles: impl IntoIterator<Item = &'a Part> + Clone,
         phase: Phase,
     ) -> Result<(), Infeasible> {
         let radius = self.tooling.wire_diameter / 2.0;
@@ -550,7 +550,7 @@ impl Simulator {
         let lo = Vec3::new(-r_max - pad_xy, -r_max - pad_xy, zmin - pad_z);
         let hi = Vec3::new(r_max + pad_xy, r_max + pad_xy, zmax + pad_z);
         let touches = |a: Vec3, b: Vec3| !(a.min(b).cmpgt(hi).any() || a.max(b).cmplt(lo).any());
-        let obstacles: Vec<&Obstacle> = self
+        let obstacles: Vec<&Part> = self
             .fixed
             .iter()
             .filter(|o| o.id != PartId::CentreRoller)
@@ -649,13 +649,8 @@ impl Wrap {
     }
 }
 
-fn roller(centre: [f64; 2], radius: f64, half_height: f64) -> Solid {
-    Solid::Cylinder {
-        centre,
-        radius,
-        z_min: -half_height,
-        z_max: half_height,
-    }
+fn roller(centre: [f64; 2], radius: f64, half_height: f64) -> Shape {
+    crate::collide::vertical_cylinder(centre, radius, -half_height, half_height)
 }
 
 #[cfg(test)]
