@@ -368,7 +368,8 @@ impl Cell {
     }
 
     /// The first contact of the gripper alone, its TCP at `tcp` (world), with the cell
-    /// and the held wire (its gripped stretch excepted): the test before any IK.
+    /// and the held wire (its gripped stretch excepted): the test before any IK. The
+    /// same query as [`Self::collides`], for the gripper's parts only.
     pub fn gripper_contact(
         &self,
         tcp: &Frame,
@@ -376,54 +377,16 @@ impl Cell {
         held: Option<&HeldWire>,
     ) -> Option<Contact> {
         let flange = tcp.then(&HandE::tcp().inverse());
-        let parts: Vec<(&'static str, Bounded)> = gripper
+        let placed: Vec<PlacedPart> = gripper
             .shapes()
             .into_iter()
-            .map(|(name, shape)| (name, Bounded::new(shape.placed(&flange))))
+            .map(|(name, shape)| PlacedPart {
+                name,
+                link: 6,
+                body: Bounded::new(shape.placed(&flange)),
+            })
             .collect();
-        for (name, part) in &parts {
-            if part.lo.z < 0.0 && part.intersects(&self.table.body) {
-                return Some(Contact::Obstacle {
-                    robot: name,
-                    part: PartId::Table,
-                    solid: "table".into(),
-                });
-            }
-            for solid in &self.solids {
-                if part.intersects(&solid.body) {
-                    return Some(Contact::Obstacle {
-                        robot: name,
-                        part: solid.id,
-                        solid: solid.name.clone(),
-                    });
-                }
-            }
-            if let Some(s) = self.lying.as_ref().and_then(|l| l.hit_by(part)) {
-                return Some(lying_contact(name, s));
-            }
-        }
-        let held = held?;
-        let wire_to_world = tcp.then(&held.to_tcp);
-        let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
-        for g in held.segments {
-            if g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad {
-                continue;
-            }
-            let wire = Bounded::new(Shape::Capsule {
-                a: wire_to_world.point(g.a),
-                b: wire_to_world.point(g.b),
-                radius: held.radius,
-            });
-            for (name, part) in &parts {
-                if wire.intersects(part) {
-                    return Some(Contact::Wire {
-                        s: 0.5 * (g.s0 + g.s1),
-                        with: (*name).into(),
-                    });
-                }
-            }
-        }
-        None
+        self.first_contact(&placed, &[], held.map(|h| (h, tcp.then(&h.to_tcp))))
     }
 
     /// The smallest clearance (m) between any robot part and the cell's solids or the
@@ -458,41 +421,57 @@ impl Cell {
         gripper: &HandE,
         held: Option<&HeldWire>,
     ) -> Option<Contact> {
-        let parts = self.robot_parts(gripper);
         let frames = self.frames(q);
-        let placed: Vec<Bounded> = parts
+        let placed: Vec<PlacedPart> = self
+            .robot_parts(gripper)
             .iter()
-            .map(|p| Bounded::new(p.shape.placed(&frames[p.link])))
+            .map(|p| PlacedPart {
+                name: p.name,
+                link: p.link,
+                body: Bounded::new(p.shape.placed(&frames[p.link])),
+            })
             .collect();
-        for &(i, j) in &self.self_pairs {
-            if placed[i].intersects(&placed[j]) {
-                return Some(Contact::SelfCollision(parts[i].name, parts[j].name));
+        let held = held.map(|h| (h, self.tcp(q).then(&h.to_tcp)));
+        self.first_contact(&placed, &self.self_pairs, held)
+    }
+
+    /// The one collision query: robot parts placed in the world, the pairs of them
+    /// tested against each other, and the held wire (with its map to the world) against
+    /// the parts and, when it asks, the cell. The first contact found, or `None`.
+    fn first_contact(
+        &self,
+        placed: &[PlacedPart],
+        pairs: &[(usize, usize)],
+        held: Option<(&HeldWire, Frame)>,
+    ) -> Option<Contact> {
+        for &(i, j) in pairs {
+            if placed[i].body.intersects(&placed[j].body) {
+                return Some(Contact::SelfCollision(placed[i].name, placed[j].name));
             }
         }
-        for (k, part) in placed.iter().enumerate() {
+        for part in placed {
             // The base stands on the table.
-            if parts[k].link > 0 && part.lo.z < 0.0 && part.intersects(&self.table.body) {
+            if part.link > 0 && part.body.lo.z < 0.0 && part.body.intersects(&self.table.body) {
                 return Some(Contact::Obstacle {
-                    robot: parts[k].name,
+                    robot: part.name,
                     part: PartId::Table,
                     solid: "table".into(),
                 });
             }
             for solid in &self.solids {
-                if part.intersects(&solid.body) {
+                if part.body.intersects(&solid.body) {
                     return Some(Contact::Obstacle {
-                        robot: parts[k].name,
+                        robot: part.name,
                         part: solid.id,
                         solid: solid.name.clone(),
                     });
                 }
             }
-            if let Some(s) = self.lying.as_ref().and_then(|l| l.hit_by(part)) {
-                return Some(lying_contact(parts[k].name, s));
+            if let Some(s) = self.lying.as_ref().and_then(|l| l.hit_by(&part.body)) {
+                return Some(lying_contact(part.name, s));
             }
         }
-        let held = held?;
-        let wire_to_world = self.tcp(q).then(&held.to_tcp);
+        let (held, wire_to_world) = held?;
         let wire: Vec<Bounded> = held
             .segments
             .iter()
@@ -512,9 +491,8 @@ impl Cell {
         let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
         let mut others: Vec<(&Bounded, &str, bool, bool)> = placed
             .iter()
-            .zip(&parts)
-            .filter(|(b, _)| b.boxes_meet(lo, hi))
-            .map(|(b, p)| (b, p.name, p.link == 6, false))
+            .filter(|p| p.body.boxes_meet(lo, hi))
+            .map(|p| (&p.body, p.name, p.link == 6, false))
             .collect();
         if held.against_cell {
             others.extend(
@@ -553,6 +531,13 @@ impl Cell {
         }
         None
     }
+}
+
+/// A robot part placed in the world for one query (link 6 = on the flange).
+struct PlacedPart {
+    name: &'static str,
+    link: usize,
+    body: Bounded,
 }
 
 #[cfg(test)]
