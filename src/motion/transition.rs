@@ -426,38 +426,22 @@ pub fn regrasp(
         phase: Phase::Regrasp,
         why,
     };
-    let away = linear_move(
-        &cell.arm,
-        start,
-        &flange(old_tcp),
-        &flange(&backed(old_tcp)),
-        1e-3,
-        0.7,
-        0.1,
-        free,
-    )
-    .map_err(|f| {
-        failure(Problem::Straight {
-            doing: "letting go",
-            failure: f,
-        })
-    })?;
-    let mut come_in = linear_move(
-        &cell.arm,
-        goal,
-        &flange(new_tcp),
-        &flange(&backed(new_tcp)),
-        1e-3,
-        0.7,
-        0.1,
-        free,
-    )
-    .map_err(|f| {
-        failure(Problem::Straight {
-            doing: "taking the new grasp",
-            failure: f,
-        })
-    })?;
+    // Straight out of (or, reversed, into) a grasp along its approach axis.
+    let back_off = |q: &Joints, tcp: &Frame, doing: &'static str| {
+        linear_move(
+            &cell.arm,
+            q,
+            &flange(tcp),
+            &flange(&backed(tcp)),
+            1e-3,
+            0.7,
+            0.1,
+            free,
+        )
+        .map_err(|f| failure(Problem::Straight { doing, failure: f }))
+    };
+    let away = back_off(start, old_tcp, "letting go")?;
+    let mut come_in = back_off(goal, new_tcp, "taking the new grasp")?;
     come_in.reverse();
     let valid = |q: &Joints| cell.collides(q, open, None).is_none();
     let top = *away.last().expect("a move has samples");
