@@ -23,6 +23,10 @@ use std::process::ExitCode;
     about = "Plans how a robot arm and a rotary bending machine bend wire into a 3D curve"
 )]
 struct Cli {
+    /// Print the planner's diagnostics (a span per motion leg: placement, grasp, time,
+    /// result) on stderr; the same as RUST_LOG=wirebend=debug.
+    #[arg(long, global = true)]
+    trace: bool,
     #[command(subcommand)]
     command: Command,
 }
@@ -54,19 +58,23 @@ enum Command {
     Simulate(simulate::Args),
 }
 
-/// Diagnostics: `RUST_LOG=wirebend=debug` prints the planner's spans (legs planned,
-/// their time and result) on stderr; nothing by default.
-fn init_tracing() {
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("off"));
+/// Diagnostics: `--trace` or `RUST_LOG=wirebend=debug` prints the planner's spans (legs
+/// planned, their time and result) on stderr; nothing by default.
+fn init_tracing(trace: bool) {
+    let filter = if trace {
+        tracing_subscriber::EnvFilter::new("wirebend=debug")
+    } else {
+        tracing_subscriber::EnvFilter::try_from_default_env()
+            .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("off"))
+    };
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .try_init();
 }
 
 pub fn run() -> ExitCode {
-    init_tracing();
     // Usage errors exit 1 like every other error: 2 is reserved for "no plan exists".
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
@@ -76,6 +84,7 @@ pub fn run() -> ExitCode {
             return ExitCode::from(code);
         }
     };
+    init_tracing(cli.trace);
     let result = match cli.command {
         Command::Bendset(args) => bendset::run(args),
         Command::Machine(args) => machine::run(args),

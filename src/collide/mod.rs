@@ -50,8 +50,9 @@ impl Part {
 
     /// Whether the capsule `a–b` of radius `r` overlaps the part.
     pub fn hits_capsule(&self, a: Vec3, b: Vec3, r: f64) -> bool {
-        self.body
-            .intersects(&Bounded::new(Shape::Capsule { a, b, radius: r }))
+        let pad = Vec3::splat(r);
+        self.body.boxes_meet(a.min(b) - pad, a.max(b) + pad)
+            && self.body.shape.hit_by_capsule(a, b, r)
     }
 }
 

@@ -106,24 +106,40 @@ impl Shape {
         self.bounds().0.z
     }
 
-    fn parry(&self) -> (DPose3, Box<dyn parry3d_f64::shape::Shape>) {
+    /// Calls `f` with the shape as parry sees it, built on the stack: the hot paths
+    /// (the simulator tests thousands of capsules per bend) must not allocate.
+    fn with_parry<R>(&self, f: impl FnOnce(&DPose3, &dyn parry3d_f64::shape::Shape) -> R) -> R {
         match *self {
-            Shape::Capsule { a, b, radius } => {
-                (DPose3::IDENTITY, Box::new(Capsule::new(a, b, radius)))
-            }
-            Shape::Box { pose, half } => (to_pose(&pose), Box::new(Cuboid::new(half))),
+            Shape::Capsule { a, b, radius } => f(&DPose3::IDENTITY, &Capsule::new(a, b, radius)),
+            Shape::Box { pose, half } => f(&to_pose(&pose), &Cuboid::new(half)),
             Shape::Cylinder {
                 pose,
                 radius,
                 half_height,
-            } => (
-                to_pose(&Frame::new(pose.rot * y_to_z(), pose.pos)),
-                Box::new(Cylinder::new(half_height, radius)),
+            } => f(
+                &to_pose(&Frame::new(pose.rot * y_to_z(), pose.pos)),
+                &Cylinder::new(half_height, radius),
             ),
-            Shape::Below { z } => (
-                to_pose(&Frame::from_translation(Vec3::new(0.0, 0.0, z - FAR))),
-                Box::new(Cuboid::new(Vec3::splat(FAR))),
+            Shape::Below { z } => f(
+                &to_pose(&Frame::from_translation(Vec3::new(0.0, 0.0, z - FAR))),
+                &Cuboid::new(Vec3::splat(FAR)),
             ),
+        }
+    }
+
+    /// Whether the capsule `a–b` of radius `r` overlaps this shape, bounds not
+    /// consulted: the simulator's hot path, so no enclosing-capsule pre-test and nothing
+    /// built but the capsule.
+    pub fn hit_by_capsule(&self, a: Vec3, b: Vec3, r: f64) -> bool {
+        let capsule = Shape::Capsule { a, b, radius: r };
+        match *self {
+            Shape::Below { z } => a.z.min(b.z) - r < z,
+            Shape::Capsule { a: c, b: d, radius } => {
+                segment_segment_distance2(a, b, c, d) < (r + radius).powi(2)
+            }
+            Shape::Cylinder { .. } => capsule_in_vertical_cylinder(&capsule, self)
+                .unwrap_or_else(|| parry_hit(&capsule, self)),
+            Shape::Box { .. } => parry_hit(&capsule, self),
         }
     }
 
@@ -204,11 +220,7 @@ impl Shape {
         {
             return segment_segment_distance2(*a, *b, *c, *d) < (r1 + r2).powi(2);
         }
-        let (p1, s1) = self.parry();
-        let (p2, s2) = other.parry();
-        intersection_test(&p1, s1.as_ref(), &p2, s2.as_ref())
-            .map(|i| i.intersecting)
-            .unwrap_or(true)
+        parry_hit(self, other)
     }
 
     /// Separation of the two shapes (m), 0 when they touch or overlap. For reports; the
@@ -231,12 +243,25 @@ impl Shape {
         {
             return (segment_segment_distance2(*a, *b, *c, *d).sqrt() - r1 - r2).max(0.0);
         }
-        let (p1, s1) = self.parry();
-        let (p2, s2) = other.parry();
-        parry3d_f64::query::distance(&p1, s1.as_ref(), &p2, s2.as_ref())
-            .map(|d| d.distance)
-            .unwrap_or(0.0)
+        self.with_parry(|p1, s1| {
+            other.with_parry(|p2, s2| {
+                parry3d_f64::query::distance(p1, s1, p2, s2)
+                    .map(|d| d.distance)
+                    .unwrap_or(0.0)
+            })
+        })
     }
+}
+
+/// parry's boolean test of two shapes, built on the stack.
+fn parry_hit(x: &Shape, y: &Shape) -> bool {
+    x.with_parry(|p1, s1| {
+        y.with_parry(|p2, s2| {
+            intersection_test(p1, s1, p2, s2)
+                .map(|i| i.intersecting)
+                .unwrap_or(true)
+        })
+    })
 }
 
 /// The plan-view test of a capsule and a vertical cylinder, when the capsule lies
