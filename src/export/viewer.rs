@@ -229,8 +229,10 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
     let mut keyframes = Vec::new();
     let mut steps = Vec::new();
     let mut t0 = 0.0;
-    let robot_at = |q: &Joints| {
-        let parts = cell.placed_robot(q, &gripper);
+    // The fingers are drawn open while the robot regrasps, closed on the wire otherwise.
+    let open = HandE::open_around(set.wire_diameter);
+    let robot_at = |q: &Joints, hand: &HandE| {
+        let parts = cell.placed_robot(q, hand);
         let mut capsules = Vec::new();
         let mut grip = Vec::new();
         for (name, s) in parts {
@@ -268,7 +270,8 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
                 let at = d * i as f64 / count as f64;
                 let q = lerp_q(&m.t, &m.q, at);
                 let punch = if at >= ready_time { next_park } else { park };
-                let (capsules, gripper) = robot_at(&q);
+                let hand = if lying.is_some() { &open } else { &gripper };
+                let (capsules, gripper) = robot_at(&q, hand);
                 keyframes.push(Keyframe {
                     t: t0 + at,
                     capsules,
@@ -322,7 +325,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
                 ),
             ],
         });
-        let (capsules, gripper) = last_q.map(|q| robot_at(&q)).unwrap_or_default();
+        let (capsules, gripper) = last_q.map(|q| robot_at(&q, &gripper)).unwrap_or_default();
         let stages = &stage_index[k];
         let mut frame = |t: f64, punch: f64, wire: usize| {
             keyframes.push(Keyframe {
