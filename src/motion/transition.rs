@@ -107,6 +107,11 @@ impl Hold<'_> {
         self.held(false, None)
     }
 
+    /// The held wire out of the machine: tested against the whole cell.
+    pub fn held_free(&self) -> HeldWire<'_> {
+        self.held(true, None)
+    }
+
     fn held(&self, against_cell: bool, pass_line: Option<(Vec3, Vec3)>) -> HeldWire<'_> {
         HeldWire {
             segments: self.segments,

@@ -508,6 +508,31 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             against_cell: true,
             pass_line,
         };
+        // The robot program waits where the punch is told to turn until it is there
+        // (`READY` answers when done), so in a pick-and-place that pose must be clear of
+        // the punch anywhere on its way between the two park angles.
+        if motion.kind == LegKind::PickAndPlace
+            && let (Some(at), Some(next)) = (motion.punch_ready_at, into)
+            && let Some(q) = motion.q.get(at)
+            && done > 0
+        {
+            let (from, to) = (
+                plan.sequence[done - 1].punch_park,
+                plan.sequence[next].punch_park,
+            );
+            let steps = ((to - from).abs() / 2f64.to_radians()).ceil().max(1.0) as usize;
+            let sweep: Vec<f64> = (0..=steps)
+                .map(|k| from + (to - from) * k as f64 / steps as f64)
+                .collect();
+            if let Some(c) = cell
+                .with_punches_at(&sweep)
+                .collides(q, gripper, Some(&held))
+            {
+                r.violations.push(format!(
+                    "{label}: while the punch turns to the next start (waypoint {at}), {c}"
+                ));
+            }
+        }
         dense.push(Dense {
             label,
             motion,
