@@ -1119,3 +1119,43 @@ impl Checker for PlanChecker<'_> {
         matches!(reason, Blocked::Bend(_))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::bend::{Bend, test_params};
+
+    #[test]
+    fn grasps_lie_on_straights_on_the_held_side() {
+        // Bends at 150 mm and 250 mm of a 400 mm wire, 90° each (arcs of 17 mm).
+        let set = BendSet::new(
+            &test_params(),
+            0.4,
+            vec![
+                Bend::planar(0.15, std::f64::consts::FRAC_PI_2, 0.0),
+                Bend::planar(0.25, std::f64::consts::FRAC_PI_2, 0.0),
+            ],
+        );
+        let half = crate::robot::PAD / 2.0 + PAD_MARGIN;
+        // Nothing made yet: anywhere on the held side of the bend being made.
+        assert!(on_held_straight(&set, &[], 1, 0.2));
+        assert!(on_held_straight(&set, &[], 1, 0.25 - half));
+        assert!(!on_held_straight(&set, &[], 1, 0.25 - half + 1e-4));
+        assert!(
+            !on_held_straight(&set, &[], 0, 0.2),
+            "beyond the bend being made"
+        );
+        assert!(
+            !on_held_straight(&set, &[], 1, half - 1e-4),
+            "off the wire's end"
+        );
+        // With bend 2 made, bend 1's held side is straight everywhere before it…
+        assert!(on_held_straight(&set, &[1], 0, 0.1));
+        // …and with bend 1 made, grasps for bend 2 keep clear of bend 1's arc.
+        let arc_end = set.arc_end(0);
+        assert!(!on_held_straight(&set, &[0], 1, 0.15 + 0.005));
+        assert!(!on_held_straight(&set, &[0], 1, arc_end + half - 1e-4));
+        assert!(on_held_straight(&set, &[0], 1, arc_end + half + 1e-4));
+        assert!(on_held_straight(&set, &[0], 1, 0.15 - half));
+    }
+}
