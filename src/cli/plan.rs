@@ -284,11 +284,15 @@ fn print_summary(plan: &Plan, dir: &Path) {
                 );
             }
             let count = |k: LegKind| plan.motions.iter().filter(|m| m.kind == k).count();
+            let n = |k: LegKind, one: &str, many: &str| {
+                let c = count(k);
+                format!("{c} {}", if c == 1 { one } else { many })
+            };
             println!(
-                "motions: {} pulls, {} pick-and-places, {} regrasps (+ approach and retreat)",
-                count(LegKind::Pull),
-                count(LegKind::PickAndPlace),
-                count(LegKind::Regrasp)
+                "motions: {}, {}, {} (+ approach and retreat)",
+                n(LegKind::Pull, "pull", "pulls"),
+                n(LegKind::PickAndPlace, "pick-and-place", "pick-and-places"),
+                n(LegKind::Regrasp, "regrasp", "regrasps")
             );
             println!("estimated cycle time: {:.1} s", plan.stats.cycle_time);
             println!(
