@@ -14,7 +14,7 @@ pub fn machine_program(plan: &Plan) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "# wirebend machine program, format 1 ({})",
+        "# wirebend machine program, format 2 ({})",
         plan.generator
     );
     let _ = writeln!(out, "# source: {}", plan.input.source);
