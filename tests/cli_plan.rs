@@ -194,6 +194,24 @@ fn an_impossible_shape_exits_2_with_reasons_per_bend() {
 type Edit = fn(&mut serde_json::Value);
 
 #[test]
+fn a_straight_curve_is_an_error_not_a_panic() {
+    let line = temp_file("line.csv", "0,0,0\n100,0,0\n");
+    let o = wirebend(&[
+        "plan",
+        line.to_str().unwrap(),
+        "-o",
+        out_dir("line").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}{}", stdout(&o), stderr(&o));
+    assert!(
+        stderr(&o).contains("nothing for the machine to do"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains("panicked"));
+}
+
+#[test]
 fn corrupted_plans_are_reported_not_panicked_on() {
     let dir = out_dir("corrupt");
     let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);

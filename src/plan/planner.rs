@@ -253,6 +253,11 @@ pub fn plan_bend_set(
     progress: &dyn Fn(&str),
 ) -> crate::Result<Plan> {
     tooling.accepts(set)?;
+    if set.bends.is_empty() {
+        return Err(crate::Error::Invalid(
+            "the wire has no bends: the curve is straight within the tolerance, so there is nothing for the machine to do".into(),
+        ));
+    }
     let set = set.clone();
     let d = set.wire_diameter;
     let machine = &tooling.machine;
