@@ -63,9 +63,9 @@ fn straight_flange_contacts_match_the_closed_form() {
         }],
         0.25,
     );
-    let m = Machine::default();
-    let home = m.punch_home_angle(1.6e-3);
-    let sim = Simulator::new(Tooling::new(m, 1.6e-3).unwrap());
+    let tooling = Tooling::new(Machine::default(), 1.6e-3).unwrap();
+    let home = tooling.straight_plate_angle;
+    let sim = Simulator::new(tooling);
     let o = sim
         .apply(
             &WireState::straight(&set),

@@ -47,14 +47,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
         m.steps_per_radian() * std::f64::consts::PI / 180.0
     );
     println!("for a {:.2} mm wire:", args.wire_diameter);
+    let t = wirebend::machine::Tooling::new(m.clone(), d)?;
     println!(
         "  bend radius R = r_c + d/2 = {:.3} mm",
-        m.bend_radius(d) * 1e3
+        t.bend_radius * 1e3
     );
-    println!("  minimum flange = {:.3} mm", m.min_flange(d) * 1e3);
+    println!("  minimum flange = {:.3} mm", t.min_flange * 1e3);
     println!(
         "  plate angle of a straight wire (punch home offset) = {:.3}°",
-        m.punch_home_angle(d).to_degrees()
+        t.straight_plate_angle.to_degrees()
     );
     println!(
         "body parts: {}",

@@ -33,11 +33,6 @@ impl Part {
         &self.body.shape
     }
 
-    /// The part moved by `f` (translation only for the table's half-space).
-    pub fn placed(&self, f: &Frame) -> Part {
-        Part::new(self.id, self.name.clone(), self.body.shape.placed(f))
-    }
-
     /// Corners of the part's axis-aligned bounding box.
     pub fn bounds(&self) -> (Vec3, Vec3) {
         (self.body.lo, self.body.hi)

@@ -5,8 +5,7 @@ use crate::plan::document::Plan;
 use std::fmt::Write;
 
 fn steps(plan: &Plan, angle: f64) -> i64 {
-    let zero = plan.machine.punch.zero_deg.to_radians();
-    ((angle - zero) * plan.machine.steps_per_radian()).round() as i64
+    plan.machine.motor_steps(angle)
 }
 
 pub fn machine_program(plan: &Plan) -> String {

@@ -325,26 +325,6 @@ impl Machine {
     pub fn collision_shrink(&self) -> f64 {
         self.rollers.collision_shrink_mm * 1e-3
     }
-    pub fn bend_radius(&self, wire_diameter: f64) -> f64 {
-        super::bend_radius(self.centre_radius(), wire_diameter)
-    }
-    pub fn min_flange(&self, wire_diameter: f64) -> f64 {
-        super::min_flange(
-            self.centre_radius(),
-            self.side_radius(),
-            self.centre_distance(),
-            wire_diameter,
-        )
-    }
-    /// Plate angle of a straight wire (and the punch's first-contact offset from it).
-    pub fn punch_home_angle(&self, wire_diameter: f64) -> f64 {
-        super::punch_home_angle(
-            self.centre_radius(),
-            self.side_radius(),
-            self.centre_distance(),
-            wire_diameter,
-        )
-    }
     /// Smallest angle between the punch and the die: their rollers touch there.
     pub fn die_clearance_angle(&self) -> f64 {
         2.0 * (self.rollers.side_radius_mm / self.rollers.centre_distance_mm)
@@ -358,6 +338,11 @@ impl Machine {
             * self.drive.gear_ratio
             / (2.0 * PI)
     }
+    /// Motor position (microsteps from the calibrated zero) of a punch angle (rad).
+    pub fn motor_steps(&self, punch_angle: f64) -> i64 {
+        ((punch_angle - self.punch.zero_deg.to_radians()) * self.steps_per_radian()).round() as i64
+    }
+
     pub fn punch_limits(&self) -> (f64, f64) {
         (
             self.punch.min_deg.to_radians(),
@@ -376,8 +361,6 @@ mod tests {
         let text = m.to_toml();
         let back = Machine::from_toml(&text, "m.toml").unwrap();
         assert_eq!(back, m);
-        assert!((m.bend_radius(1.6e-3) - 10.8e-3).abs() < 1e-15);
-        assert!((m.min_flange(1.6e-3) * 1e3 - 14.988).abs() < 1e-3);
         // 200 steps × 16 microsteps × 80 per punch turn.
         assert!((m.steps_per_radian() * 2.0 * PI - 256_000.0).abs() < 1e-6);
     }

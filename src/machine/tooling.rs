@@ -39,8 +39,6 @@ pub struct Tooling {
     pub park_clearance: f64,
     /// Punch angular speed while bending (rad/s).
     pub punch_speed: f64,
-    /// Motor microsteps per radian of punch rotation.
-    pub steps_per_radian: f64,
 }
 
 impl Default for Tooling {
@@ -93,7 +91,6 @@ impl Tooling {
             punch_max: machine.punch.max_deg.to_radians(),
             park_clearance: machine.punch.clearance_deg.to_radians(),
             punch_speed: machine.drive.punch_speed_deg_per_s.to_radians(),
-            steps_per_radian: machine.steps_per_radian(),
             machine,
         })
     }
@@ -139,17 +136,12 @@ impl Tooling {
 
     /// Motor position (microsteps from the calibrated zero) of a punch angle (rad).
     pub fn motor_steps(&self, punch_angle: f64) -> i64 {
-        ((punch_angle - self.punch_zero) * self.steps_per_radian).round() as i64
+        self.machine.motor_steps(punch_angle)
     }
 
     /// Seconds the punch needs to turn through `angle` (rad).
     pub fn punch_time(&self, angle: f64) -> f64 {
         angle.abs() / self.punch_speed
-    }
-
-    /// Smallest angle between the punch and the die: their rollers touch there (rad).
-    pub fn die_clearance_angle(&self) -> f64 {
-        2.0 * (self.side_radius / self.centre_distance).min(1.0).asin()
     }
 
     /// Whether a punch angle (rad, in [0, 2π)) lies within the punch's travel.

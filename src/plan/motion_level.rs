@@ -99,11 +99,6 @@ impl PlanState {
     pub fn wire(&self) -> Option<&WireState> {
         self.steps.last().map(|p| p.after.as_ref())
     }
-
-    /// Number of regrasps so far.
-    pub fn regrasps(&self) -> usize {
-        self.segments.len() - 1
-    }
 }
 
 #[derive(Clone, Debug)]
@@ -239,11 +234,6 @@ impl LegCache {
             poses: Memo::new(limit),
             candidates: Memo::new(limit),
         }
-    }
-
-    /// Legs planned (or failed) so far.
-    pub fn legs(&self) -> usize {
-        self.legs.len()
     }
 }
 
