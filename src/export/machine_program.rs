@@ -39,13 +39,14 @@ pub fn machine_program(plan: &Plan) -> String {
     for (k, s) in plan.sequence.iter().enumerate() {
         let b = &plan.bend_set.bends[s.bend];
         let hold = plan.grasps.iter().any(|g| g.from_step == k + 1);
-        let _ = writeln!(
-            out,
-            "READY {} angle={:.3} steps={}",
+        // READY and RELEASE both send the punch to this step's park angle.
+        let to_park = format!(
+            "{} angle={:.3} steps={}",
             k + 1,
             s.punch_park.to_degrees(),
             steps(plan, s.punch_park)
         );
+        let _ = writeln!(out, "READY {to_park}");
         let _ = writeln!(
             out,
             "STEP {} bend={} direction={} bend_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}{}",
@@ -67,13 +68,7 @@ pub fn machine_program(plan: &Plan) -> String {
             if hold { " hold=1" } else { "" }
         );
         if hold {
-            let _ = writeln!(
-                out,
-                "RELEASE {} angle={:.3} steps={}",
-                k + 1,
-                s.punch_park.to_degrees(),
-                steps(plan, s.punch_park)
-            );
+            let _ = writeln!(out, "RELEASE {to_park}");
         }
     }
     let _ = writeln!(out, "RETURN angle={:.3} steps=0", m.punch.zero_deg);

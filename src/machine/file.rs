@@ -202,10 +202,7 @@ impl Machine {
         let Some(path) = path else {
             return Ok(Machine::default());
         };
-        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-            path: path.display().to_string(),
-            cause,
-        })?;
+        let text = crate::error::read_text(path)?;
         Machine::from_toml(&text, &path.display().to_string())
     }
 

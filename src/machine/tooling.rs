@@ -144,6 +144,13 @@ impl Tooling {
         angle.abs() / self.punch_speed
     }
 
+    /// Machine time of one bend: from where the punch waits (`park`) to its first
+    /// contact, through the bend, and back (rad in, s out). It cannot pass the die, so
+    /// each leg is the plain difference of the angles.
+    pub fn bend_time(&self, park: f64, start: f64, end: f64) -> f64 {
+        self.punch_time((park - start).abs() + (start - end).abs() + (end - park).abs())
+    }
+
     /// Whether a punch angle (rad, in [0, 2π)) lies within the punch's travel.
     pub fn punch_reaches(&self, angle: f64) -> bool {
         (self.punch_min - 1e-9..=self.punch_max + 1e-9).contains(&angle)

@@ -512,16 +512,12 @@ impl<'a> PlanChecker<'a> {
                 // The robot waits at the lift's top while the punch turns to the next
                 // start: that pose must be clear of the punch all the way.
                 let ready = placed.machine.park_angle(self.config.park_clearance);
-                let steps = ((ready - parked).abs() / 2f64.to_radians()).ceil().max(1.0) as usize;
-                let sweep: Vec<f64> = (0..=steps)
-                    .map(|k| parked + (ready - parked) * k as f64 / steps as f64)
-                    .collect();
                 let lifted = hold_prev.held_free();
-                if let Some(c) =
-                    self.cell
-                        .with_punches_at(&sweep)
-                        .collides(&top, self.gripper, Some(&lifted))
-                {
+                if let Some(c) = self.cell.with_punch_sweep(parked, ready).collides(
+                    &top,
+                    self.gripper,
+                    Some(&lifted),
+                ) {
                     return Err(LegFailure::Motion(failure.unwrap_or(TransitionFailure {
                         grasp: track.grasp,
                         phase: Phase::Lift,

@@ -475,11 +475,6 @@ fn thin(points: &[Vec3], max: usize) -> Vec<Vec3> {
     out
 }
 
-/// Punch travel (rad) between two angles in [0, 2π): it cannot pass the die at 0.
-fn punch_travel(a: f64, b: f64) -> f64 {
-    (a - b).abs()
-}
-
 #[allow(clippy::too_many_arguments)]
 fn assemble(
     checker: &PlanChecker,
@@ -496,10 +491,6 @@ fn assemble(
     let mut sequence = Vec::new();
     for p in &state.steps {
         let park = p.machine.park_angle(clearance);
-        // The punch reaches `park` (where this bend starts from) while the robot moves.
-        let travel = punch_travel(park, p.machine.punch_start)
-            + punch_travel(p.machine.punch_start, p.machine.punch_end)
-            + punch_travel(p.machine.punch_end, park);
         sequence.push(PlanStep {
             bend: p.bend,
             choice: if set.bends[p.bend].lift != 0.0 {
@@ -517,7 +508,8 @@ fn assemble(
             punch_park: park,
             motor_start_steps: p.machine.motor_start_steps,
             motor_end_steps: p.machine.motor_end_steps,
-            duration: tooling.punch_time(travel),
+            // The punch reaches `park` (where this bend starts from) while the robot moves.
+            duration: tooling.bend_time(park, p.machine.punch_start, p.machine.punch_end),
         });
     }
     let limits = &checker.cell.arm.limits;

@@ -162,10 +162,9 @@ pub fn verify(plan: &Plan) -> Report {
                         ));
                     }
                 }
-                let travel = (park - o.machine.punch_start).abs()
-                    + (o.machine.punch_start - o.machine.punch_end).abs()
-                    + (o.machine.punch_end - park).abs();
-                let duration = sim.tooling.punch_time(travel);
+                let duration =
+                    sim.tooling
+                        .bend_time(park, o.machine.punch_start, o.machine.punch_end);
                 if !(step.duration - duration).abs().le(&1e-9) {
                     v.push(format!(
                         "{label}: machine time {:.4} s recorded, {duration:.4} s derived",
@@ -520,12 +519,8 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 plan.sequence[done - 1].punch_park,
                 plan.sequence[next].punch_park,
             );
-            let steps = ((to - from).abs() / 2f64.to_radians()).ceil().max(1.0) as usize;
-            let sweep: Vec<f64> = (0..=steps)
-                .map(|k| from + (to - from) * k as f64 / steps as f64)
-                .collect();
             if let Some(c) = cell
-                .with_punches_at(&sweep)
+                .with_punch_sweep(from, to)
                 .collides(q, gripper, Some(&held))
             {
                 r.violations.push(format!(

@@ -238,6 +238,17 @@ impl Cell {
         cell
     }
 
+    /// The cell with the punch at every 2° of its way from `from` to `to` (rad): where it
+    /// may be while it turns (it cannot pass the die, so it turns through the angles
+    /// between).
+    pub fn with_punch_sweep(&self, from: f64, to: f64) -> Cell {
+        let steps = ((to - from).abs() / 2f64.to_radians()).ceil().max(1.0) as usize;
+        let angles: Vec<f64> = (0..=steps)
+            .map(|k| from + (to - from) * k as f64 / steps as f64)
+            .collect();
+        self.with_punches_at(&angles)
+    }
+
     /// The cell with the wire lying still in the world (its segments placed by
     /// `placement`, wire → world): an obstacle for a robot that is not holding it, as
     /// while the gripper lets go of the wire and takes it elsewhere (a regrasp).

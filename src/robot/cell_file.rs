@@ -72,10 +72,7 @@ impl CellFile {
         let Some(path) = path else {
             return Ok(CellFile::default());
         };
-        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-            path: path.display().to_string(),
-            cause,
-        })?;
+        let text = crate::error::read_text(path)?;
         CellFile::from_toml(&text, &path.display().to_string())
     }
 

@@ -39,10 +39,7 @@ impl Curve {
 /// `units` overrides the default (mm) for text files; JSON files carry their own.
 pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     let source = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
-        path: source.clone(),
-        cause: e,
-    })?;
+    let text = crate::error::read_text(path)?;
     let is_json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
