@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 use wirebend::export::{ScriptHooks, bends_csv, machine_program, plan_json, urscript, viewer_html};
 use wirebend::plan::document::{Plan, Status};
 use wirebend::plan::motion_level::LegKind;
-use wirebend::plan::planner::{HoldChoice, Settings, defaults, plan};
+use wirebend::plan::planner::{HoldChoice, Setting, Settings, defaults, plan};
 use wirebend::robot::CellFile;
 use wirebend::search::{Progress, ProgressHook};
 
@@ -193,16 +193,16 @@ pub fn settings(
         regrasp: !o.no_regrasp,
         progress: None,
     };
-    settings.validate().map_err(|e| {
-        let flag = match e.to_string() {
-            m if m.contains("tolerance") => "--tolerance",
-            m if m.contains("grip allowance") => "--grip-allowance",
-            m if m.contains("grasp spacing") => "--grasp-spacing",
-            m if m.contains("approach step") => "--roll-step",
-            m if m.contains("largest lift") => "--max-lift",
-            _ => "--time-limit",
+    settings.validate().map_err(|(setting, why)| {
+        let flag = match setting {
+            Setting::Tolerance => "--tolerance",
+            Setting::GripAllowance => "--grip-allowance",
+            Setting::GraspSpacing => "--grasp-spacing",
+            Setting::RollStep => "--roll-step",
+            Setting::MaxLift => "--max-lift",
+            Setting::TimeLimit => "--time-limit",
         };
-        anyhow::anyhow!("{flag}: {e}")
+        anyhow::anyhow!("{flag}: {why}")
     })?;
     Ok(settings)
 }

@@ -86,34 +86,59 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// Checks every number; errors name the setting in words, not a flag.
-    pub fn validate(&self) -> crate::Result<()> {
-        let bad = |m: &str| Err(crate::Error::Invalid(m.into()));
-        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
-            return bad("the tolerance must be a positive length");
+    /// Checks every number: the first bad setting and what it must be.
+    pub fn validate(&self) -> std::result::Result<(), (Setting, &'static str)> {
+        let checks = [
+            (
+                Setting::Tolerance,
+                self.tolerance.is_finite() && self.tolerance > 0.0,
+                "the tolerance must be a positive length",
+            ),
+            (
+                Setting::GripAllowance,
+                self.grip_allowance.is_finite() && self.grip_allowance >= 0.0,
+                "the grip allowance must be zero or a positive length",
+            ),
+            (
+                Setting::GraspSpacing,
+                self.grasp_spacing.is_finite() && self.grasp_spacing >= 1e-3,
+                "the grasp spacing must be at least 1 mm",
+            ),
+            (
+                Setting::RollStep,
+                self.roll_step.is_finite()
+                    && self.roll_step >= 1f64.to_radians()
+                    && self.roll_step <= 2.0 * PI,
+                "the grasp approach step must be between 1° and 360°",
+            ),
+            (
+                Setting::MaxLift,
+                self.max_lift
+                    .is_none_or(|l| l.is_finite() && l > 0.0 && l < PI / 2.0),
+                "the largest lift must be between 0° and 90°",
+            ),
+            (
+                Setting::TimeLimit,
+                !self.time_limit.is_zero(),
+                "the time limit must be positive",
+            ),
+        ];
+        match checks.into_iter().find(|(_, ok, _)| !ok) {
+            Some((setting, _, why)) => Err((setting, why)),
+            None => Ok(()),
         }
-        if !(self.grip_allowance.is_finite() && self.grip_allowance >= 0.0) {
-            return bad("the grip allowance must be zero or a positive length");
-        }
-        if !(self.grasp_spacing.is_finite() && self.grasp_spacing >= 1e-3) {
-            return bad("the grasp spacing must be at least 1 mm");
-        }
-        if !(self.roll_step.is_finite()
-            && self.roll_step >= 1f64.to_radians()
-            && self.roll_step <= 2.0 * PI)
-        {
-            return bad("the grasp approach step must be between 1° and 360°");
-        }
-        if let Some(l) = self.max_lift
-            && !(l.is_finite() && l > 0.0 && l < PI / 2.0)
-        {
-            return bad("the largest lift must be between 0° and 90°");
-        }
-        if self.time_limit.is_zero() {
-            return bad("the time limit must be positive");
-        }
-        Ok(())
     }
+}
+
+/// A setting `Settings::validate` can refuse (the command line maps it to its flag).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Setting {
+    Tolerance,
+    GripAllowance,
+    GraspSpacing,
+    RollStep,
+    MaxLift,
+    TimeLimit,
 }
 
 /// At most this many input points are kept in the plan for display.
@@ -624,5 +649,59 @@ fn assemble(
             cycle_time: cycle,
             phase_seconds: BTreeMap::new(),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validation_names_the_setting() {
+        assert_eq!(Settings::default().validate(), Ok(()));
+        let bad = |s: Settings| s.validate().unwrap_err().0;
+        let d = Settings::default;
+        assert_eq!(
+            bad(Settings {
+                tolerance: 0.0,
+                ..d()
+            }),
+            Setting::Tolerance
+        );
+        assert_eq!(
+            bad(Settings {
+                grip_allowance: -1.0,
+                ..d()
+            }),
+            Setting::GripAllowance
+        );
+        assert_eq!(
+            bad(Settings {
+                grasp_spacing: 1e-4,
+                ..d()
+            }),
+            Setting::GraspSpacing
+        );
+        assert_eq!(
+            bad(Settings {
+                roll_step: 0.001,
+                ..d()
+            }),
+            Setting::RollStep
+        );
+        assert_eq!(
+            bad(Settings {
+                max_lift: Some(2.0),
+                ..d()
+            }),
+            Setting::MaxLift
+        );
+        assert_eq!(
+            bad(Settings {
+                time_limit: Duration::ZERO,
+                ..d()
+            }),
+            Setting::TimeLimit
+        );
     }
 }
