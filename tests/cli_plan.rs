@@ -247,7 +247,12 @@ fn corrupted_plans_are_reported_not_panicked_on() {
     assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
     // What the machine and the cell execute is re-derived, never trusted: each edit
     // alone is a violation naming what was edited.
-    let edits: [(&str, Edit, &str); 6] = [
+    let edits: [(&str, Edit, &str); 7] = [
+        (
+            "no-steps.json",
+            |p| p["sequence"] = serde_json::json!([]),
+            "makes no bend",
+        ),
         (
             "zero-steps.json",
             |p| p["sequence"][0]["motor_end_steps"] = 0.into(),

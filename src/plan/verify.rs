@@ -248,6 +248,9 @@ fn expected_motions(plan: &Plan, r: &mut Report) -> Option<Vec<Expected>> {
     if plan.grasps.is_empty() {
         return bad(r, "the plan has motions but no grasp".into());
     }
+    if n == 0 {
+        return bad(r, "the plan has motions but makes no bend".into());
+    }
     if plan.grasps[0].from_step != 0 {
         return bad(r, "the first grasp must make the first step".into());
     }
