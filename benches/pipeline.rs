@@ -24,6 +24,7 @@ fn evenly_bent_set(n: usize) -> wirebend::bend::BendSet {
             angle: 0.6,
             rotation: if k == 0 { 0.0 } else { 0.9 },
             lift: 0.0,
+            commanded: 0.6,
         });
         s += 0.6 * r + 0.03;
     }
@@ -74,7 +75,9 @@ fn read_rdp_bendset_1m_helix(bencher: divan::Bencher) {
             bend_radius: 10.8e-3,
             grip_allowance: 0.1,
             min_flange: 15e-3,
+            free_end_margin: 2e-3,
             merge_short: false,
+            springback: Default::default(),
         };
         build_bend_set(&poly, &params, None).unwrap()
     });

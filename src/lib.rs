@@ -11,6 +11,7 @@ pub mod export;
 pub mod geom;
 pub mod grasp;
 pub mod machine;
+pub mod material;
 pub mod motion;
 pub mod plan;
 pub mod robot;

@@ -5,10 +5,11 @@ use common::{stderr, stdout, temp_file, wirebend};
 
 #[test]
 fn square_prints_three_right_angle_bends() {
-    let out = wirebend(&["bendset", "examples/square.csv"]);
+    let out = wirebend(&["bendset", "examples/square.csv", "--material", "none"]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(text.contains("3 bends:"), "{text}");
+    assert!(text.contains("material: none"), "{text}");
     let bend_rows: Vec<&str> = text
         .lines()
         .filter(|l| l.trim_start().starts_with(['1', '2', '3']) && l.contains("90.000"))
@@ -17,6 +18,20 @@ fn square_prints_three_right_angle_bends() {
     // The rounded corners sit R·(sec 45° − 1) = 4.4735 mm inside the sharp ones.
     assert!(
         text.contains("final shape vs input: max 4.4735 mm"),
+        "{text}"
+    );
+    // The default material (1.6 mm galvanised steel, physics law): a 90° bend is
+    // commanded as 94.322°, and the released arc's radius 10.8·94.322/90 = 11.319 mm
+    // rounds the corner by 11.319·(sec 45° − 1) = 4.688 mm.
+    let out = wirebend(&["bendset", "examples/square.csv"]);
+    let text = stdout(&out);
+    assert!(text.contains("material: galvanised-steel-1.6"), "{text}");
+    assert!(
+        text.contains("90.000    11.32     0.00    138.681     94.322"),
+        "{text}"
+    );
+    assert!(
+        text.contains("final shape vs input: max 4.6883 mm"),
         "{text}"
     );
 }
@@ -51,7 +66,10 @@ fn json_and_csv_outputs_are_written() {
     assert!(out.status.success(), "{}", stderr(&out));
     let set: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    assert_eq!(set["format"], 1);
+    assert_eq!(set["format"], 2);
+    assert!(
+        set["bends"][0]["commanded"].as_f64().unwrap() > set["bends"][0]["angle"].as_f64().unwrap()
+    );
     assert_eq!(set["bends"].as_array().unwrap().len(), 5);
     let table = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(table.lines().count(), 7);
@@ -60,7 +78,7 @@ fn json_and_csv_outputs_are_written() {
             .lines()
             .nth(2)
             .unwrap()
-            .starts_with("2,28.4000,90.0000,")
+            .starts_with("2,27.3628,90.0000,")
     );
 }
 
@@ -132,7 +150,7 @@ fn bad_inputs_exit_1_with_a_specific_message() {
         "short.csv",
         "0,0\n50,0\n50,15\n0,15\n",
         &[],
-        "bend 1: the straight between this bend and bend 2 is 15.000 mm long but the setbacks R·tan(θ/2) need 21.600 mm (6.600 mm missing) (the vertex from input line 2)",
+        "bend 1: the straight between this bend and bend 2 is 15.000 mm long but the setbacks R·tan(θ/2) of the released arcs need 22.637 mm (7.637 mm missing) (the vertex from input line 2)",
     );
     fails_with(
         "tol.csv",
@@ -155,6 +173,6 @@ fn duplicates_are_reported_and_merges_are_listed() {
         text.contains("removed 2 consecutive duplicate points"),
         "{text}"
     );
-    assert!(text.contains("merged: bends 1 and 2"), "{text}");
+    assert!(text.contains("merged bends 1 and 2"), "{text}");
     assert!(text.contains("1 bends:"), "{text}");
 }

@@ -5,7 +5,7 @@ use wirebend::machine::Machine;
 
 #[test]
 fn polygon3d_prints_machine_angles_for_every_bend() {
-    let out = wirebend(&["simulate", "examples/polygon3d.csv"]);
+    let out = wirebend(&["simulate", "examples/polygon3d.csv", "--material", "none"]);
     let text = stdout(&out);
     assert!(out.status.success(), "{text}");
     assert!(text.contains("order: 5,4,3,2,1"), "{text}");
@@ -22,6 +22,19 @@ fn polygon3d_prints_machine_angles_for_every_bend() {
     );
     assert!(
         text.contains("all 5 bends made; final shape vs desired curve: max 4.4735 mm"),
+        "{text}"
+    );
+    // Compensated for the default 1.6 mm galvanised steel: the punch winds 94.322° for
+    // each 90° bend, and the released arcs (radius 11.319 mm) round the corners more.
+    let out = wirebend(&["simulate", "examples/polygon3d.csv"]);
+    let text = stdout(&out);
+    assert_eq!(
+        text.matches("39.627    79.254   173.576").count(),
+        3,
+        "{text}"
+    );
+    assert!(
+        text.contains("all 5 bends made; final shape vs desired curve: max 4.6883 mm"),
         "{text}"
     );
 }
@@ -82,11 +95,19 @@ fn lift_replaces_small_rotations_and_reports_the_shape_change() {
                  {"s":0.16,"angle":0.7,"rotation":0.05,"lift":0.0},
                  {"s":0.2,"angle":1.1,"rotation":-0.5,"lift":0.0}]}"#;
     let path = temp_file("small-rotations.json", set);
-    let twist = wirebend(&["simulate", path.to_str().unwrap()]);
+    // A format 1 bend set has no springback: simulated without a material.
+    let twist = wirebend(&["simulate", path.to_str().unwrap(), "--material", "none"]);
     assert!(twist.status.success(), "{}", stdout(&twist));
     // Twisting makes the bend set's own shape, to the 1 µm sampling of the comparison.
     assert!(max_deviation(&stdout(&twist)) <= 0.0011);
-    let lift = wirebend(&["simulate", path.to_str().unwrap(), "--choice", "lift"]);
+    let lift = wirebend(&[
+        "simulate",
+        path.to_str().unwrap(),
+        "--choice",
+        "lift",
+        "--material",
+        "none",
+    ]);
     let text = stdout(&lift);
     assert!(lift.status.success(), "{text}");
     // tan β = sin(0.05)·cot(0.35) → 7.796°; bend 3's 28.6° would need far more.
@@ -214,7 +235,9 @@ fn mm_after(text: &str, key: &str) -> f64 {
 fn a_machine_file_gives_the_same_tooling_to_every_command() {
     // A 15 mm centre roller (the die moved out to keep the gap): the bend radius, the
     // minimum flange and the final shape must follow the file in bendset, simulate,
-    // search and plan alike, and a plan must pass check against it.
+    // search and plan alike, and a plan must pass check against it. Without springback:
+    // on the larger roller the square's closing bend over-bends by 6° and swings the
+    // free end through the held end (a real collision, found by the simulator).
     let text = Machine::default()
         .to_toml()
         .replace("centre_radius_mm = 10.0", "centre_radius_mm = 15.0")
@@ -222,7 +245,14 @@ fn a_machine_file_gives_the_same_tooling_to_every_command() {
     let machine = temp_file("roller15.toml", &text);
     let m = machine.to_str().unwrap();
     let curve = "examples/square.csv";
-    let bendset = stdout(&wirebend(&["bendset", curve, "--machine", m]));
+    let bendset = stdout(&wirebend(&[
+        "bendset",
+        curve,
+        "--machine",
+        m,
+        "--material",
+        "none",
+    ]));
     assert!(
         (mm_after(&bendset, "bend radius R =") - 15.8).abs() < 1e-9,
         "{bendset}"
@@ -230,17 +260,39 @@ fn a_machine_file_gives_the_same_tooling_to_every_command() {
     let flange = mm_after(&bendset, "minimum flange");
     assert!((flange - 16.693).abs() < 1e-3, "{bendset}");
     let dev_bendset = mm_after(&bendset, "final shape vs input: max");
-    let simulate = stdout(&wirebend(&["simulate", curve, "--machine", m]));
+    let simulate = stdout(&wirebend(&[
+        "simulate",
+        curve,
+        "--machine",
+        m,
+        "--material",
+        "none",
+    ]));
     let dev_simulate = mm_after(&simulate, "final shape vs desired curve: max");
     assert_eq!(dev_bendset, dev_simulate, "{simulate}");
     // 15.8 mm corners round off more than 10.8 mm ones do.
     assert!(dev_bendset > 6.0, "{bendset}");
-    let machine_out = stdout(&wirebend(&["machine", "--machine", m]));
+    let machine_out = stdout(&wirebend(&[
+        "machine",
+        "--machine",
+        m,
+        "--material",
+        "none",
+    ]));
     assert!((mm_after(&machine_out, "minimum flange =") - flange).abs() < 1e-9);
-    let search = wirebend(&["search", curve, "--machine", m]);
+    let search = wirebend(&["search", curve, "--machine", m, "--material", "none"]);
     assert_eq!(search.status.code(), Some(0), "{}", stdout(&search));
     let dir = std::env::temp_dir().join(format!("wirebend-r15-{}", std::process::id()));
-    let plan = wirebend(&["plan", curve, "--machine", m, "-o", dir.to_str().unwrap()]);
+    let plan = wirebend(&[
+        "plan",
+        curve,
+        "--machine",
+        m,
+        "--material",
+        "none",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
     let plan_text = stdout(&plan);
     assert_eq!(plan.status.code(), Some(0), "{plan_text}{}", stderr(&plan));
     let dev_plan = mm_after(&plan_text, "final shape vs input: max");
@@ -257,6 +309,8 @@ fn a_machine_file_gives_the_same_tooling_to_every_command() {
         curve,
         "--machine",
         m,
+        "--material",
+        "none",
         "--json",
         set_file.to_str().unwrap(),
     ]);

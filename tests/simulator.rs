@@ -60,6 +60,7 @@ fn straight_flange_contacts_match_the_closed_form() {
             angle: FRAC_PI_2,
             rotation: 0.0,
             lift: 0.0,
+            commanded: FRAC_PI_2,
         }],
         0.25,
     );
@@ -102,6 +103,7 @@ fn a_free_end_shorter_than_the_minimum_flange_fails_for_that_reason() {
             angle: FRAC_PI_2,
             rotation: 0.0,
             lift: 0.0,
+            commanded: FRAC_PI_2,
         }],
         0.15 + arc + 0.010,
     );
@@ -143,7 +145,9 @@ fn a_leg_bent_down_hits_the_body_in_one_order_but_not_the_other() {
         bend_radius: 10.8e-3,
         grip_allowance: 0.1,
         min_flange: 15e-3,
+        free_end_margin: 0.0,
         merge_short: false,
+        springback: Default::default(),
     };
     let set = build_bend_set(&pts, &params, None).unwrap().bend_set;
     let sim = Simulator::new(Tooling::default());
@@ -183,6 +187,7 @@ fn closing_a_loop_through_the_held_part_is_caught() {
             angle: a,
             rotation: 0.0,
             lift: 0.0,
+            commanded: a,
         })
         .collect();
     let set = set_of(bends, s0 + 3.0 * arc + 2.0 * gap + 0.06);
@@ -234,6 +239,7 @@ fn feasible_orders_reach_the_forward_model() {
                 angle: a,
                 rotation,
                 lift,
+                commanded: a,
             });
             s += a * r / lift.cos() + rng.random_range(0.025..0.06);
         }
@@ -270,6 +276,7 @@ fn the_punch_path_to_the_start_is_checked_against_the_placed_wire() {
             angle: FRAC_PI_2,
             rotation: 0.0,
             lift: 0.0,
+            commanded: FRAC_PI_2,
         }],
         0.25,
     );

@@ -1,13 +1,14 @@
 use super::{BENDSET_FORMAT, Bend, BendSet};
 use crate::geom::{Frame, Mat3, Vec3};
+use crate::material::Springback;
 use crate::{Error, Result};
 use std::f64::consts::PI;
 
 /// Vertices turning less than this (rad) are straight pass-through points, not bends.
 const STRAIGHT_ANGLE: f64 = 1e-7;
 
-/// What the bend-set builder needs from the wire and the machine (m).
-#[derive(Clone, Copy, Debug)]
+/// What the bend-set builder needs from the wire, its material and the machine (m).
+#[derive(Clone, Debug)]
 pub struct BendParams {
     pub wire_diameter: f64,
     /// Centre-line bend radius R = r_centre + d/2.
@@ -15,8 +16,14 @@ pub struct BendParams {
     pub grip_allowance: f64,
     /// The shortest free flange the machine's punch can still press.
     pub min_flange: f64,
+    /// Straight kept beyond the minimum flange at the free end, so the punch does not
+    /// press on the cut tip (m).
+    pub free_end_margin: f64,
     /// Merge two bends whose straight cannot hold both setbacks, instead of failing.
     pub merge_short: bool,
+    /// How the material springs back: each bend is laid out with its commanded angle
+    /// and released radius.
+    pub springback: Springback,
 }
 
 /// Two bends merged into one because the straight between them was too short.
@@ -47,6 +54,8 @@ pub struct Built {
     pub merges: Vec<Merge>,
     /// Interior vertices dropped because the polyline runs straight through them.
     pub straight_vertices: usize,
+    /// Bends (0-based) whose commanded angle lies beyond the springback table's data.
+    pub extrapolated: Vec<usize>,
 }
 
 struct Geometry {
@@ -108,15 +117,44 @@ pub fn build_bend_set(
     params: &BendParams,
     lines: Option<&[usize]>,
 ) -> Result<Built> {
+    build(polyline, params, lines).map_err(|f| f.error)
+}
+
+/// Why a polyline made no bend set; `short_edge` names the two vertices (indices into
+/// the polyline as given) of an interior straight too short for its two setbacks, when
+/// that was the reason.
+struct Failure {
+    error: Error,
+    short_edge: Option<(usize, usize)>,
+}
+
+impl From<Error> for Failure {
+    fn from(error: Error) -> Self {
+        Failure {
+            error,
+            short_edge: None,
+        }
+    }
+}
+
+fn fail<T>(error: Error) -> std::result::Result<T, Failure> {
+    Err(error.into())
+}
+
+fn build(
+    polyline: &[Vec3],
+    params: &BendParams,
+    lines: Option<&[usize]>,
+) -> std::result::Result<Built, Failure> {
     let r = params.bend_radius;
     if !(r > 0.0 && params.wire_diameter > 0.0 && params.grip_allowance >= 0.0) {
-        return Err(Error::Invalid(
+        return fail(Error::Invalid(
             "bend radius and wire diameter must be positive, the grip allowance zero or more"
                 .into(),
         ));
     }
     if polyline.len() < 2 {
-        return Err(Error::Invalid(
+        return fail(Error::Invalid(
             "a polyline needs at least two points".into(),
         ));
     }
@@ -135,19 +173,31 @@ pub fn build_bend_set(
     let mut k = keep.iter();
     source_index.retain(|_| *k.next().unwrap());
 
-    let g = loop {
+    let (g, commanded) = loop {
         let g = geometry(&pts);
         let m = pts.len() - 1; // number of edges; bends are vertices 1..m-1
+        let mut commanded = vec![0.0; pts.len()];
+        for (j, c) in commanded.iter_mut().enumerate().take(m).skip(1) {
+            *c = params
+                .springback
+                .design(g.angles[j])
+                .map_err(|message| Error::Bend {
+                    index: j - 1,
+                    message: format!("{message}{}", label(j, &source_index, lines)),
+                })?
+                .commanded;
+        }
+        // The released arc has radius R·θ_c/θ, so its setback is R·(θ_c/θ)·tan(θ/2).
         let setback = |j: usize| {
             if j == 0 || j == m {
                 0.0
             } else {
-                r * (g.angles[j] / 2.0).tan()
+                r * commanded[j] / g.angles[j] * (g.angles[j] / 2.0).tan()
             }
         };
         for j in 1..m {
             if g.angles[j] > PI - 1e-6 {
-                return Err(Error::Bend {
+                return fail(Error::Bend {
                     index: j - 1,
                     message: format!(
                         "turns back on itself ({:.3}°){}; a bend must be under 180°",
@@ -167,7 +217,9 @@ pub fn build_bend_set(
                 break;
             }
         }
-        let Some((e, needed)) = short else { break g };
+        let Some((e, needed)) = short else {
+            break (g, commanded);
+        };
         let available = g.lengths[e];
         let missing = needed - available;
         let interior = e >= 1 && e + 1 < m;
@@ -193,16 +245,20 @@ pub fn build_bend_set(
                     format!("the straight between this bend and bend {}", e + 1),
                 )
             };
-            return Err(Error::Bend {
-                index,
-                message: format!(
-                    "{what} is {:.3} mm long but the setbacks R·tan(θ/2) need {:.3} mm \
-                     ({:.3} mm missing){}{hint}",
-                    available * 1e3,
-                    needed * 1e3,
-                    missing * 1e3,
-                    label(index + 1, &source_index, lines),
-                ),
+            return Err(Failure {
+                error: Error::Bend {
+                    index,
+                    message: format!(
+                        "{what} is {:.3} mm long but the setbacks R·tan(θ/2) of the released arcs need {:.3} mm \
+                         ({:.3} mm missing){}{hint}",
+                        available * 1e3,
+                        needed * 1e3,
+                        missing * 1e3,
+                        label(index + 1, &source_index, lines),
+                    ),
+                },
+                short_edge: (interior && merges.is_empty())
+                    .then(|| (source_index[e], source_index[e + 1])),
             });
         }
         // Merge vertices e and e+1 into the point where their outer edges come closest.
@@ -239,11 +295,20 @@ pub fn build_bend_set(
     );
 
     let mut bends = Vec::with_capacity(m.saturating_sub(1));
+    let mut extrapolated = Vec::new();
     let mut s = params.grip_allowance; // arc length at the current vertex's edge start
     let mut prev_setback = 0.0;
     for j in 1..m {
         let theta = g.angles[j];
-        let t = r * (theta / 2.0).tan();
+        let wound = commanded[j];
+        if params
+            .springback
+            .design(theta)
+            .is_ok_and(|c| c.extrapolated)
+        {
+            extrapolated.push(j - 1);
+        }
+        let t = r * wound / theta * (theta / 2.0).tan();
         let start = s + g.lengths[j - 1] - prev_setback - t;
         let rotation = if j == 1 {
             0.0
@@ -255,15 +320,16 @@ pub fn build_bend_set(
             angle: theta,
             rotation,
             lift: 0.0,
+            commanded: wound,
         });
-        s = start + theta * r;
+        s = start + wound * r;
         prev_setback = t;
     }
     let free = g.lengths[m - 1] - prev_setback;
     let trim_allowance = if bends.is_empty() {
         0.0
     } else {
-        (params.min_flange - free).max(0.0)
+        (params.min_flange + params.free_end_margin - free).max(0.0)
     };
     let stock_length = s + free + trim_allowance;
     let bend_set = BendSet {
@@ -282,17 +348,72 @@ pub fn build_bend_set(
         source_index,
         merges,
         straight_vertices,
+        extrapolated,
     })
 }
 
 /// A curve simplified by RDP and turned into a bend set.
 #[derive(Clone, Debug)]
 pub struct FromCurve {
+    /// The polyline's vertices (indices into the curve) and its largest deviation from
+    /// the curve.
     pub simplified: crate::geom::Simplified,
     pub built: Built,
+    /// When RDP's polyline turned too sharply for the setbacks of two neighbouring bends
+    /// and the curve was resampled at equal turning instead: the turning per vertex
+    /// (rad) and RDP's error.
+    pub resampled: Option<(f64, String)>,
+}
+
+impl FromCurve {
+    /// What a user should read about how the curve became bends, one line each.
+    pub fn notes(&self) -> Vec<String> {
+        let b = &self.built;
+        let mut notes = Vec::new();
+        if let Some((delta, why)) = &self.resampled {
+            notes.push(format!(
+                "RDP's polyline could not be bent ({why}); the curve was resampled with a vertex every {:.1}° of its turning instead",
+                delta.to_degrees()
+            ));
+        }
+        if b.straight_vertices > 0 {
+            notes.push(format!(
+                "{} vertices lie on a straight line and are not bends",
+                b.straight_vertices
+            ));
+        }
+        for m in &b.merges {
+            notes.push(format!(
+                "merged bends {} and {} (straight {:.3} mm < {:.3} mm needed) into one vertex, moved up to {:.3} mm",
+                m.first + 1,
+                m.second + 1,
+                m.available * 1e3,
+                m.needed * 1e3,
+                m.moved * 1e3
+            ));
+        }
+        for &i in &b.extrapolated {
+            notes.push(format!(
+                "bend {}: {:.3}° lies outside the springback table's measured angles; its commanded angle is extrapolated",
+                i + 1,
+                b.bend_set.bends[i].angle.to_degrees()
+            ));
+        }
+        notes
+    }
 }
 
 /// Simplifies `curve` within `tolerance` (m) and builds its bend set.
+///
+/// Where the curve bends almost as tightly as the wire's (released) bend radius R',
+/// RDP's vertices can turn so much, or so unevenly, that the straight between two of
+/// them cannot hold both setbacks: on an arc of radius ρ, chords turning φ fit only while
+/// ρ·cos(φ/2) ≥ R', and a short chord between two long ones needs more. The curve is
+/// then resampled with a vertex at every `Δ` of the curve's own turning (arcs get
+/// evenly spaced vertices, straights none, a polygon's corners one each), with the
+/// largest `Δ` that keeps the polyline within the tolerance and whose bends fit. A
+/// curve that turns more tightly than the bend radius is refused with its local radius
+/// and where.
 pub fn bend_set_from_curve(
     curve: &crate::shape::Curve,
     tolerance: f64,
@@ -304,13 +425,158 @@ pub fn bend_set_from_curve(
             tolerance * 1e3
         )));
     }
+    let attempt = |indices: &[usize]| {
+        let poly: Vec<Vec3> = indices.iter().map(|&i| curve.points[i]).collect();
+        let lines: Vec<usize> = indices.iter().map(|&i| curve.lines[i]).collect();
+        build(&poly, params, Some(&lines))
+    };
     let simplified = crate::geom::simplify(&curve.points, tolerance);
-    let poly: Vec<Vec3> = simplified
-        .indices
-        .iter()
-        .map(|&i| curve.points[i])
-        .collect();
-    let lines: Vec<usize> = simplified.indices.iter().map(|&i| curve.lines[i]).collect();
-    let built = build_bend_set(&poly, params, Some(&lines))?;
-    Ok(FromCurve { simplified, built })
+    let failure = match attempt(&simplified.indices) {
+        Ok(built) => {
+            return Ok(FromCurve {
+                simplified,
+                built,
+                resampled: None,
+            });
+        }
+        Err(f) => f,
+    };
+    let Some((a, b)) = failure.short_edge.filter(|_| !params.merge_short) else {
+        return Err(failure.error);
+    };
+    let turning = cumulative_turning(&curve.points);
+    let mut delta = 60f64.to_radians();
+    while delta > 0.2f64.to_radians() {
+        let indices = at_equal_turning(&turning, delta);
+        let dev = covering_deviation(&curve.points, &indices);
+        if dev <= tolerance
+            && let Ok(built) = attempt(&indices)
+        {
+            return Ok(FromCurve {
+                simplified: crate::geom::Simplified {
+                    indices,
+                    max_deviation: dev,
+                },
+                built,
+                resampled: Some((
+                    delta,
+                    // The hint is for a user who must change something; here nothing.
+                    failure
+                        .error
+                        .to_string()
+                        .split("; loosen")
+                        .next()
+                        .unwrap_or_default()
+                        .to_string(),
+                )),
+            });
+        }
+        delta *= 0.9;
+    }
+    Err(tight_curvature(curve, &simplified.indices, a, b, params).unwrap_or(failure.error))
+}
+
+/// The curve's turning from its start up to each point (rad): the sum of the angles
+/// between consecutive chords.
+fn cumulative_turning(points: &[Vec3]) -> Vec<f64> {
+    let mut out = vec![0.0; points.len()];
+    for j in 1..points.len() {
+        let turn = if j + 1 < points.len() {
+            let (u, v) = (points[j] - points[j - 1], points[j + 1] - points[j]);
+            turning_angle(u.normalize(), v.normalize())
+        } else {
+            0.0
+        };
+        out[j] = out[j - 1] + turn;
+    }
+    out
+}
+
+/// Indices of the points where the cumulative turning passes Δ/2, 3Δ/2, …, plus both
+/// ends: on an arc, vertices every ρ·Δ; one vertex at a sharp corner.
+fn at_equal_turning(turning: &[f64], delta: f64) -> Vec<usize> {
+    let n = turning.len();
+    let mut out = vec![0];
+    let mut next = 0.5 * delta;
+    for (j, &t) in turning.iter().enumerate().take(n - 1).skip(1) {
+        if t >= next {
+            out.push(j);
+            next += delta * ((t - next) / delta).floor() + delta;
+        }
+    }
+    out.push(n - 1);
+    out
+}
+
+/// The largest distance of any curve point from the polyline segment covering it (m).
+fn covering_deviation(points: &[Vec3], indices: &[usize]) -> f64 {
+    indices
+        .windows(2)
+        .flat_map(|w| {
+            let (a, b) = (points[w[0]], points[w[1]]);
+            points[w[0]..=w[1]]
+                .iter()
+                .map(move |&p| crate::geom::point_segment_distance(p, a, b))
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Where no polyline fits: if the curve there turns more tightly
+/// than the released bend radius, say so with the radius and the input line.
+fn tight_curvature(
+    curve: &crate::shape::Curve,
+    indices: &[usize],
+    a: usize,
+    b: usize,
+    params: &BendParams,
+) -> Option<Error> {
+    let edge = a;
+    let lo = indices[a.saturating_sub(1)];
+    let hi = indices[(b + 1).min(indices.len() - 1)];
+    if hi - lo < 2 {
+        return None;
+    }
+    // The tightest circle through three curve points about a millimetre apart.
+    let pts = &curve.points;
+    let (mut best, mut at) = (f64::INFINITY, lo);
+    for i in lo..=hi {
+        let step = (1..)
+            .take_while(|k| i >= *k && i + k < pts.len())
+            .find(|&k| pts[i - k].distance(pts[i]) >= 1e-3 && pts[i + k].distance(pts[i]) >= 1e-3);
+        if let Some(k) = step {
+            let rho = circumradius(pts[i - k], pts[i], pts[i + k]);
+            if rho < best {
+                best = rho;
+                at = i;
+            }
+        }
+    }
+    let angle = std::f64::consts::FRAC_PI_2;
+    let released = params
+        .springback
+        .design(angle)
+        .map(|c| params.bend_radius * c.commanded / angle)
+        .unwrap_or(params.bend_radius);
+    (best < released * 1.05).then(|| Error::Bend {
+        index: edge.saturating_sub(1),
+        message: format!(
+            "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire can follow: \
+             the machine bends at R = {:.2} mm and the wire springs back to about {:.2} mm. \
+             Use a smaller centre roller or a thinner wire, or loosen the tolerance so the corner is cut",
+            best * 1e3,
+            curve.lines[at],
+            params.bend_radius * 1e3,
+            released * 1e3
+        ),
+    })
+}
+
+fn circumradius(a: Vec3, b: Vec3, c: Vec3) -> f64 {
+    let (ab, bc, ca) = (a.distance(b), b.distance(c), c.distance(a));
+    let area2 = (b - a).cross(c - a).length();
+    if area2 < 1e-18 {
+        f64::INFINITY
+    } else {
+        ab * bc * ca / (2.0 * area2)
+    }
 }

@@ -40,7 +40,8 @@ pub struct Winding {
 }
 
 impl Winding {
-    /// Bend `i` of `set`, its plane turned by `cumulative_rotation` (from
+    /// Bend `i` of `set` as the wire keeps it after springing back (the released angle
+    /// on the released radius), its plane turned by `cumulative_rotation` (from
     /// `BendSet::cumulative_rotations`).
     pub fn of(set: &BendSet, i: usize, cumulative_rotation: f64) -> Winding {
         let b = set.bends[i];
@@ -49,7 +50,28 @@ impl Winding {
             cumulative_rotation,
             angle: b.angle,
             lift: b.lift,
+            bend_radius: set.released_radius(i),
+        }
+    }
+
+    /// Bend `i` of `set` as the machine winds it on the roller: the commanded angle on
+    /// the tooling's radius. Same arc length as [`Winding::of`].
+    pub fn wound(set: &BendSet, i: usize, cumulative_rotation: f64) -> Winding {
+        let b = set.bends[i];
+        Winding {
+            angle: b.commanded,
             bend_radius: set.bend_radius,
+            ..Winding::of(set, i, cumulative_rotation)
+        }
+    }
+
+    /// The same arc after the wire springs back to `released` (rad, signed): the wound
+    /// length is kept, so the radius grows.
+    pub fn released(&self, released: f64) -> Winding {
+        Winding {
+            angle: released,
+            bend_radius: self.bend_radius * self.angle / released,
+            ..*self
         }
     }
 

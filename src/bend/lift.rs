@@ -13,12 +13,22 @@
 
 use super::{BendSet, forward_chain, wrap_angle};
 use crate::geom::Vec3;
+use crate::material::Springback;
 use crate::{Error, Result};
 use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The bend set with bend `i` made by lift instead of twist (β = 0 and α ≠ 0 before).
 /// Later bends keep their planes and their straights' lengths.
-pub fn with_lift(set: &BendSet, i: usize, max_lift: f64) -> Result<BendSet> {
+///
+/// The springback law applies to the winding angle: the lifted bend commands the
+/// winding angle's compensation (`springback`), so the released helix keeps the
+/// direction the twist would have given.
+pub fn with_lift(
+    set: &BendSet,
+    i: usize,
+    max_lift: f64,
+    springback: &Springback,
+) -> Result<BendSet> {
     let b = set.bends[i];
     if b.lift != 0.0 {
         return Err(Error::Bend {
@@ -75,6 +85,10 @@ pub fn with_lift(set: &BendSet, i: usize, max_lift: f64) -> Result<BendSet> {
     out.bends[i].rotation = 0.0;
     out.bends[i].lift = beta;
     out.bends[i].angle = winding;
+    out.bends[i].commanded = springback
+        .design(winding)
+        .map_err(|message| Error::Bend { index: i, message })?
+        .commanded;
     // Keep every later straight as long as it was.
     let shift = out.arc_length(i) - set.arc_length(i);
     for later in &mut out.bends[i + 1..] {
@@ -139,14 +153,18 @@ impl std::fmt::Display for LiftNote {
 /// The bend set with every rotation that can be lifted within `max_lift` (rad) made by
 /// lift, from the held end on (each lift turns the next bend's plane), and what was done
 /// to each rotated bend. Bends already lifted, or not rotated, are left alone.
-pub fn lift_where_possible(mut set: BendSet, max_lift: f64) -> (BendSet, Vec<LiftNote>) {
+pub fn lift_where_possible(
+    mut set: BendSet,
+    max_lift: f64,
+    springback: &Springback,
+) -> (BendSet, Vec<LiftNote>) {
     let mut notes = Vec::new();
     for i in 0..set.bends.len() {
         let b = set.bends[i];
         if b.rotation == 0.0 || b.lift != 0.0 {
             continue;
         }
-        match with_lift(&set, i, max_lift) {
+        match with_lift(&set, i, max_lift, springback) {
             Ok(lifted) => {
                 notes.push(LiftNote::Lifted {
                     bend: i,
@@ -179,6 +197,7 @@ mod tests {
             angle,
             rotation,
             lift: 0.0,
+            commanded: angle,
         };
         BendSet::new(
             &crate::bend::test_params(),
@@ -195,7 +214,7 @@ mod tests {
     #[test]
     fn lifting_keeps_every_later_direction_and_plane() {
         let old = set();
-        let new = with_lift(&old, 1, 0.4).unwrap();
+        let new = with_lift(&old, 1, 0.4, &Springback::default()).unwrap();
         // tan β = sin α · cot(θ/2).
         let expected = (0.12f64.sin() / (0.35f64).tan()).atan();
         assert!((new.bends[1].lift - expected).abs() < 1e-12);
@@ -230,9 +249,13 @@ mod tests {
 
     #[test]
     fn a_large_rotation_cannot_be_lifted() {
-        let e = with_lift(&set(), 1, 0.2).unwrap_err().to_string();
+        let e = with_lift(&set(), 1, 0.2, &Springback::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("bend 2: would need a lift of 18.16°"), "{e}");
-        let e = with_lift(&set(), 3, 1.5).unwrap_err().to_string();
+        let e = with_lift(&set(), 3, 1.5, &Springback::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("cannot be lifted"), "{e}");
     }
 }

@@ -14,8 +14,11 @@ pub struct LraRow {
     /// Rotation from the first bend's plane (deg).
     pub cumulative_deg: f64,
     pub angle_deg: f64,
-    /// Centreline radius (mm).
+    /// Centreline radius of the released arc (mm): larger than the roller's by the
+    /// springback.
     pub clr_mm: f64,
+    /// The angle the machine winds to leave `angle_deg` after springback (deg).
+    pub commanded_deg: f64,
     pub lift_deg: f64,
     /// Arc length from the held end to the bend's start (mm).
     pub s_mm: f64,
@@ -33,7 +36,8 @@ pub fn lra_rows(set: &BendSet) -> Vec<LraRow> {
             rotation_deg: b.rotation.to_degrees(),
             cumulative_deg: cumulative[i].to_degrees(),
             angle_deg: b.angle.to_degrees(),
-            clr_mm: set.bend_radius * 1e3,
+            clr_mm: set.released_radius(i) * 1e3,
+            commanded_deg: b.commanded.to_degrees(),
             lift_deg: b.lift.to_degrees(),
             s_mm: b.s * 1e3,
         })
@@ -50,30 +54,34 @@ pub fn lra_rows(set: &BendSet) -> Vec<LraRow> {
         cumulative_deg: 0.0,
         angle_deg: 0.0,
         clr_mm: 0.0,
+        commanded_deg: 0.0,
         lift_deg: 0.0,
         s_mm: end_s * 1e3,
     });
     rows
 }
 
-/// CSV: `bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm`; the last row
-/// (`end`) is the free straight and leaves the bend columns empty.
+/// CSV: `bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm,A_commanded_deg`;
+/// the last row (`end`) is the free straight and leaves the bend columns empty.
 pub fn lra_csv(set: &BendSet) -> String {
-    let mut out = String::from("bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm\n");
+    let mut out = String::from(
+        "bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm,A_commanded_deg\n",
+    );
     for r in lra_rows(set) {
         match r.bend {
             Some(n) => writeln!(
                 out,
-                "{n},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+                "{n},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
                 r.feed_mm,
                 r.rotation_deg,
                 r.cumulative_deg,
                 r.angle_deg,
                 r.clr_mm,
                 r.lift_deg,
-                r.s_mm
+                r.s_mm,
+                r.commanded_deg
             ),
-            None => writeln!(out, "end,{:.4},,,,,,{:.4}", r.feed_mm, r.s_mm),
+            None => writeln!(out, "end,{:.4},,,,,,{:.4},", r.feed_mm, r.s_mm),
         }
         .expect("writing to a String cannot fail");
     }
@@ -85,22 +93,23 @@ pub fn lra_table(set: &BendSet) -> String {
     let mut out = String::new();
     writeln!(
         out,
-        "{:>4}  {:>9}  {:>9}  {:>9}  {:>8}  {:>7}  {:>7}  {:>9}",
-        "bend", "L [mm]", "R [deg]", "ΣR [deg]", "A [deg]", "CLR", "lift", "s [mm]"
+        "{:>4}  {:>9}  {:>9}  {:>9}  {:>8}  {:>7}  {:>7}  {:>9}  {:>9}",
+        "bend", "L [mm]", "R [deg]", "ΣR [deg]", "A [deg]", "CLR", "lift", "s [mm]", "A cmd"
     )
     .unwrap();
     for r in lra_rows(set) {
         match r.bend {
             Some(n) => writeln!(
                 out,
-                "{n:>4}  {:>9.3}  {:>9.3}  {:>9.3}  {:>8.3}  {:>7.2}  {:>7.2}  {:>9.3}",
+                "{n:>4}  {:>9.3}  {:>9.3}  {:>9.3}  {:>8.3}  {:>7.2}  {:>7.2}  {:>9.3}  {:>9.3}",
                 r.feed_mm,
                 r.rotation_deg,
                 r.cumulative_deg,
                 r.angle_deg,
                 r.clr_mm,
                 r.lift_deg,
-                r.s_mm
+                r.s_mm,
+                r.commanded_deg
             ),
             None => writeln!(
                 out,

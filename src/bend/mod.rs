@@ -23,7 +23,8 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
 /// Version of the bend set JSON; bump on any incompatible change.
-pub const BENDSET_FORMAT: u32 = 1;
+/// Format 2 added each bend's commanded (springback-compensated) angle.
+pub const BENDSET_FORMAT: u32 = 2;
 
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -36,6 +37,11 @@ pub struct Bend {
     pub rotation: f64,
     /// Lift β of the wire out of the bending plane (rad); 0 for curves from polylines.
     pub lift: f64,
+    /// The angle the machine winds (rad, signed like `angle`): larger than `angle` by
+    /// the material's springback. The wound arc keeps its length when the wire is
+    /// released, so the released arc has the radius R·commanded/angle. Equal to `angle`
+    /// without a material. (For laws that differ by direction, the mean of the two.)
+    pub commanded: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,6 +73,7 @@ impl Bend {
             angle,
             rotation,
             lift: 0.0,
+            commanded: angle,
         }
     }
 }
@@ -81,7 +88,9 @@ pub(crate) fn test_params() -> BendParams {
         bend_radius: 10.8e-3,
         grip_allowance: 0.1,
         min_flange: 15e-3,
+        free_end_margin: 0.0,
         merge_short: false,
+        springback: Default::default(),
     }
 }
 
@@ -101,10 +110,22 @@ impl BendSet {
         }
     }
 
-    /// Length of wire in bend `i`'s arc (helix) (m).
+    /// Length of wire in bend `i`'s arc (helix) (m): what the machine winds on the
+    /// roller, kept when the wire springs back.
     pub fn arc_length(&self, i: usize) -> f64 {
         let b = &self.bends[i];
-        b.angle.abs() * self.bend_radius / b.lift.cos()
+        b.commanded.abs() * self.bend_radius / b.lift.cos()
+    }
+
+    /// Centre-line radius of bend `i`'s arc after the wire is released (m).
+    pub fn released_radius(&self, i: usize) -> f64 {
+        let b = &self.bends[i];
+        self.bend_radius * b.commanded / b.angle
+    }
+
+    /// Whether any bend is compensated for springback.
+    pub fn compensated(&self) -> bool {
+        self.bends.iter().any(|b| b.commanded != b.angle)
     }
 
     /// Where bend `i`'s arc ends (m).
@@ -192,17 +213,24 @@ impl BendSet {
                 index: i,
                 message: m,
             };
-            if ![b.s, b.angle, b.rotation, b.lift]
+            if ![b.s, b.angle, b.rotation, b.lift, b.commanded]
                 .iter()
                 .all(|v| v.is_finite())
             {
                 return Err(bad(
-                    "s, angle, rotation and lift must be finite numbers".into()
+                    "s, angle, rotation, lift and commanded must be finite numbers".into(),
                 ));
             }
             if b.angle == 0.0 || b.angle.abs() >= PI {
                 return Err(bad(format!(
                     "angle {:.3}° must be non-zero and smaller than 180° in magnitude",
+                    b.angle.to_degrees()
+                )));
+            }
+            if !(b.commanded / b.angle > 0.0 && b.commanded.abs() < 2.0 * PI) {
+                return Err(bad(format!(
+                    "commanded angle {:.3}° must have the sign of the angle {:.3}° and be under 360°",
+                    b.commanded.to_degrees(),
                     b.angle.to_degrees()
                 )));
             }
@@ -278,6 +306,7 @@ mod unit_tests {
                     angle: 0.5,
                     rotation: r,
                     lift: 0.0,
+                    commanded: 0.5,
                 })
                 .collect(),
         };

@@ -138,6 +138,7 @@ fn lift_makes_a_helix_with_the_expected_turn() {
             angle: theta,
             rotation: 0.0,
             lift: beta,
+            commanded: theta,
         }],
     };
     set.validate().unwrap();
@@ -165,9 +166,38 @@ fn lra_csv_has_a_row_per_bend_and_the_free_end() {
     assert_eq!(rows.len(), 4);
     assert_eq!(
         rows[1],
-        "1,139.2000,0.0000,0.0000,90.0000,10.8000,0.0000,139.2000"
+        "1,139.2000,0.0000,0.0000,90.0000,10.8000,0.0000,139.2000,90.0000"
     );
     assert!(rows[3].starts_with("end,39.2000,"));
+    // Compensated (released = 0.955·commanded − 1.2°): the released arc is wider, so
+    // the setback and the table's CLR grow by θ_c/θ, and the feed shrinks by as much.
+    let law = crate::material::Law::Linear {
+        gain: 0.955,
+        offset: 1.2f64.to_radians(),
+    };
+    let compensated = BendParams {
+        springback: crate::material::Springback {
+            positive: law.clone(),
+            negative: law,
+        },
+        ..params()
+    };
+    let set = build_bend_set(&pts, &compensated, None).unwrap().bend_set;
+    let commanded = (90.0 + 1.2) / 0.955;
+    let clr = 10.8 * commanded / 90.0;
+    let rows: Vec<String> = lra_csv(&set).lines().map(String::from).collect();
+    assert_eq!(
+        rows[1],
+        format!(
+            "1,{:.4},0.0000,0.0000,90.0000,{clr:.4},0.0000,{:.4},{commanded:.4}",
+            150.0 - clr,
+            150.0 - clr
+        )
+    );
+    let exact = crate::bend::forward_chain(&set);
+    // The released shape still has its straights on the polygon's edges.
+    let p = exact.point_at(set.bends[1].s - 1e-3);
+    assert!((p.x - 0.05).abs() < 1e-12, "{p:?}");
     let json = serde_json::to_string(&set).unwrap();
     let back: BendSet = serde_json::from_str(&json).unwrap();
     assert_eq!(back.bends, set.bends);

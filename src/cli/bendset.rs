@@ -28,6 +28,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
         set.grip_allowance * 1e3,
         params.min_flange * 1e3
     );
+    match &tooling.material {
+        Some(m) => println!(
+            "material: {} — springback compensated: each bend commands its angle plus the springback (A cmd), and the released arc is wider (CLR)",
+            m.name
+        ),
+        None => {
+            println!("material: none — bends command their own angles (no springback compensation)")
+        }
+    }
     println!("{} bends:", set.bends.len());
     print!("{}", lra_table(set));
     println!(
@@ -38,8 +47,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     );
     if set.trim_allowance > 0.0 {
         println!(
-            "note: the free end is {:.3} mm shorter than the minimum flange; cut {:.3} mm extra stock and trim it after bending",
+            "note: the free end is {:.3} mm shorter than the minimum flange plus the {:.1} mm free-end margin; cut {:.3} mm extra stock and trim it after bending",
             set.trim_allowance * 1e3,
+            params.free_end_margin * 1e3,
             set.trim_allowance * 1e3
         );
     }

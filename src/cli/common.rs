@@ -3,6 +3,7 @@ use std::path::{Path, PathBuf};
 use wirebend::bend::{BendParams, BendSet, FromCurve, bend_set_from_curve, forward_chain};
 use wirebend::geom::Vec3;
 use wirebend::machine::{Machine, Tooling};
+use wirebend::material::Material;
 use wirebend::plan::planner::defaults;
 use wirebend::shape::{Curve, Units, read_curve};
 
@@ -20,9 +21,19 @@ pub struct CurveArgs {
     /// RDP simplification tolerance (mm).
     #[arg(long, default_value_t = defaults::TOLERANCE_MM)]
     pub tolerance: f64,
-    /// Wire diameter (mm); a bend set file carries its own.
-    #[arg(long, default_value_t = defaults::WIRE_DIAMETER_MM)]
-    pub wire_diameter: f64,
+    /// Wire diameter (mm); a bend set file carries its own. Default: the material's
+    /// nominal diameter with --material, else 1.6 mm.
+    #[arg(long)]
+    pub wire_diameter: Option<f64>,
+    /// The wire's material: a bundled name (`wirebend material --list`), a material
+    /// TOML file, or `none` (no springback compensation, no material limits). Default:
+    /// the bundled galvanised steel for the wire's diameter.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub material: Option<String>,
+    /// Straight kept beyond the machine's minimum flange at the free end, so the punch
+    /// does not press on the cut tip (mm).
+    #[arg(long, default_value_t = defaults::FREE_END_MARGIN_MM)]
+    pub free_end_margin: f64,
     /// Straight stock kept at the held end for the gripper (mm).
     #[arg(long, default_value_t = defaults::GRIP_ALLOWANCE_MM)]
     pub grip_allowance: f64,
@@ -53,20 +64,28 @@ impl CurveArgs {
         Ok(Machine::load(self.machine.as_deref())?)
     }
 
-    /// The machine's tooling for `--wire-diameter`.
+    /// The machine's tooling for `--wire-diameter` and `--material`.
     pub fn tooling(&self) -> Result<Tooling> {
-        let d = self.wire_diameter * 1e-3;
-        if !(d.is_finite() && d > 0.0) {
-            anyhow::bail!("--wire-diameter must be a positive number of mm");
-        }
-        Tooling::new(self.machine()?, d).context("--wire-diameter and --machine")
+        let named = material_arg(self.material.as_deref())?;
+        let d = match (self.wire_diameter, &named) {
+            (Some(d), _) => d * 1e-3,
+            (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
+            _ => defaults::WIRE_DIAMETER_MM * 1e-3,
+        };
+        tooling_for(self.machine()?, named, d)
     }
 
     pub fn params(&self, tooling: &Tooling) -> Result<BendParams> {
         if !(self.grip_allowance.is_finite() && self.grip_allowance >= 0.0) {
             anyhow::bail!("--grip-allowance must be zero or a positive number of mm");
         }
-        Ok(tooling.bend_params(self.grip_allowance * 1e-3, self.merge_short))
+        if !(self.free_end_margin.is_finite() && (0.0..=100.0).contains(&self.free_end_margin)) {
+            anyhow::bail!("--free-end-margin must be between 0 and 100 mm");
+        }
+        Ok(BendParams {
+            free_end_margin: self.free_end_margin * 1e-3,
+            ..tooling.bend_params(self.grip_allowance * 1e-3, self.merge_short)
+        })
     }
 
     /// The bends of the input: a bend set file as written (checked against the
@@ -78,7 +97,8 @@ impl CurveArgs {
                 self.curve.display(),
                 set.bends.len()
             );
-            let tooling = Tooling::new(self.machine()?, set.wire_diameter)
+            let named = material_arg(self.material.as_deref())?;
+            let tooling = tooling_for(self.machine()?, named, set.wire_diameter)
                 .with_context(|| format!("{}", self.curve.display()))?;
             tooling
                 .accepts(&set)
@@ -116,24 +136,43 @@ impl CurveArgs {
             self.tolerance,
             fc.simplified.max_deviation * 1e3
         );
-        if fc.built.straight_vertices > 0 {
-            println!(
-                "note: {} vertices lie on a straight line and are not bends",
-                fc.built.straight_vertices
-            );
-        }
-        for m in &fc.built.merges {
-            println!(
-                "merged: bends {} and {} (straight {:.3} mm < {:.3} mm needed) into one vertex, moved up to {:.3} mm",
-                m.first + 1,
-                m.second + 1,
-                m.available * 1e3,
-                m.needed * 1e3,
-                m.moved * 1e3
-            );
+        for note in fc.notes() {
+            println!("note: {note}");
         }
         Ok((curve, fc, params))
     }
+}
+
+/// `--material`: `None` when not given (the default for the diameter), `Some(None)` for
+/// `none`, else the material named or read.
+pub fn material_arg(arg: Option<&str>) -> Result<Option<Option<Material>>> {
+    Ok(match arg {
+        None => None,
+        Some(s) if s.eq_ignore_ascii_case("none") => Some(None),
+        Some(s) => Some(Some(Material::resolve(s).context("--material")?)),
+    })
+}
+
+/// The tooling of `machine` for a wire of diameter `d` (m) and the `--material` choice.
+pub fn tooling_for(
+    machine: Machine,
+    material: Option<Option<Material>>,
+    d: f64,
+) -> Result<Tooling> {
+    if !(d.is_finite() && d > 0.0) {
+        anyhow::bail!("--wire-diameter must be a positive number of mm");
+    }
+    let material = match material {
+        Some(m) => m,
+        None => Some(Material::default_for(d).with_context(|| {
+            format!(
+                "no bundled galvanised steel for a {:.2} mm wire: give --material NAME|FILE, or --material none",
+                d * 1e3
+            )
+        })?),
+    };
+    Tooling::with_material(machine, material, d)
+        .context("--wire-diameter, --material and --machine")
 }
 
 /// The bend set in `path`, if it is a JSON file with a "bends" key (read once).
@@ -151,6 +190,22 @@ fn read_bend_set(path: &Path) -> Result<Option<BendSet>> {
     };
     if value.get("bends").is_none() {
         return Ok(None);
+    }
+    let mut value = value;
+    if value.get("format").and_then(|f| f.as_u64()) == Some(1) {
+        // Format 1 had no springback: each bend commands exactly its angle.
+        println!(
+            "note: {} is a format 1 bend set (uncompensated): its bends command their own angles; plan it with --material none, or rebuild it from its curve",
+            path.display()
+        );
+        if let Some(bends) = value.get_mut("bends").and_then(|b| b.as_array_mut()) {
+            for b in bends {
+                if let Some(angle) = b.get("angle").cloned() {
+                    b["commanded"] = angle;
+                }
+            }
+        }
+        value["format"] = wirebend::bend::BENDSET_FORMAT.into();
     }
     let set: BendSet = serde_json::from_value(value)
         .with_context(|| format!("{}: not a valid bend set", path.display()))?;

@@ -11,9 +11,15 @@ pub struct Args {
     /// Write the machine as TOML to this file (a starting point for your own machine).
     #[arg(long)]
     pub dump: Option<PathBuf>,
-    /// Wire diameter for the derived quantities (mm).
-    #[arg(long, default_value_t = wirebend::plan::planner::defaults::WIRE_DIAMETER_MM)]
-    pub wire_diameter: f64,
+    /// Wire diameter for the derived quantities (mm); default: the material's nominal
+    /// diameter with --material, else 1.6 mm.
+    #[arg(long)]
+    pub wire_diameter: Option<f64>,
+    /// The wire's material (bundled name, TOML file or `none`): prints the torque margin,
+    /// the smallest bendable radius and the springback. Default: the galvanised steel
+    /// for the diameter.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub material: Option<String>,
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
@@ -23,7 +29,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         println!("wrote {}", path.display());
         return Ok(ExitCode::SUCCESS);
     }
-    let d = args.wire_diameter * 1e-3;
+    let named = super::common::material_arg(args.material.as_deref())?;
+    let d = match (args.wire_diameter, &named) {
+        (Some(d), _) => d * 1e-3,
+        (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
+        _ => wirebend::plan::planner::defaults::WIRE_DIAMETER_MM * 1e-3,
+    };
     if !(d.is_finite() && d > 0.0) {
         anyhow::bail!("--wire-diameter must be a positive number of mm");
     }
@@ -46,8 +57,15 @@ pub fn run(args: Args) -> Result<ExitCode> {
         m.drive.gear_ratio,
         m.steps_per_radian() * std::f64::consts::PI / 180.0
     );
-    println!("for a {:.2} mm wire:", args.wire_diameter);
-    let t = wirebend::machine::Tooling::new(m.clone(), d)?;
+    println!(
+        "drive torque: {:.1} N·m motor × {:.0}:1 × {:.0} % efficiency = {:.1} N·m at the punch",
+        m.drive.motor_torque_nm,
+        m.drive.gear_ratio,
+        m.drive.gear_efficiency * 100.0,
+        m.punch_torque()
+    );
+    let t = super::common::tooling_for(m.clone(), named, d)?;
+    println!("for a {:.2} mm wire of {}:", d * 1e3, t.material_name());
     println!(
         "  bend radius R = r_c + d/2 = {:.3} mm",
         t.bend_radius * 1e3
@@ -57,6 +75,31 @@ pub fn run(args: Args) -> Result<ExitCode> {
         "  plate angle of a straight wire (punch home offset) = {:.3}°",
         t.straight_plate_angle.to_degrees()
     );
+    if let Some(mat) = &t.material {
+        let c = t
+            .springback
+            .commanded(
+                std::f64::consts::FRAC_PI_2,
+                wirebend::material::Direction::Positive,
+            )
+            .map_err(anyhow::Error::msg)?;
+        println!(
+            "  smallest bend radius for {} = {:.3} mm (outer-fibre strain ≤ {:.1} %); this machine bends at {:.3} mm",
+            mat.name,
+            mat.min_bend_radius(d) * 1e3,
+            mat.max_strain * 100.0,
+            t.bend_radius * 1e3
+        );
+        println!(
+            "  torque margin {:.1}× (σ_y·d³/6 = {:.3} N·m needed at the punch)",
+            t.torque_margin().unwrap_or(f64::INFINITY),
+            mat.plastic_moment(d)
+        );
+        println!(
+            "  springback: a 90° bend is commanded as {:.3}°",
+            c.commanded.to_degrees()
+        );
+    }
     println!(
         "body parts: {}",
         m.body

@@ -7,6 +7,7 @@ mod common;
 mod demo;
 mod figures;
 mod machine;
+mod material;
 mod plan;
 mod reach;
 mod search;
@@ -37,6 +38,8 @@ enum Command {
     Bendset(bendset::Args),
     /// Print the bending machine's parameters and derived quantities, or dump its TOML.
     Machine(machine::Args),
+    /// List, show or dump the wire materials (springback laws, limits).
+    Material(material::Args),
     /// Search bend orders the machine can make (first feasible, --best or --all K).
     Search(search::Args),
     /// Benchmarks of the planner, e.g. the paper's sequence experiment.
@@ -88,6 +91,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Bendset(args) => bendset::run(args),
         Command::Machine(args) => machine::run(args),
+        Command::Material(args) => material::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Bench(args) => bench::run(args),

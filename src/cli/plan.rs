@@ -177,6 +177,7 @@ pub fn settings(
     let settings = Settings {
         tolerance: curve_args.tolerance * 1e-3,
         grip_allowance: params.grip_allowance,
+        free_end_margin: params.free_end_margin,
         merge_short: params.merge_short,
         hold: match o.hold {
             Hold::Start => HoldChoice::Start,
@@ -197,6 +198,7 @@ pub fn settings(
         let flag = match setting {
             Setting::Tolerance => "--tolerance",
             Setting::GripAllowance => "--grip-allowance",
+            Setting::FreeEndMargin => "--free-end-margin",
             Setting::GraspSpacing => "--grasp-spacing",
             Setting::RollStep => "--roll-step",
             Setting::MaxLift => "--max-lift",
@@ -222,7 +224,7 @@ fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
 fn print_summary(plan: &Plan, dir: &Path) {
     let set = &plan.bend_set;
     println!(
-        "bend set: {} bends (RDP fit error {:.3} mm), the robot holding the curve's {}",
+        "bend set: {} bends (polyline fit error {:.3} mm), the robot holding the curve's {}",
         set.bends.len(),
         plan.input.fit_error * 1e3,
         match plan.input.held_end {
@@ -230,6 +232,32 @@ fn print_summary(plan: &Plan, dir: &Path) {
             wirebend::plan::document::HeldEnd::End => "end (the curve reversed)",
         }
     );
+    for note in &plan.input.notes {
+        println!("note: {note}");
+    }
+    match &plan.material {
+        Some(m) => {
+            let over: Vec<String> = plan
+                .sequence
+                .iter()
+                .take(1)
+                .map(|s| {
+                    format!(
+                        ": bend {} of {:.1}° is commanded as {:.2}°",
+                        s.bend + 1,
+                        s.expected_angle.abs().to_degrees(),
+                        s.commanded_angle.abs().to_degrees()
+                    )
+                })
+                .collect();
+            println!(
+                "material: {}, springback compensated{}",
+                m.name,
+                over.join("")
+            )
+        }
+        None => println!("material: none — bends are not compensated for springback"),
+    }
     let order: Vec<String> = plan
         .sequence
         .iter()

@@ -46,7 +46,7 @@ struct StepJson {
 pub fn load_bends(curve: &CurveArgs, lift: Option<f64>) -> Result<Bends> {
     let mut bends = curve.bends()?;
     if let Some(max) = lift {
-        let (set, notes) = lift_where_possible(bends.set, max);
+        let (set, notes) = lift_where_possible(bends.set, max, &bends.tooling.springback);
         for note in notes {
             println!("lift: {note}");
         }

@@ -13,7 +13,7 @@ pub fn machine_program(plan: &Plan) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "# wirebend machine program, format 2 ({})",
+        "# wirebend machine program, format 3 ({})",
         plan.generator
     );
     let _ = writeln!(out, "# source: {}", plan.input.source);
@@ -34,6 +34,13 @@ pub fn machine_program(plan: &Plan) -> String {
         out,
         "# A STEP with hold=1 stays at its end angle, clamping the wire against the centre roller while the robot regrasps; RELEASE k then backs the punch off to step k's park angle."
     );
+    let _ = writeln!(
+        out,
+        "# Material: {}. bend_angle is the angle the wire keeps once released; commanded_angle is the over-bent angle the punch winds (the wire's turn from start to end), compensating the springback.",
+        plan.material
+            .as_ref()
+            .map_or("none (no springback compensation)", |m| m.name.as_str())
+    );
     let _ = writeln!(out, "ZERO angle={:.3} steps=0", m.punch.zero_deg);
     let speed = m.drive.punch_speed_deg_per_s;
     for (k, s) in plan.sequence.iter().enumerate() {
@@ -49,7 +56,7 @@ pub fn machine_program(plan: &Plan) -> String {
         let _ = writeln!(out, "READY {to_park}");
         let _ = writeln!(
             out,
-            "STEP {} bend={} direction={} bend_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}{}",
+            "STEP {} bend={} direction={} bend_angle={:.3} commanded_angle={:.3} plate={:.3} start={:.3} end={:.3} park={:.3} start_steps={} end_steps={} park_steps={} speed={:.1}{}",
             k + 1,
             s.bend + 1,
             match s.direction {
@@ -57,6 +64,7 @@ pub fn machine_program(plan: &Plan) -> String {
                 crate::sim::Direction::Negative => "negative",
             },
             b.angle.to_degrees(),
+            s.commanded_angle.to_degrees(),
             s.plate_angle.to_degrees(),
             s.punch_start.to_degrees(),
             s.punch_end.to_degrees(),

@@ -154,7 +154,11 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
     plan.cell.check("the plan's cell")?;
     let set = &plan.bend_set;
     set.validate()?;
-    let tooling = Tooling::new(plan.machine.clone(), set.wire_diameter)?;
+    let tooling = Tooling::with_material(
+        plan.machine.clone(),
+        plan.material.clone(),
+        set.wire_diameter,
+    )?;
     tooling.accepts(set)?;
     let machine = &tooling.machine;
     let cell = plan.cell.build(machine);
@@ -182,7 +186,7 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
     let mut after_index = vec![0usize];
     let mut stage_index = Vec::new();
     for step in &plan.sequence {
-        let Some(b) = set.bends.get(step.bend) else {
+        if set.bends.get(step.bend).is_none() {
             return Err(crate::Error::Invalid(format!(
                 "the plan's sequence names bend {}, which the set does not have",
                 step.bend + 1
@@ -191,9 +195,11 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         let mut stages = Vec::new();
         for k in 1..BEND_STAGES {
             let f = k as f64 / BEND_STAGES as f64;
+            // The punch winds the commanded (over-bent) angle; the last stage is the
+            // wire released.
             let partial = state.with_bend(
-                &crate::bend::Winding::of(set, step.bend, cumulative[step.bend])
-                    .partial(b.angle * f),
+                &crate::bend::Winding::wound(set, step.bend, cumulative[step.bend])
+                    .partial(step.commanded_angle * f),
             );
             stages.push(wires.len());
             wires.push(points(&partial));

@@ -57,6 +57,21 @@ pub struct Drive {
     pub gear_ratio: f64,
     /// Punch speed while bending.
     pub punch_speed_deg_per_s: f64,
+    /// The motor's holding torque (N·m); the paper's 3 N·m stepper.
+    #[serde(default = "default_motor_torque")]
+    pub motor_torque_nm: f64,
+    /// Gearbox efficiency (0..1]: the punch gets torque × ratio × efficiency.
+    #[serde(default = "default_gear_efficiency")]
+    pub gear_efficiency: f64,
+}
+
+fn default_motor_torque() -> f64 {
+    3.0
+}
+
+/// A planetary gearbox passes on roughly 70–90 %; the low end of that is the safe guess.
+fn default_gear_efficiency() -> f64 {
+    0.7
 }
 
 /// A named solid of the machine's body.
@@ -151,6 +166,8 @@ impl Default for Machine {
                 microsteps: 16,
                 gear_ratio: 80.0,
                 punch_speed_deg_per_s: 30.0,
+                motor_torque_nm: default_motor_torque(),
+                gear_efficiency: default_gear_efficiency(),
             },
             // Plausible sizes around the published figures: the CAD body is not public.
             body: vec![
@@ -253,11 +270,18 @@ impl Machine {
                 "drive.punch_speed_deg_per_s",
                 self.drive.punch_speed_deg_per_s,
             ),
+            ("drive.motor_torque_nm", self.drive.motor_torque_nm),
         ];
         for (key, v) in positive {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{key} must be a positive number, got {v}"));
             }
+        }
+        let eta = self.drive.gear_efficiency;
+        if !(eta.is_finite() && eta > 0.0 && eta <= 1.0) {
+            return Err(format!(
+                "drive.gear_efficiency must lie in (0, 1], got {eta}"
+            ));
         }
         if !(r.collision_shrink_mm.is_finite() && r.collision_shrink_mm >= 0.0) {
             return Err("rollers.collision_shrink_mm must be zero or positive".into());
@@ -338,6 +362,11 @@ impl Machine {
     /// Motor position (microsteps from the calibrated zero) of a punch angle (rad).
     pub fn motor_steps(&self, punch_angle: f64) -> i64 {
         ((punch_angle - self.punch.zero_deg.to_radians()) * self.steps_per_radian()).round() as i64
+    }
+
+    /// Torque the punch can apply about the centre axis (N·m).
+    pub fn punch_torque(&self) -> f64 {
+        self.drive.motor_torque_nm * self.drive.gear_ratio * self.drive.gear_efficiency
     }
 
     pub fn punch_limits(&self) -> (f64, f64) {

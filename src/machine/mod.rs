@@ -7,7 +7,7 @@ mod tooling;
 
 pub use derived::{min_flange, punch_home_angle};
 pub use file::{Drive, Machine, Part, PartShape, Punch};
-pub use tooling::Tooling;
+pub use tooling::{FREE_END_MARGIN, Tooling};
 
 /// Default machine constants (m), from the paper and the authors' code.
 pub mod defaults {

@@ -5,10 +5,16 @@
 
 use super::Machine;
 use crate::bend::{BendParams, BendSet};
+use crate::material::{Compensation, Direction, Material, Springback};
 use crate::{Error, Result};
+
+/// Straight kept beyond the minimum flange at a trimmed free end (m).
+pub const FREE_END_MARGIN: f64 = 2e-3;
 
 /// Bend sets carry their bend radius; one made for other tooling differs by more.
 const RADIUS_AGREEMENT: f64 = 1e-9;
+/// Commanded angles recomputed from the material agree with a bend set's to this (rad).
+const COMMANDED_AGREEMENT: f64 = 1e-9;
 
 #[derive(Clone, Debug, PartialEq)]
 pub struct Tooling {
@@ -39,6 +45,10 @@ pub struct Tooling {
     pub park_clearance: f64,
     /// Punch angular speed while bending (rad/s).
     pub punch_speed: f64,
+    /// The wire's material (`None`: a wire that keeps the wound angle, no limits).
+    pub material: Option<Material>,
+    /// Its springback on this machine's bend radius.
+    pub springback: Springback,
 }
 
 impl Default for Tooling {
@@ -53,6 +63,17 @@ impl Tooling {
     /// is checked as `Machine::from_toml` checks a file; the wire must fit between the
     /// centre and die rollers.
     pub fn new(machine: Machine, wire_diameter: f64) -> Result<Tooling> {
+        Tooling::with_material(machine, None, wire_diameter)
+    }
+
+    /// The tooling for a wire of `material` (or none): its springback laws resolved on
+    /// the machine's bend radius, refused with the reason when the wire is outside the
+    /// material's diameters, would be strained past its limit, or does not yield.
+    pub fn with_material(
+        machine: Machine,
+        material: Option<Material>,
+        wire_diameter: f64,
+    ) -> Result<Tooling> {
         machine.check(&format!("machine \"{}\"", machine.name))?;
         let d = wire_diameter;
         if !(d.is_finite() && d > 0.0) {
@@ -75,9 +96,31 @@ impl Tooling {
                 gap * 1e3
             )));
         }
+        let bend_radius = super::bend_radius(r_c, d);
+        let springback = match &material {
+            None => Springback::default(),
+            Some(m) => {
+                m.check(&format!("material \"{}\"", m.name))?;
+                let needed = m.plastic_moment(d);
+                let available = machine.punch_torque();
+                if needed > available {
+                    return Err(Error::Invalid(format!(
+                        "\"{}\" cannot bend a {:.2} mm wire of \"{}\": it needs {:.2} N·m at the punch (σ_y·d³/6), the drive gives {:.2} N·m",
+                        machine.name,
+                        d * 1e3,
+                        m.name,
+                        needed,
+                        available
+                    )));
+                }
+                m.springback(d, bend_radius).map_err(Error::Invalid)?
+            }
+        };
         Ok(Tooling {
             wire_diameter: d,
-            bend_radius: super::bend_radius(r_c, d),
+            bend_radius,
+            material,
+            springback,
             min_flange: super::min_flange(r_c, r_s, c2c, d),
             straight_plate_angle: super::punch_home_angle(r_c, r_s, c2c, d),
             centre_radius: r_c,
@@ -102,8 +145,44 @@ impl Tooling {
             bend_radius: self.bend_radius,
             grip_allowance,
             min_flange: self.min_flange,
+            free_end_margin: FREE_END_MARGIN,
             merge_short,
+            springback: self.springback.clone(),
         }
+    }
+
+    /// The angle to command (signed, rad) so that bend `i` of `set`, made in
+    /// `direction`, springs back to its angle.
+    pub fn commanded(
+        &self,
+        set: &BendSet,
+        i: usize,
+        direction: Direction,
+    ) -> std::result::Result<Compensation, String> {
+        if self.springback.symmetric() {
+            let b = &set.bends[i];
+            return Ok(Compensation {
+                commanded: b.commanded,
+                extrapolated: false,
+            });
+        }
+        self.springback.commanded(set.bends[i].angle, direction)
+    }
+
+    /// Punch torque available over the torque a bend needs (≥ 1: the machine can bend
+    /// this wire), `None` without a material. The punch presses the free flange at its
+    /// contact, a lever L along the flange from where the wire leaves the roller; the
+    /// force's arm about the centre axis is the same L, so the torque at the punch equals
+    /// the bending moment there: the fully plastic moment σ_y·d³/6 (strain hardening and
+    /// friction add to it, so a margin near 1 is not enough).
+    pub fn torque_margin(&self) -> Option<f64> {
+        let m = self.material.as_ref()?;
+        Some(self.machine.punch_torque() / m.plastic_moment(self.wire_diameter))
+    }
+
+    /// The material's name, or "none".
+    pub fn material_name(&self) -> &str {
+        self.material.as_ref().map_or("none", |m| m.name.as_str())
     }
 
     /// Whether `set` was made for this tooling: same wire, same bend radius. A bend set
@@ -125,6 +204,26 @@ impl Tooling {
                 self.wire_diameter * 1e3,
                 self.bend_radius * 1e3
             )));
+        }
+        for (i, b) in set.bends.iter().enumerate() {
+            let expected = self
+                .springback
+                .design(b.angle)
+                .map_err(|message| Error::Bend { index: i, message })?
+                .commanded;
+            if (expected - b.commanded).abs() > COMMANDED_AGREEMENT {
+                return Err(Error::Bend {
+                    index: i,
+                    message: format!(
+                        "the bend set commands {:.4}° for {:.4}°, but material \"{}\" needs {:.4}°: \
+                         rebuild the bend set for this material (or give the material it was made for)",
+                        b.commanded.to_degrees(),
+                        b.angle.to_degrees(),
+                        self.material_name(),
+                        expected.to_degrees()
+                    ),
+                });
+            }
         }
         Ok(())
     }

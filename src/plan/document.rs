@@ -4,13 +4,15 @@
 use crate::bend::BendSet;
 use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
+use crate::material::Material;
 use crate::robot::CellFile;
 use crate::sim::Direction;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// Format 2: grasps per segment (regrasps), motions name their grasp.
-pub const PLAN_FORMAT: u32 = 2;
+/// Format 2: grasps per segment (regrasps), motions name their grasp. Format 3: the
+/// material, and each step's commanded and expected (released) angles.
+pub const PLAN_FORMAT: u32 = 3;
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -22,6 +24,9 @@ pub struct Plan {
     pub status: Status,
     pub input: Input,
     pub machine: Machine,
+    /// The wire's material (its springback compensates every bend); `None`: planned
+    /// with `--material none`, uncompensated.
+    pub material: Option<Material>,
     pub cell: CellFile,
     pub bend_set: BendSet,
     /// The bends in the order they are made.
@@ -76,6 +81,10 @@ pub struct Input {
     pub polyline: Vec<[f64; 3]>,
     /// The input curve, thinned to at most a few thousand points for display (m).
     pub desired: Vec<[f64; 3]>,
+    /// What was done to turn the curve into bends that the user should know: a
+    /// tightened tolerance, merged bends, extrapolated springback.
+    #[serde(default)]
+    pub notes: Vec<String>,
 }
 
 impl Input {
@@ -95,6 +104,7 @@ impl Input {
             held_end: HeldEnd::Start,
             polyline: Vec::new(),
             desired,
+            notes: Vec::new(),
         }
     }
 }
@@ -131,6 +141,11 @@ pub struct PlanStep {
     /// The wire in world coordinates before and after the bend (m), sampled.
     pub wire_before: Vec<[f64; 3]>,
     pub wire_after: Vec<[f64; 3]>,
+    /// The angle the punch winds (signed like the bend's angle, rad): over-bent by the
+    /// material's springback in this direction.
+    pub commanded_angle: f64,
+    /// The angle the wire keeps once released (rad): the bend set's angle.
+    pub expected_angle: f64,
     /// Machine angles (rad, bender frame, from the die, counter-clockwise from above).
     pub plate_angle: f64,
     pub punch_start: f64,

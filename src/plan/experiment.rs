@@ -29,6 +29,7 @@ pub fn random_bend_set(rng: &mut impl Rng, n: usize, max_angle: f64, sim: &Simul
             angle,
             rotation: rng.random_range(-PI..PI),
             lift: 0.0,
+            commanded: angle,
         });
         s += angle * r + rng.random_range(2.0 * r..2.0 * r + r * max_angle);
     }

@@ -106,6 +106,8 @@ impl Checker for TaskChecker<'_> {
     }
 
     fn future_depends_on_set_only(&self) -> bool {
-        true
+        // The wire's shape depends only on the bends done, unless springback differs by
+        // direction: then each bend's wound length depends on the direction chosen.
+        self.sim.tooling.springback.symmetric()
     }
 }

@@ -1101,8 +1101,9 @@ impl Checker for PlanChecker<'_> {
 
     fn reason_depends_on_set_only(&self, reason: &Blocked) -> bool {
         // The simulator's verdict depends only on the wire's shape, which depends only on
-        // the bends done; the punch's way after a pull is part of the motion level.
-        matches!(reason, Blocked::Bend(_))
+        // the bends done (when springback is the same both ways); the punch's way after a
+        // pull is part of the motion level.
+        matches!(reason, Blocked::Bend(_)) && self.sim.tooling.springback.symmetric()
     }
 }
 

@@ -6,7 +6,7 @@ use super::motion_level::{
     Blocked, LegCache, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs,
 };
 use super::{Step, pick_and_places, regrasp_then_travel};
-use crate::bend::{BendSet, bend_set_from_curve, forward_chain};
+use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
 use crate::machine::Tooling;
 use crate::motion::{CORNER, RrtConfig, time_parameterise_smooth};
@@ -33,6 +33,8 @@ pub struct Settings {
     /// RDP tolerance (m).
     pub tolerance: f64,
     pub grip_allowance: f64,
+    /// Straight kept beyond the minimum flange at the free end (m).
+    pub free_end_margin: f64,
     pub merge_short: bool,
     pub hold: HoldChoice,
     pub seed: u64,
@@ -58,6 +60,10 @@ pub mod defaults {
     pub const TOLERANCE_MM: f64 = 1.0;
     pub const WIRE_DIAMETER_MM: f64 = 1.6;
     pub const GRIP_ALLOWANCE_MM: f64 = 100.0;
+    pub const FREE_END_MARGIN_MM: f64 = crate::machine::FREE_END_MARGIN * 1e3;
+    /// The material every plan is compensated for unless told `--material none`
+    /// (the galvanised steel entry for the wire's diameter).
+    pub const MATERIAL: &str = crate::material::DEFAULT_MATERIAL;
     pub const SEED: u64 = 1;
     pub const TIME_LIMIT_S: f64 = 60.0;
     pub const MOTION_ATTEMPTS: usize = 8;
@@ -70,6 +76,7 @@ impl Default for Settings {
         Settings {
             tolerance: defaults::TOLERANCE_MM * 1e-3,
             grip_allowance: defaults::GRIP_ALLOWANCE_MM * 1e-3,
+            free_end_margin: defaults::FREE_END_MARGIN_MM * 1e-3,
             merge_short: false,
             hold: HoldChoice::Auto,
             seed: defaults::SEED,
@@ -98,6 +105,11 @@ impl Settings {
                 Setting::GripAllowance,
                 self.grip_allowance.is_finite() && self.grip_allowance >= 0.0,
                 "the grip allowance must be zero or a positive length",
+            ),
+            (
+                Setting::FreeEndMargin,
+                self.free_end_margin.is_finite() && (0.0..=0.1).contains(&self.free_end_margin),
+                "the free-end margin must be between 0 and 100 mm",
             ),
             (
                 Setting::GraspSpacing,
@@ -135,6 +147,7 @@ impl Settings {
 pub enum Setting {
     Tolerance,
     GripAllowance,
+    FreeEndMargin,
     GraspSpacing,
     RollStep,
     MaxLift,
@@ -241,13 +254,18 @@ fn plan_holding(
         oriented.points.reverse();
         oriented.lines.reverse();
     }
-    let params = tooling.bend_params(settings.grip_allowance, settings.merge_short);
+    let params = BendParams {
+        free_end_margin: settings.free_end_margin,
+        ..tooling.bend_params(settings.grip_allowance, settings.merge_short)
+    };
     progress(&format!(
         "simplifying and building the bend set (holding the {end:?} end)"
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
     let set = match settings.max_lift {
-        Some(max) => crate::bend::lift_where_possible(fc.built.bend_set.clone(), max).0,
+        Some(max) => {
+            crate::bend::lift_where_possible(fc.built.bend_set.clone(), max, &tooling.springback).0
+        }
         None => fc.built.bend_set.clone(),
     };
     phases.insert("bend set".into(), t.elapsed().as_secs_f64());
@@ -260,6 +278,7 @@ fn plan_holding(
         held_end: end,
         polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
         desired: desired.iter().map(|&p| arr(p)).collect(),
+        notes: fc.notes(),
     };
     let mut plan = plan_bend_set(&set, input, tooling, cell_file, settings, progress)?;
     for (k, v) in phases {
@@ -524,6 +543,8 @@ fn assemble(
                 Rotation::Twist
             },
             direction: p.direction,
+            commanded_angle: p.machine.commanded,
+            expected_angle: set.bends[p.bend].angle,
             placement: p.placement,
             wire_before: world_points(&p.before.segments, &p.placement),
             wire_after: world_points(&p.after.segments, &p.placement),
@@ -598,11 +619,8 @@ fn assemble(
     let dev = deviation(&desired, &shape);
     let exact = forward_chain(set).sample_points(1e-6);
     let vs_set = (state.steps.len() == set.bends.len()).then(|| deviation(&shape, &exact).max);
-    let r = set.bend_radius;
-    let corner = set
-        .bends
-        .iter()
-        .map(|b| r * (1.0 / (b.angle.abs() / 2.0).cos() - 1.0))
+    let corner = (0..set.bends.len())
+        .map(|i| set.released_radius(i) * (1.0 / (set.bends[i].angle.abs() / 2.0).cos() - 1.0))
         .fold(0.0, f64::max);
     let pulls = motions.iter().filter(|m| m.kind == LegKind::Pull).count();
     let cycle: f64 = motions
@@ -621,6 +639,7 @@ fn assemble(
         status,
         input,
         machine: tooling.machine.clone(),
+        material: tooling.material.clone(),
         cell: cell_file.clone(),
         bend_set: set.clone(),
         sequence,

@@ -70,13 +70,20 @@ pub fn verify(plan: &Plan) -> Report {
         return r;
     }
     let n = set.bends.len();
-    let tooling = match Tooling::new(machine.clone(), set.wire_diameter) {
-        Ok(t) => t,
-        Err(e) => {
-            v.push(format!("bend set: {e}"));
-            return r;
-        }
-    };
+    if let Some(m) = &plan.material
+        && let Err(e) = m.check("the plan's material")
+    {
+        v.push(format!("material: {e}"));
+        return r;
+    }
+    let tooling =
+        match Tooling::with_material(machine.clone(), plan.material.clone(), set.wire_diameter) {
+            Ok(t) => t,
+            Err(e) => {
+                v.push(format!("bend set: {e}"));
+                return r;
+            }
+        };
     if let Err(e) = tooling.accepts(set) {
         v.push(format!("bend set: {e}"));
         return r;
@@ -172,6 +179,12 @@ pub fn verify(plan: &Plan) -> Report {
                     ));
                 }
                 for (name, a, b) in [
+                    ("commanded angle", o.machine.commanded, step.commanded_angle),
+                    (
+                        "expected angle",
+                        set.bends[step.bend].angle,
+                        step.expected_angle,
+                    ),
                     ("plate angle", o.machine.plate_angle, step.plate_angle),
                     ("punch start", o.machine.punch_start, step.punch_start),
                     ("punch end", o.machine.punch_end, step.punch_end),

@@ -22,30 +22,7 @@ use parry3d_f64::glamx::DVec2 as Vec2;
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};
 
-/// How the wire is presented for a bend: the punch turns counter-clockwise
-/// (positive) or the wire is flipped and the punch turns clockwise (negative).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, serde::Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Direction {
-    Positive,
-    Negative,
-}
-
-impl Direction {
-    pub const BOTH: [Direction; 2] = [Direction::Positive, Direction::Negative];
-    fn flip(self) -> Frame {
-        match self {
-            Direction::Positive => Frame::IDENTITY,
-            Direction::Negative => Frame::from_rotation(rotation(Vec3::X, PI)),
-        }
-    }
-    fn sign(self) -> f64 {
-        match self {
-            Direction::Positive => 1.0,
-            Direction::Negative => -1.0,
-        }
-    }
-}
+pub use crate::material::Direction;
 
 /// What the machine does for one bend, and the wire afterwards.
 #[derive(Clone, Debug)]
@@ -71,6 +48,9 @@ pub struct MachineStep {
     /// Motor position in microsteps from the calibrated zero.
     pub motor_start_steps: i64,
     pub motor_end_steps: i64,
+    /// The angle wound on the roller (signed like the bend's angle, rad): the bend's
+    /// angle plus the springback of this direction.
+    pub commanded: f64,
 }
 
 impl MachineStep {
@@ -287,7 +267,27 @@ impl Simulator {
         let bend = set.bends[i];
         let s = bend.s;
         let r = self.tooling.bend_radius;
-        let arc_len = bend.angle.abs() * r / bend.lift.cos();
+        let commanded = self
+            .tooling
+            .commanded(set, i, direction)
+            .map_err(|message| Infeasible::NoCompensation { message })?
+            .commanded;
+        // The machine winds the commanded angle on the roller; the arc keeps its length
+        // when the wire springs back to the bend's angle (the law's own value of it).
+        let winding = Winding {
+            s,
+            cumulative_rotation,
+            angle: commanded,
+            lift: bend.lift,
+            bend_radius: r,
+        };
+        let released_angle = self
+            .tooling
+            .springback
+            .law(direction)
+            .released(commanded.abs())
+            .copysign(bend.angle);
+        let arc_len = winding.arc_length();
         let material = state.frame_at(s);
         let twisted = twisted_frame(&material, cumulative_rotation, bend.angle);
         let bend_frame = Frame::from_translation(Vec3::new(r, 0.0, 0.0))
@@ -343,13 +343,6 @@ impl Simulator {
 
         // The bend itself. The held part's segments do not change; the part beyond
         // the arc moves rigidly, so only the arc is sampled anew.
-        let winding = Winding {
-            s,
-            cumulative_rotation,
-            angle: bend.angle,
-            lift: bend.lift,
-            bend_radius: r,
-        };
         let bent = state.with_bend(&winding);
         let far = split_at(&before.free, s + arc_len).free;
         // `with_bend` keeps the held segments, then the arc's, then the far part's.
@@ -396,9 +389,29 @@ impl Simulator {
             });
         }
 
+        // Released: the punch backs off and the wire springs back. The free part turns
+        // back toward where it came from, through space the bend swept; the released
+        // wire is checked against the machine (not the retreating punch) and itself.
+        let state = if released_angle == commanded {
+            bent
+        } else {
+            let released = state.with_bend(&winding.released(released_angle));
+            let moved_placed = moved(&released.segments[moved_start..], &physical);
+            self.check_fixed(&moved_placed, Phase::Released)?;
+            let arc_count = released.segments.len() - moved_start - far.len();
+            if let Some((f, h)) = self.self_hit(&moved_placed[arc_count..], &held_placed, |_| 0.0) {
+                return Err(Infeasible::SelfIntersection {
+                    phase: Phase::Released,
+                    s_free: f,
+                    s_held: h,
+                });
+            }
+            released
+        };
+
         let (ps, pe) = (to_physical(punch_start), to_physical(punch_end));
         Ok(BendOutcome {
-            state: bent,
+            state,
             placement: physical,
             machine: MachineStep {
                 direction,
@@ -407,6 +420,7 @@ impl Simulator {
                 punch_end: pe,
                 motor_start_steps: self.motor_steps(ps),
                 motor_end_steps: self.motor_steps(pe),
+                commanded,
             },
         })
     }
@@ -438,6 +452,21 @@ impl Simulator {
                     .find(|o| o.hits_capsule(a, b, radius))
             };
             if let Some(o) = hit {
+                return Err(Infeasible::Collision {
+                    phase,
+                    part: o.name.clone(),
+                    s: 0.5 * (g.s0 + g.s1),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// The wire against every fixed solid (not the punch).
+    fn check_fixed(&self, segs: &[Segment], phase: Phase) -> Result<(), Infeasible> {
+        let radius = self.tooling.wire_diameter / 2.0;
+        for g in segs {
+            if let Some(o) = self.fixed.iter().find(|o| o.hits_capsule(g.a, g.b, radius)) {
                 return Err(Infeasible::Collision {
                     phase,
                     part: o.name.clone(),
@@ -669,12 +698,14 @@ mod tests {
                     angle: 1.1,
                     rotation: 0.0,
                     lift: 0.1,
+                    commanded: 1.1,
                 },
                 Bend {
                     s: 0.2,
                     angle: 0.8,
                     rotation: 1.3,
                     lift: 0.0,
+                    commanded: 0.8,
                 },
             ],
         );

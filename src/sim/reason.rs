@@ -9,8 +9,10 @@ pub enum Phase {
     Before,
     /// While the free part sweeps with the punch.
     During,
-    /// With the bend made and the punch at its end angle.
+    /// With the bend made and the punch at its end angle (the wire over-bent).
     After,
+    /// With the punch backed off and the wire sprung back to its angle.
+    Released,
 }
 
 impl fmt::Display for Phase {
@@ -19,6 +21,7 @@ impl fmt::Display for Phase {
             Phase::Before => "before",
             Phase::During => "during",
             Phase::After => "after",
+            Phase::Released => "after the release of",
         })
     }
 }
@@ -42,6 +45,9 @@ pub enum Infeasible {
     /// The punch cannot turn from where it waits to its start without hitting the wire
     /// (physical angles, rad).
     PunchPathBlocked { from: f64, to: f64 },
+    /// The material's springback law has no commanded angle for this bend in this
+    /// direction (its laws differ by direction).
+    NoCompensation { message: String },
     /// The free part (at `s_free`) passes through the held part (at `s_held`).
     SelfIntersection {
         phase: Phase,
@@ -62,6 +68,7 @@ impl Infeasible {
             Infeasible::Collision { .. } => "collision",
             Infeasible::SelfIntersection { .. } => "wire through itself",
             Infeasible::PunchPathBlocked { .. } => "punch path blocked",
+            Infeasible::NoCompensation { .. } => "no springback compensation",
         }
     }
 }
@@ -110,6 +117,7 @@ impl fmt::Display for Infeasible {
                 from.to_degrees(),
                 to.to_degrees()
             ),
+            Infeasible::NoCompensation { message } => f.write_str(message),
             Infeasible::SelfIntersection {
                 phase,
                 s_free,

@@ -148,18 +148,21 @@ mod tests {
                     angle: FRAC_PI_2,
                     rotation: 0.0,
                     lift: 0.0,
+                    commanded: FRAC_PI_2,
                 },
                 Bend {
                     s: 0.18,
                     angle: 1.0,
                     rotation: 0.7,
                     lift: 0.1,
+                    commanded: 1.0,
                 },
                 Bend {
                     s: 0.24,
                     angle: -0.8,
                     rotation: -2.0,
                     lift: 0.0,
+                    commanded: -0.8,
                 },
             ],
         )
