@@ -22,8 +22,14 @@ fn read_plan(dir: &Path) -> Plan {
 }
 
 fn plan_and_check(curve: &str, name: &str) -> Plan {
+    plan_and_check_with(curve, name, &[])
+}
+
+fn plan_and_check_with(curve: &str, name: &str, extra: &[&str]) -> Plan {
     let dir = out_dir(name);
-    let o = wirebend(&["plan", curve, "-o", dir.to_str().unwrap()]);
+    let mut args = vec!["plan", curve, "-o", dir.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = wirebend(&args);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     for f in ["plan.json", "bends.csv", "robot.script", "machine.txt"] {
         assert!(dir.join(f).is_file(), "{f} written");
@@ -132,6 +138,93 @@ fn a_3d_meander_plans_with_regrasps_and_passes_check() {
     assert!(stdout(&o).contains("deepest prefix made"), "{}", stdout(&o));
     let c = wirebend(&["check", held.join("plan.json").to_str().unwrap()]);
     assert_eq!(c.status.code(), Some(3), "{}", stdout(&c));
+}
+
+/// `key=value` fields of a machine.txt line, as numbers.
+fn field(line: &str, key: &str) -> f64 {
+    line.split_whitespace()
+        .find_map(|w| w.strip_prefix(&format!("{key}=")))
+        .unwrap_or_else(|| panic!("{key} in {line}"))
+        .parse()
+        .unwrap()
+}
+
+#[test]
+fn a_linear_springback_law_overbends_every_bend_and_still_checks() {
+    // released = 0.955·commanded − 1.2° in both directions: a 90° bend is commanded as
+    // (90 + 1.2)/0.955 = 95.497°, which the punch turns from first contact to its end.
+    let law = temp_file(
+        "linear-law.toml",
+        r#"name = "linear-test"
+description = "the springback issue's linear law"
+source = "a test"
+diameter_mm = [1.5, 1.7]
+nominal_diameter_mm = 1.6
+youngs_modulus_gpa = 200.0
+yield_stress_mpa = 400.0
+density_kg_per_m3 = 7850.0
+max_strain = 0.15
+
+[springback.both]
+law = "linear"
+gain = 0.955
+offset_deg = 1.2
+"#,
+    );
+    let law = law.to_str().unwrap();
+    let commanded = (90.0 + 1.2) / 0.955;
+    for (curve, name) in [
+        ("examples/square.csv", "law-square"),
+        ("examples/parts/chair3d.csv", "law-chair"),
+    ] {
+        let with = plan_and_check_with(curve, name, &["--material", law]);
+        let none_name = format!("{name}-none");
+        let without = plan_and_check_with(curve, &none_name, &["--material", "none"]);
+        assert_eq!(with.material.as_ref().unwrap().name, "linear-test");
+        assert!(without.material.is_none());
+        let machine = std::fs::read_to_string(written_dir(name).join("machine.txt")).unwrap();
+        let steps: Vec<&str> = machine.lines().filter(|l| l.starts_with("STEP ")).collect();
+        assert_eq!(steps.len(), with.bend_set.bends.len());
+        for line in steps {
+            assert!((field(line, "bend_angle") - 90.0).abs() < 1e-9, "{line}");
+            let travel = (field(line, "end") - field(line, "start")).abs();
+            assert!((travel - 95.50).abs() < 0.05, "{line}");
+            assert!(
+                (field(line, "commanded_angle") - commanded).abs() < 1e-3,
+                "{line}"
+            );
+        }
+        for s in &with.sequence {
+            assert!((s.commanded_angle.abs().to_degrees() - commanded).abs() < 1e-9);
+            assert!((s.expected_angle.abs().to_degrees() - 90.0).abs() < 1e-9);
+        }
+        // The predicted shape is as close to the input as without springback, but for
+        // the wider released arcs' rounding of the polygon's sharp corners (R'/R).
+        let widening = commanded / 90.0;
+        let (a, b) = (
+            with.final_shape.deviation_max,
+            without.final_shape.deviation_max,
+        );
+        assert!(a <= b * widening + 1e-6, "{a} vs {b}");
+        assert!(
+            (with.final_shape.corner_rounding - without.final_shape.corner_rounding * widening)
+                .abs()
+                < 1e-9
+        );
+        // The same plan checked against an uncompensated wire fails.
+        let c = wirebend(&[
+            "check",
+            written_dir(name).join("plan.json").to_str().unwrap(),
+            "--material",
+            "none",
+        ]);
+        assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+        assert!(
+            stdout(&c).contains("commands 95.4974° for 90.0000°"),
+            "{}",
+            stdout(&c)
+        );
+    }
 }
 
 #[test]

@@ -322,3 +322,80 @@ fn a_machine_file_gives_the_same_tooling_to_every_command() {
         stderr(&refused)
     );
 }
+
+#[test]
+fn machine_and_material_print_the_limits_and_refuse_a_wire_too_thick() {
+    let out = wirebend(&["machine", "--material", "galvanised-steel-1.6"]);
+    let text = stdout(&out);
+    assert!(out.status.success(), "{text}{}", stderr(&out));
+    // 3 N·m × 80 × 0.7 = 168 N·m against σ_y·d³/6 = 400 MPa · (1.6 mm)³ / 6 = 0.273 N·m.
+    assert!(text.contains("168.0 N·m at the punch"), "{text}");
+    assert!(text.contains("torque margin 615.2×"), "{text}");
+    // R ≥ d / (2 · 15 %) = 5.333 mm.
+    assert!(
+        text.contains("smallest bend radius for galvanised-steel-1.6 = 5.333 mm"),
+        "{text}"
+    );
+    assert!(
+        text.contains("a 90° bend is commanded as 94.322°"),
+        "{text}"
+    );
+    // A 5 mm wire on the 10 mm roller would stretch its outer fibre 20 %.
+    let out = wirebend(&["machine", "--wire-diameter", "5"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = stderr(&out);
+    assert!(err.contains("outer fibre would stretch 20.0 %"), "{err}");
+    assert!(err.contains("smallest radius 16.67 mm"), "{err}");
+    // The bundled list, a dump that reads back, and a refused diameter.
+    let list = stdout(&wirebend(&["material", "--list"]));
+    for name in [
+        "galvanised-steel-2.6",
+        "stainless-302-spring",
+        "aluminium-1100",
+    ] {
+        assert!(list.contains(name), "{list}");
+    }
+    let file = temp_file("mat.toml", "");
+    let out = wirebend(&[
+        "material",
+        "--dump",
+        "aluminium-1100",
+        file.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let shown = stdout(&wirebend(&["material", "--show", file.to_str().unwrap()]));
+    assert!(shown.contains("material: aluminium-1100"), "{shown}");
+    let out = wirebend(&[
+        "bendset",
+        "examples/square.csv",
+        "--material",
+        "galvanised-steel-2.6",
+        "--wire-diameter",
+        "1.6",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(
+        stderr(&out).contains("is for 2.55–2.65 mm wire"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn a_curve_tighter_than_the_bend_radius_is_refused_with_its_radius() {
+    // A 7 mm loop, below the 10.8 mm bend radius: no polyline of it can be bent.
+    let mut text = String::from("x,y\n0,0\n40,0\n");
+    for k in 0..=90 {
+        let a = -std::f64::consts::FRAC_PI_2 + k as f64 * 0.03;
+        text += &format!("{},{}\n", 40.0 + 7.0 * a.cos(), 7.0 + 7.0 * a.sin());
+    }
+    let curve = temp_file("loop7.csv", &text);
+    let out = wirebend(&["bendset", curve.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1), "{}", stdout(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("the curve turns with a radius of about 7.0"),
+        "{err}"
+    );
+    assert!(err.contains("R = 10.80 mm"), "{err}");
+}

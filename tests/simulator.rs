@@ -308,3 +308,229 @@ fn the_punch_path_to_the_start_is_checked_against_the_placed_wire() {
             .is_err()
     );
 }
+
+/// The punch's first contact found by sweeping it in 1e-5 rad steps against the exact
+/// wire (its points every 2 µm of arc length, from the chain) beyond arc length `from`,
+/// placed by `placement`: coarse steps with the contact distance grown by what a step
+/// can move, then fine steps from the coarse hit.
+fn swept_contact(
+    state: &WireState,
+    placement: &wirebend::geom::Frame,
+    from: f64,
+    start: f64,
+    tooling: &Tooling,
+) -> f64 {
+    let c = tooling.centre_distance;
+    let rho = tooling.side_radius + tooling.wire_diameter / 2.0;
+    let n = ((state.length() - from) / 2e-6) as usize;
+    let pts: Vec<(f64, f64)> = (1..=n)
+        .map(|k| placement.point(state.frame_at(from + k as f64 * 2e-6).pos))
+        .filter(|p| p.z.abs() <= tooling.roller_half_height)
+        .filter(|p| (p.truncate().length() - c).abs() <= rho + 1e-3)
+        .map(|p| (p.x, p.y))
+        .collect();
+    let hit = |psi: f64, reach: f64| {
+        let (px, py) = (c * psi.cos(), c * psi.sin());
+        pts.iter().any(|&(x, y)| (x - px).hypot(y - py) <= reach)
+    };
+    // No point within ρ + c·coarse of the punch at ψ: no contact within ±coarse of ψ.
+    let coarse = 1e-3;
+    let mut psi = start;
+    loop {
+        if hit(psi, rho + c * coarse) {
+            let mut fine = (psi - coarse).max(start);
+            while fine <= psi + coarse {
+                if hit(fine, rho) {
+                    return fine;
+                }
+                fine += 1e-5;
+            }
+        }
+        psi += coarse;
+        assert!(psi < start + 6.0, "no contact");
+    }
+}
+
+#[test]
+fn the_punch_meets_an_earlier_arc_where_it_is_not_on_its_chords() {
+    // Bend 2 is made first; bend 1's free flange is a 4 mm straight, shorter than the
+    // minimum flange, so the punch presses on bend 2's arc, before and after bending.
+    // On the collision chords (0.1 mm sag) a 28.7° bend came out 0.55° over-bent.
+    let r = 10.8e-3;
+    let first = 28.7f64.to_radians();
+    let second = 70f64.to_radians();
+    let s1 = 0.12;
+    let s2 = s1 + first * r + 4e-3;
+    let set = set_of(
+        vec![Bend::planar(s1, first, 0.0), Bend::planar(s2, second, 0.0)],
+        s2 + second * r + 0.06,
+    );
+    let tooling = Tooling::default();
+    let sim = Simulator::new(tooling.clone());
+    let cum = set.cumulative_rotations();
+    let straight = WireState::straight(&set);
+    let after_second = sim
+        .apply(&straight, &set, 1, cum[1], Direction::Positive)
+        .expect("bend 2 on the straight wire")
+        .state;
+    let o = sim
+        .apply(&after_second, &set, 0, cum[0], Direction::Positive)
+        .expect("bend 1 pressed on bend 2's arc");
+    let lo = tooling.punch_min;
+    let start = swept_contact(&after_second, &o.placement, s1, lo, &tooling);
+    let end_from = s1 + first * r;
+    let end = swept_contact(
+        &o.state,
+        &o.placement,
+        end_from,
+        o.machine.punch_start,
+        &tooling,
+    );
+    let tol = 0.01f64.to_radians();
+    assert!(
+        (o.machine.punch_start - start).abs() < tol,
+        "start {:.4}° vs swept {:.4}°",
+        o.machine.punch_start.to_degrees(),
+        start.to_degrees()
+    );
+    assert!(
+        (o.machine.punch_end - end).abs() < tol,
+        "end {:.4}° vs swept {:.4}°",
+        o.machine.punch_end.to_degrees(),
+        end.to_degrees()
+    );
+}
+
+/// A material file's worth of springback: the same law both ways.
+fn material_with(law: wirebend::material::LawSpec) -> wirebend::material::Material {
+    let mut m = wirebend::material::Material::named("galvanised-steel-1.6").unwrap();
+    m.name = "test law".into();
+    m.springback = wirebend::material::SpringbackSpec {
+        both: Some(law),
+        positive: None,
+        negative: None,
+    };
+    m
+}
+
+#[test]
+fn compensated_commands_spring_back_to_the_bend_set() {
+    use wirebend::material::LawSpec;
+    // Random bend sets and random laws (linear, and monotone tables): the simulator winds
+    // each bend's commanded angle on the roller and releases it by the law; the wire must
+    // then be the bend set's own forward model, to 1 µm.
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(14);
+    let mut made = 0;
+    let cases = 48;
+    for case in 0..cases {
+        let law = if case % 2 == 0 {
+            LawSpec::Linear {
+                gain: rng.random_range(0.85..0.99),
+                offset_deg: rng.random_range(0.0..3.0),
+            }
+        } else {
+            let mut c = 10.0;
+            let mut r = 9.0;
+            let mut points = vec![[c, r]];
+            for _ in 0..5 {
+                let dc = rng.random_range(15.0..40.0);
+                c += dc;
+                r += dc * rng.random_range(0.85..0.99);
+                points.push([c, r]);
+            }
+            LawSpec::Table { points_deg: points }
+        };
+        let tooling =
+            Tooling::with_material(Machine::default(), Some(material_with(law)), 1.6e-3).unwrap();
+        let sb = &tooling.springback;
+        let n = rng.random_range(1..6);
+        let mut s = 0.1;
+        let mut bends = Vec::new();
+        for i in 0..n {
+            let angle: f64 = rng.random_range(20f64..110.0).to_radians()
+                * if rng.random_bool(0.3) { -1.0 } else { 1.0 };
+            let commanded = sb.design(angle).unwrap().commanded;
+            bends.push(Bend {
+                s,
+                angle,
+                rotation: if i == 0 {
+                    0.0
+                } else {
+                    rng.random_range(-3.0..3.0)
+                },
+                lift: 0.0,
+                commanded,
+            });
+            s += commanded.abs() * tooling.bend_radius + rng.random_range(0.03..0.06);
+        }
+        let params = tooling.bend_params(0.1, false);
+        let set = BendSet::new(&params, s + 0.02, bends);
+        tooling.accepts(&set).unwrap();
+        let sim = Simulator::new(tooling.clone());
+        let order: Vec<usize> = (0..n).rev().collect();
+        let Ok(state) = run(&sim, &set, &order) else {
+            continue;
+        };
+        made += 1;
+        let exact = forward_chain(&set);
+        let worst = (0..=400)
+            .map(|k| {
+                let q = set.stock_length * k as f64 / 400.0;
+                state.frame_at(q).pos.distance(exact.point_at(q))
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 1e-6, "case {case}: {worst:e} m from the bend set");
+        // The punch wound more than each bend keeps: the law's own compensation.
+        assert!(set.bends.iter().all(|b| b.commanded.abs() > b.angle.abs()));
+    }
+    assert!(
+        made >= cases / 2,
+        "only {made} of {cases} random sets could be made"
+    );
+}
+
+#[test]
+fn uncompensated_bends_spring_back_far_from_the_curve() {
+    // The square built without springback, then each bend released by the law
+    // (released = 0.955·commanded − 1.2°): every 90° comes out 84.75°, and the part
+    // misses its curve by centimetres. The compensated bend set makes the curve.
+    use wirebend::material::LawSpec;
+    let law = LawSpec::Linear {
+        gain: 0.955,
+        offset_deg: 1.2,
+    };
+    let mm = |x: f64, y: f64| Vec3::new(x * 1e-3, y * 1e-3, 0.0);
+    let square = [
+        mm(0.0, 0.0),
+        mm(50.0, 0.0),
+        mm(50.0, 50.0),
+        mm(0.0, 50.0),
+        mm(0.0, 12.0),
+    ];
+    let desired: Vec<Vec3> = square
+        .windows(2)
+        .flat_map(|w| (0..100).map(move |k| w[0].lerp(w[1], k as f64 / 100.0)))
+        .collect();
+    let plain = Tooling::default();
+    let uncompensated = build_bend_set(&square, &plain.bend_params(0.1, false), None)
+        .unwrap()
+        .bend_set;
+    let mut sprung = uncompensated.clone();
+    for b in &mut sprung.bends {
+        b.commanded = b.angle;
+        b.angle = (0.955 * b.angle.to_degrees() - 1.2).to_radians();
+    }
+    let miss = wirebend::geom::deviation(&desired, &forward_chain(&sprung).sample_points(1e-6)).max;
+    assert!(miss > 8e-3, "{} mm", miss * 1e3);
+    let compensating =
+        Tooling::with_material(Machine::default(), Some(material_with(law)), 1.6e-3).unwrap();
+    let set = build_bend_set(&square, &compensating.bend_params(0.1, false), None)
+        .unwrap()
+        .bend_set;
+    let sim = Simulator::new(compensating);
+    let state = run(&sim, &set, &[2, 1, 0]).expect("free end first");
+    let made = wirebend::geom::deviation(&desired, &state.chain.sample_points(1e-6)).max;
+    // Only the rounding of the sharp corners by the released radius remains.
+    let rounding = set.released_radius(0) * (2f64.sqrt() - 1.0);
+    assert!(made <= rounding + 1e-6, "{} mm", made * 1e3);
+}

@@ -8,13 +8,31 @@ use wirebend::plan::verify::{CHECK_RESOLUTION, verify};
 pub struct Args {
     /// A plan written by `wirebend plan` (plan.json).
     pub plan: PathBuf,
+    /// Check against the wire the cell really has (bundled name, TOML file or `none`)
+    /// instead of the material embedded in the plan: every commanded angle is re-derived
+    /// from its springback law, so a plan made for another wire fails.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub material: Option<String>,
 }
 
 /// Exit 0 only for a complete plan without violations; 2 for violations or a plan that
 /// records no plan (as `plan` exits), 3 for one stopped by its time limit, 1 when it
 /// cannot be read or was rejected by the planner's own verification.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let plan = super::common::read_plan(&args.plan)?;
+    let mut plan = super::common::read_plan(&args.plan)?;
+    if let Some(given) = super::common::material_arg(args.material.as_deref())? {
+        let name = |m: &Option<wirebend::material::Material>| {
+            m.as_ref().map_or("none".to_string(), |m| m.name.clone())
+        };
+        if given != plan.material {
+            println!(
+                "checking against material {} (the plan was made for {})",
+                name(&given),
+                name(&plan.material)
+            );
+        }
+        plan.material = given;
+    }
     let t = std::time::Instant::now();
     let report = verify(&plan);
     println!(

@@ -10,12 +10,12 @@
 mod contact;
 mod reason;
 
-pub use contact::first_contact;
+pub use contact::{Arc2, first_contact, first_contact_with_arcs};
 pub use reason::{Infeasible, Phase};
 
 use crate::bend::{BendSet, Winding, arc_piece, twisted_frame};
 use crate::collide::{Part, PartId, Shape};
-use crate::geom::{Frame, Vec3, rotation, segment_segment_distance2};
+use crate::geom::{Chain, Frame, Vec3, rotation, segment_segment_distance2};
 use crate::machine::Tooling;
 use crate::wire::{Segment, WireState, split_segments};
 use parry3d_f64::glamx::DVec2 as Vec2;
@@ -238,6 +238,53 @@ impl Simulator {
         Ok(())
     }
 
+    /// What the punch can meet of the wire beyond `from` (segments of `segments`, which
+    /// follow `chain`), placed by `frame`, in the rollers' slab and projected on the
+    /// bending plane: the wire's arcs that lie in that plane exactly (circles about a
+    /// vertical axis), the rest as its collision segments.
+    fn free_profile(
+        &self,
+        segments: &[Segment],
+        chain: &Chain,
+        from: f64,
+        frame: &Frame,
+    ) -> (Vec<[Vec2; 2]>, Vec<Arc2>) {
+        let total = chain.length();
+        let mut arcs = Vec::new();
+        let mut spans: Vec<(f64, f64)> = Vec::new();
+        for piece in &chain.pieces {
+            let Some(p) = piece.clipped(from, total) else {
+                continue;
+            };
+            let Some(screw) = p.screw else { continue };
+            let p = p.transformed(frame);
+            let screw = p.screw.unwrap_or(screw);
+            let planar = screw.axis.z.abs() > 1.0 - 1e-12 && screw.advance.abs() < 1e-12;
+            if !planar || p.start.pos.z.abs() > self.half_height || screw.rate <= 0.0 {
+                continue;
+            }
+            let centre = screw.axis_point.truncate();
+            let v = p.start.pos.truncate() - centre;
+            arcs.push(Arc2 {
+                centre,
+                radius: 1.0 / screw.rate,
+                start: v.y.atan2(v.x),
+                sweep: screw.axis.z.signum() * screw.rate * p.length,
+            });
+            spans.push((p.s0, p.s0 + p.length));
+        }
+        let rest: Vec<Segment> = segments
+            .iter()
+            .filter(|g| {
+                !spans
+                    .iter()
+                    .any(|&(a, b)| g.s0 >= a - 1e-12 && g.s1 <= b + 1e-12)
+            })
+            .copied()
+            .collect();
+        (in_slab(&rest, frame, self.half_height), arcs)
+    }
+
     /// Punch travel limits in the canonical frame for a direction (rad).
     fn canonical_limits(&self, direction: Direction) -> (f64, f64) {
         let (lo, hi) = self.tooling.punch_limits();
@@ -314,7 +361,7 @@ impl Simulator {
 
         // Punch: from its lowest position, counter-clockwise to the free part.
         let (lo, hi) = self.canonical_limits(direction);
-        let free0 = in_slab(&before.free, &canonical, self.half_height);
+        let (free0, arcs0) = self.free_profile(&before.free, &state.chain, s, &canonical);
         // Turning about the centre axis keeps heights: the held part's slab is the
         // one found for the plate angle, turned by it.
         let turn = Vec2::from_angle(plate);
@@ -322,11 +369,10 @@ impl Simulator {
             .iter()
             .map(|[a, b]| [turn.rotate(*a), turn.rotate(*b)])
             .collect();
-        let u_free = first_contact(self.c, lo, 1.0, hi - lo, &free0, self.rho).ok_or(
-            Infeasible::FlangeTooShort {
+        let u_free = first_contact_with_arcs(self.c, lo, 1.0, hi - lo, &free0, &arcs0, self.rho)
+            .ok_or(Infeasible::FlangeTooShort {
                 after_bending: false,
-            },
-        )?;
+            })?;
         if u_free == 0.0 {
             return Err(Infeasible::PunchStartBlocked);
         }
@@ -351,13 +397,14 @@ impl Simulator {
         debug_assert!(bent.segments[..moved_start] == before.held[..]);
         let arc_segments = &bent.segments[moved_start..far_start];
         let far_bent = &bent.segments[far_start..];
-        let free1 = in_slab(far_bent, &canonical, self.half_height);
-        let u_end = first_contact(
+        let (free1, arcs1) = self.free_profile(far_bent, &bent.chain, s + arc_len, &canonical);
+        let u_end = first_contact_with_arcs(
             self.c,
             punch_start,
             1.0,
             TAU - punch_start,
             &free1,
+            &arcs1,
             self.rho,
         )
         .ok_or(Infeasible::FlangeTooShort {
