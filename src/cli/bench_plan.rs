@@ -38,6 +38,9 @@ pub struct PlanArgs {
     /// Plan without regrasps (one grasp held throughout), for comparison.
     #[arg(long)]
     pub no_regrasp: bool,
+    /// The wire's material, as `plan` takes it (default: the galvanised steel for 1.6 mm).
+    #[arg(long, value_name = "NAME|FILE")]
+    pub material: Option<String>,
 }
 
 /// Parts people bend, 4 to 20 bends (examples/parts).
@@ -171,7 +174,11 @@ fn median(v: &mut [f64]) -> f64 {
 }
 
 pub fn run(args: PlanArgs) -> Result<ExitCode> {
-    let tooling = Tooling::default();
+    let tooling = super::common::tooling_for(
+        wirebend::machine::Machine::default(),
+        super::common::material_arg(args.material.as_deref())?,
+        wirebend::plan::planner::defaults::WIRE_DIAMETER_MM * 1e-3,
+    )?;
     let cell = CellFile::default();
     let settings = Settings {
         time_limit: Duration::from_secs_f64(args.time_limit.max(0.1)),
@@ -182,7 +189,10 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
     };
     let quiet = |_: &str| {};
     let wants = |t: &str| args.tables.iter().any(|x| x == t);
-    println!("full plans (search + grasps + motion), release build, one plan at a time");
+    println!(
+        "full plans (search + grasps + motion), release build, one plan at a time; material {}",
+        tooling.material_name()
+    );
     if wants("parts") {
         parts_table(&args, &tooling, &cell)?;
     }

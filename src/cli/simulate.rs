@@ -45,6 +45,15 @@ struct StepJson {
 /// rotations made by lift where `lift` (rad) asks for it, printing what was lifted.
 pub fn load_bends(curve: &CurveArgs, lift: Option<f64>) -> Result<Bends> {
     let mut bends = curve.bends()?;
+    println!(
+        "material: {}{}",
+        bends.tooling.material_name(),
+        if bends.tooling.material.is_some() {
+            " (each bend winds its commanded angle, A cmd, and springs back)"
+        } else {
+            " (no springback compensation)"
+        }
+    );
     if let Some(max) = lift {
         let (set, notes) = lift_where_possible(bends.set, max, &bends.tooling.springback);
         for note in notes {
@@ -103,8 +112,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .join(",")
     );
     println!(
-        "{:>4}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8}  {:>9}  {:>9}",
-        "bend", "A [deg]", "s [mm]", "direction", "plate", "punch0", "punch1", "steps0", "steps1"
+        "{:>4}  {:>8}  {:>8}  {:>9}  {:>7}  {:>8}  {:>8}  {:>9}  {:>9}  {:>8}",
+        "bend",
+        "A [deg]",
+        "s [mm]",
+        "direction",
+        "plate",
+        "punch0",
+        "punch1",
+        "steps0",
+        "steps1",
+        "A cmd"
     );
     let mut failed = false;
     for &i in &order {
@@ -124,7 +142,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             Some(o) => {
                 let m = o.machine;
                 println!(
-                    "{:>4}  {:>8.3}  {:>8.3}  {:>9}  {:>7.3}  {:>8.3}  {:>8.3}  {:>9}  {:>9}",
+                    "{:>4}  {:>8.3}  {:>8.3}  {:>9}  {:>7.3}  {:>8.3}  {:>8.3}  {:>9}  {:>9}  {:>8.3}",
                     i + 1,
                     b.angle.to_degrees(),
                     b.s * 1e3,
@@ -133,7 +151,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     m.punch_start.to_degrees(),
                     m.punch_end.to_degrees(),
                     m.motor_start_steps,
-                    m.motor_end_steps
+                    m.motor_end_steps,
+                    m.commanded.abs().to_degrees()
                 );
                 steps.push(StepJson {
                     bend: i + 1,

@@ -24,16 +24,23 @@ pub fn random_bend_set(rng: &mut impl Rng, n: usize, max_angle: f64, sim: &Simul
     let mut bends = Vec::with_capacity(n);
     for _ in 0..n {
         let angle = rng.random_range(0.2..0.98) * max_angle;
+        // Compensated for the simulator's material (the paper's sets had none); the
+        // random draws are the same with or without one.
+        let commanded = sim
+            .tooling
+            .springback
+            .design(angle)
+            .map_or(angle, |c| c.commanded);
         bends.push(Bend {
             s,
             angle,
             rotation: rng.random_range(-PI..PI),
             lift: 0.0,
-            commanded: angle,
+            commanded,
         });
-        s += angle * r + rng.random_range(2.0 * r..2.0 * r + r * max_angle);
+        s += commanded * r + rng.random_range(2.0 * r..2.0 * r + r * max_angle);
     }
-    let last = bends.last().map_or(s, |b| b.s + b.angle * r);
+    let last = bends.last().map_or(s, |b| b.s + b.commanded * r);
     BendSet {
         format: BENDSET_FORMAT,
         wire_diameter: sim.tooling.wire_diameter,
