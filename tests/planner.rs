@@ -36,6 +36,7 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
             roll_step: 15f64.to_radians(),
             regrasp: true,
             deadline: None,
+            directions: wirebend::sim::Direction::BOTH.to_vec(),
         };
         let cache = LegCache::default();
         let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config, &cache);

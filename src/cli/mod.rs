@@ -2,8 +2,10 @@ mod bench;
 mod bench_motion;
 mod bench_plan;
 mod bendset;
+mod calibrate;
 mod check;
 mod common;
+mod coupons;
 mod demo;
 mod figures;
 mod machine;
@@ -38,6 +40,10 @@ enum Command {
     Bendset(bendset::Args),
     /// Print the bending machine's parameters and derived quantities, or dump its TOML.
     Machine(machine::Args),
+    /// Plan straight calibration coupons, one bend per angle and direction.
+    Coupons(coupons::Args),
+    /// Fit a material's springback law to measured bends (coupons, parts).
+    Calibrate(calibrate::Args),
     /// List, show or dump the wire materials (springback laws, limits).
     Material(material::Args),
     /// Search bend orders the machine can make (first feasible, --best or --all K).
@@ -92,6 +98,8 @@ pub fn run() -> ExitCode {
         Command::Bendset(args) => bendset::run(args),
         Command::Machine(args) => machine::run(args),
         Command::Material(args) => material::run(args),
+        Command::Calibrate(args) => calibrate::run(args),
+        Command::Coupons(args) => coupons::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Bench(args) => bench::run(args),

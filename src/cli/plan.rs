@@ -192,6 +192,7 @@ pub fn settings(
         roll_step: o.roll_step.to_radians(),
         max_lift: o.max_lift.map(f64::to_radians),
         regrasp: !o.no_regrasp,
+        direction: None,
         progress: None,
     };
     settings.validate().map_err(|(setting, why)| {
@@ -209,7 +210,7 @@ pub fn settings(
     Ok(settings)
 }
 
-fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
+pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_file(&dir.join("plan.json"), &plan_json(plan))?;
     write_file(&dir.join("bends.csv"), &bends_csv(plan))?;

@@ -2,6 +2,8 @@
 //! back. A material file is TOML with its units in the keys (mm, GPa, MPa, kg/m³,
 //! degrees); in memory everything is SI. See docs/material.md.
 
+pub mod calibration;
+pub mod fit;
 mod law;
 pub mod physics;
 
@@ -65,7 +67,36 @@ pub struct Material {
     pub density_kg_per_m3: f64,
     /// Largest outer-fibre strain d/(2R) the wire may take (the minimum bend radius).
     pub max_strain: f64,
+    /// Scatter (one standard deviation, degrees) of a released angle about the law: the
+    /// residual spread of a calibration, or a stated uncertainty for an uncalibrated law.
+    /// Propagated to the predicted error envelope of every plan.
+    #[serde(default = "default_angle_sigma")]
+    pub angle_sigma_deg: f64,
     pub springback: SpringbackSpec,
+    /// The measured (commanded, released) pairs the law was fitted to (coupons and
+    /// measured parts), so later measurements refit it with everything known.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub measurements: Vec<Measurement>,
+}
+
+/// An uncalibrated physics law misses a batch by a degree or two on a 90° bend (the yield
+/// stress alone varies ±20 %).
+fn default_angle_sigma() -> f64 {
+    1.0
+}
+
+/// One measured bend: what the punch wound, what the wire kept (degrees, magnitudes), in
+/// which direction, and from which part (0 = the first calibration; each measured part
+/// adds one, and older parts weigh less in a refit).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Measurement {
+    pub commanded_deg: f64,
+    pub released_deg: f64,
+    pub direction: Direction,
+    pub part: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub batch: Option<String>,
 }
 
 /// One law for both bend directions, or one each.
@@ -257,6 +288,28 @@ impl Material {
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{key} must be a positive number, got {v}"));
+            }
+        }
+        if !(self.angle_sigma_deg.is_finite()
+            && self.angle_sigma_deg >= 0.0
+            && self.angle_sigma_deg < 45.0)
+        {
+            return Err(format!(
+                "angle_sigma_deg must be an angle from 0 to 45°, got {}",
+                self.angle_sigma_deg
+            ));
+        }
+        for (k, m) in self.measurements.iter().enumerate() {
+            if !(m.commanded_deg.is_finite()
+                && m.released_deg.is_finite()
+                && m.commanded_deg > 0.0
+                && m.released_deg > 0.0
+                && m.commanded_deg < 360.0)
+            {
+                return Err(format!(
+                    "measurements[{k}]: commanded_deg and released_deg must be positive angles, got {} and {}",
+                    m.commanded_deg, m.released_deg
+                ));
             }
         }
         if !(self.max_strain.is_finite() && self.max_strain > 0.0 && self.max_strain < 1.0) {

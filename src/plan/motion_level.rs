@@ -52,6 +52,8 @@ pub struct MotionConfig {
     /// No motion is planned past this instant (the command's time limit): every RRT
     /// gets at most what is left.
     pub deadline: Option<std::time::Instant>,
+    /// The punch directions bends may be made in (both, or one for a calibration coupon).
+    pub directions: Vec<Direction>,
 }
 
 /// A grasp held from the first placement of its segment on, with the arm posture (IK
@@ -282,7 +284,7 @@ impl<'a> PlanChecker<'a> {
                 .filter(|&g| on_held_straight(set, &[], i, grasps[g].s))
                 .collect();
             let candidates: Vec<Grasp> = held_side.iter().map(|&g| grasps[g]).collect();
-            for d in Direction::BOTH {
+            for &d in &config.directions {
                 let Ok(o) = sim.apply(&straight, set, i, *cum, d) else {
                     continue;
                 };
@@ -1036,7 +1038,7 @@ impl Checker for PlanChecker<'_> {
             .unwrap_or_else(|| Arc::new(wire.clone()));
         let mut first_bend_failure = None;
         let mut first_motion_failure = None;
-        for d in Direction::BOTH {
+        for &d in &self.config.directions {
             let o = match self
                 .sim
                 .apply(wire, self.set, bend, self.cumulative[bend], d)

@@ -50,6 +50,8 @@ pub struct Settings {
     pub max_lift: Option<f64>,
     /// Let the robot regrasp where no held grasp can make the next bend.
     pub regrasp: bool,
+    /// Make every bend in this punch direction (calibration coupons); `None`: either.
+    pub direction: Option<crate::sim::Direction>,
     /// Progress lines while the search runs (none by default).
     pub progress: Option<ProgressHook>,
 }
@@ -87,6 +89,7 @@ impl Default for Settings {
             roll_step: defaults::ROLL_STEP_DEG.to_radians(),
             max_lift: None,
             regrasp: true,
+            direction: None,
             progress: None,
         }
     }
@@ -318,6 +321,10 @@ pub fn plan_bend_set(
         deadline: Some(Instant::now() + settings.time_limit),
         grasp_spacing: settings.grasp_spacing,
         roll_step: settings.roll_step,
+        directions: match settings.direction {
+            Some(d) => vec![d],
+            None => crate::sim::Direction::BOTH.to_vec(),
+        },
     };
     progress("ranking grasps");
     // The planner owns the motion level's memo: the re-search after a failed transit

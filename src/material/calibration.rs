@@ -1,0 +1,260 @@
+//! The closed loop's data: measured bends read from a CSV file, and a material refitted
+//! to every measurement it holds (coupons and measured parts, recent parts weighing
+//! more). See docs/calibration.md.
+
+use super::fit::{Fit, Pair, fit};
+use super::{Direction, LawSpec, Material, Measurement, SpringbackSpec};
+use crate::{Error, Result};
+
+/// Each older part's measurements count this much less than the next one's.
+pub const AGE_WEIGHT: f64 = 0.7;
+
+/// Reads `commanded_deg,released_deg,direction[,diameter_mm][,batch]` rows (a header
+/// naming the columns first; `#` comments and blank lines skipped; `coupon` and `bend`
+/// columns, as `wirebend coupons` writes them, are for the person measuring). Direction is
+/// `positive`/`negative` (or `+`/`-`, `ccw`/`cw`). Errors name the line.
+pub fn read_measurements(text: &str, source: &str) -> Result<Vec<(Measurement, Option<f64>)>> {
+    let bad = |line: usize, message: String| Error::Parse {
+        file: source.to_string(),
+        line,
+        message,
+    };
+    let mut header: Option<Vec<String>> = None;
+    let mut rows = Vec::new();
+    for (k, raw) in text.trim_start_matches('\u{feff}').lines().enumerate() {
+        let line = k + 1;
+        let t = raw.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = t.split(',').map(str::trim).collect();
+        let Some(h) = &header else {
+            let names: Vec<String> = fields.iter().map(|f| f.to_ascii_lowercase()).collect();
+            for need in ["commanded_deg", "released_deg", "direction"] {
+                if !names.iter().any(|n| n == need) {
+                    return Err(bad(
+                        line,
+                        format!(
+                            "the header must name the columns commanded_deg, released_deg and direction (optional: diameter_mm, batch); \"{need}\" is missing"
+                        ),
+                    ));
+                }
+            }
+            if let Some(other) = names.iter().find(|n| {
+                ![
+                    "commanded_deg",
+                    "released_deg",
+                    "direction",
+                    "diameter_mm",
+                    "batch",
+                    "coupon",
+                    "bend",
+                ]
+                .contains(&n.as_str())
+            }) {
+                return Err(bad(
+                    line,
+                    format!(
+                        "unknown column \"{}\"",
+                        other.chars().take(40).collect::<String>()
+                    ),
+                ));
+            }
+            header = Some(names);
+            continue;
+        };
+        if fields.len() != h.len() {
+            return Err(bad(
+                line,
+                format!("row has {} fields, the header {}", fields.len(), h.len()),
+            ));
+        }
+        let get = |name: &str| h.iter().position(|n| n == name).map(|i| fields[i]);
+        let number = |name: &str| -> Result<f64> {
+            let v = get(name).unwrap_or_default();
+            let x: f64 = v.parse().map_err(|_| {
+                bad(
+                    line,
+                    format!(
+                        "{name} \"{}\" is not a number",
+                        v.chars().take(40).collect::<String>()
+                    ),
+                )
+            })?;
+            if !(x.is_finite() && x > 0.0 && x < 360.0) {
+                return Err(bad(
+                    line,
+                    format!("{name} {x} must be an angle between 0 and 360°"),
+                ));
+            }
+            Ok(x)
+        };
+        let commanded_deg = number("commanded_deg")?;
+        let released_deg = number("released_deg")?;
+        let dir = get("direction").unwrap_or_default();
+        let direction = match dir.to_ascii_lowercase().as_str() {
+            "positive" | "+" | "ccw" => Direction::Positive,
+            "negative" | "-" | "cw" => Direction::Negative,
+            _ => {
+                return Err(bad(
+                    line,
+                    format!(
+                        "direction \"{}\" must be positive or negative (+/-, ccw/cw)",
+                        dir.chars().take(40).collect::<String>()
+                    ),
+                ));
+            }
+        };
+        let diameter = match get("diameter_mm") {
+            None | Some("") => None,
+            Some(v) => {
+                let d: f64 = v
+                    .parse()
+                    .map_err(|_| bad(line, format!("diameter_mm \"{v}\" is not a number")))?;
+                if !(d.is_finite() && d > 0.0) {
+                    return Err(bad(line, format!("diameter_mm {d} must be positive")));
+                }
+                Some(d)
+            }
+        };
+        let batch = get("batch").filter(|b| !b.is_empty()).map(String::from);
+        rows.push((
+            Measurement {
+                commanded_deg,
+                released_deg,
+                direction,
+                part: 0,
+                batch,
+            },
+            diameter,
+        ));
+    }
+    if rows.is_empty() {
+        return Err(Error::Input {
+            file: source.into(),
+            message: "contains no measured bends".into(),
+        });
+    }
+    Ok(rows)
+}
+
+/// Largest difference of two fitted lines over the measured commanded angles (degrees).
+fn max_difference(a: &Fit, b: &Fit, measurements: &[Measurement]) -> f64 {
+    measurements
+        .iter()
+        .map(|m| (a.released(m.commanded_deg) - b.released(m.commanded_deg)).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Whether the directions' laws differ by more than twice their noise (and 0.1°).
+fn differ(a: &Fit, b: &Fit, measurements: &[Measurement]) -> bool {
+    max_difference(a, b, measurements) > (2.0 * a.sigma_deg.max(b.sigma_deg)).max(0.1)
+}
+
+/// A refit: the law of each direction and the pairs it rests on.
+#[derive(Clone, Debug)]
+pub struct Refit {
+    /// Per direction (positive, negative): the fit and the indices into
+    /// `material.measurements` it used; `None` where a direction had too few angles
+    /// and takes the other's law. One law for both directions is in the first place.
+    pub fits: [Option<(Fit, Vec<usize>)>; 2],
+    pub notes: Vec<String>,
+}
+
+/// Fits `material`'s springback to its measurements (weights `AGE_WEIGHT^age` by part),
+/// per direction, and writes the law in: the monotone table where there are enough
+/// angles, else the linear law; `angle_sigma_deg` becomes the larger residual spread.
+pub fn refit(material: &mut Material) -> Result<Refit> {
+    let latest = material
+        .measurements
+        .iter()
+        .map(|m| m.part)
+        .max()
+        .unwrap_or(0);
+    let mut fits: [Option<(Fit, Vec<usize>)>; 2] = [None, None];
+    let mut notes = Vec::new();
+    for (k, dir) in Direction::BOTH.iter().enumerate() {
+        let idx: Vec<usize> = (0..material.measurements.len())
+            .filter(|&i| material.measurements[i].direction == *dir)
+            .collect();
+        let pairs: Vec<Pair> = idx
+            .iter()
+            .map(|&i| {
+                let m = &material.measurements[i];
+                Pair {
+                    commanded: m.commanded_deg,
+                    released: m.released_deg,
+                    weight: AGE_WEIGHT.powi((latest - m.part) as i32),
+                }
+            })
+            .collect();
+        match fit(&pairs) {
+            Ok(f) => fits[k] = Some((f, idx)),
+            Err(e) => notes.push(format!("{dir} direction: {e}")),
+        }
+    }
+    let law = |f: &Fit| match &f.table {
+        Some(points) => LawSpec::Table {
+            points_deg: points.clone(),
+        },
+        None => LawSpec::Linear {
+            gain: f.gain,
+            offset_deg: f.offset_deg,
+        },
+    };
+    let spec = match (&fits[0], &fits[1]) {
+        (Some((p, _)), Some((n, _))) if !differ(p, n, &material.measurements) => {
+            // The directions agree within their noise: one law from all the pairs, so
+            // a bend's wound length does not depend on the direction chosen.
+            let pairs: Vec<Pair> = material
+                .measurements
+                .iter()
+                .map(|m| Pair {
+                    commanded: m.commanded_deg,
+                    released: m.released_deg,
+                    weight: AGE_WEIGHT.powi((latest - m.part) as i32),
+                })
+                .collect();
+            let pooled = fit(&pairs).map_err(Error::Invalid)?;
+            notes.push(format!(
+                "the two directions agree within their noise (at most {:.3}° apart): one law for both",
+                max_difference(p, n, &material.measurements)
+            ));
+            let spec = SpringbackSpec {
+                both: Some(law(&pooled)),
+                positive: None,
+                negative: None,
+            };
+            let all: Vec<usize> = (0..material.measurements.len()).collect();
+            fits = [Some((pooled, all)), None];
+            spec
+        }
+        (Some((p, _)), Some((n, _))) => SpringbackSpec {
+            both: None,
+            positive: Some(law(p)),
+            negative: Some(law(n)),
+        },
+        (Some((f, _)), None) | (None, Some((f, _))) => {
+            notes.push("one direction has no usable measurements: its law is the other's".into());
+            SpringbackSpec {
+                both: Some(law(f)),
+                positive: None,
+                negative: None,
+            }
+        }
+        (None, None) => {
+            return Err(Error::Invalid(format!(
+                "no springback law could be fitted: {}",
+                notes.join("; ")
+            )));
+        }
+    };
+    material.springback = spec;
+    material.angle_sigma_deg = fits
+        .iter()
+        .flatten()
+        .map(|(f, _)| f.sigma_deg)
+        .fold(0.05, f64::max);
+    material.check("the calibrated material")?;
+    Ok(Refit { fits, notes })
+}

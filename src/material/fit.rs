@@ -1,0 +1,249 @@
+//! Fitting a springback law to measured (commanded, released) pairs, robustly: one wrong
+//! measurement must not move the law by more than the measurements' own noise.
+//!
+//! The line comes from Theil–Sen (the weighted median of pairwise slopes, then the
+//! weighted median intercept), which ignores up to ~29 % of gross errors; residuals
+//! beyond 4 robust standard deviations (1.4826 · median |r|, at least 0.05°) are
+//! distrusted, and the law is the weighted least-squares line through the rest. With
+//! at least five distinct commanded angles a monotone table is also made: the weighted
+//! median of the trusted points at each angle, made increasing by pooling adjacent
+//! violators. Angles in degrees here, as people measure them.
+
+/// A measured bend: commanded and released angle (degrees) and its weight (recent parts
+/// weigh more).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Pair {
+    pub commanded: f64,
+    pub released: f64,
+    pub weight: f64,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Fit {
+    /// released = gain · commanded − offset (degrees).
+    pub gain: f64,
+    pub offset_deg: f64,
+    /// Residual of each pair about the line (degrees), in input order.
+    pub residuals: Vec<f64>,
+    /// Indices of the pairs the fit distrusted (not used for the line).
+    pub outliers: Vec<usize>,
+    /// Standard deviation of the trusted residuals (degrees).
+    pub sigma_deg: f64,
+    /// (commanded, released) points of a monotone table, when there were enough angles.
+    pub table: Option<Vec<[f64; 2]>>,
+}
+
+impl Fit {
+    pub fn released(&self, commanded: f64) -> f64 {
+        self.gain * commanded - self.offset_deg
+    }
+}
+
+/// Smallest robust scale (degrees): measurements repeat to about this at best.
+const MIN_SCALE: f64 = 0.05;
+/// Distinct commanded angles needed for a table.
+const TABLE_ANGLES: usize = 5;
+
+fn weighted_median(mut v: Vec<(f64, f64)>) -> f64 {
+    v.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = v.iter().map(|p| p.1).sum();
+    let mut acc = 0.0;
+    for &(x, w) in &v {
+        acc += w;
+        if acc >= total / 2.0 {
+            return x;
+        }
+    }
+    v.last().map_or(f64::NAN, |p| p.0)
+}
+
+pub fn fit(pairs: &[Pair]) -> Result<Fit, String> {
+    if pairs.len() < 2 {
+        return Err("a springback law needs at least two measured bends".into());
+    }
+    if pairs
+        .iter()
+        .any(|p| !(p.commanded.is_finite() && p.released.is_finite() && p.weight > 0.0))
+    {
+        return Err("measured angles must be finite, weights positive".into());
+    }
+    let mut slopes = Vec::new();
+    for (i, a) in pairs.iter().enumerate() {
+        for b in &pairs[i + 1..] {
+            let dx = b.commanded - a.commanded;
+            if dx.abs() > 1e-6 {
+                slopes.push(((b.released - a.released) / dx, a.weight * b.weight));
+            }
+        }
+    }
+    if slopes.is_empty() {
+        return Err(
+            "every measured bend was commanded to the same angle: measure at least two angles"
+                .into(),
+        );
+    }
+    let slope = weighted_median(slopes);
+    let intercept = weighted_median(
+        pairs
+            .iter()
+            .map(|p| (p.released - slope * p.commanded, p.weight))
+            .collect(),
+    );
+    let initial: Vec<f64> = pairs
+        .iter()
+        .map(|p| p.released - (intercept + slope * p.commanded))
+        .collect();
+    let mad = weighted_median(
+        initial
+            .iter()
+            .zip(pairs)
+            .map(|(r, p)| (r.abs(), p.weight))
+            .collect(),
+    );
+    let scale = (1.4826 * mad).max(MIN_SCALE);
+    let outliers: Vec<usize> = (0..pairs.len())
+        .filter(|&i| initial[i].abs() > 4.0 * scale)
+        .collect();
+    let trusted: Vec<&Pair> = pairs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !outliers.contains(i))
+        .map(|(_, p)| p)
+        .collect();
+    // Weighted least squares through the trusted pairs.
+    let w: f64 = trusted.iter().map(|p| p.weight).sum();
+    let mx = trusted.iter().map(|p| p.weight * p.commanded).sum::<f64>() / w;
+    let my = trusted.iter().map(|p| p.weight * p.released).sum::<f64>() / w;
+    let sxx: f64 = trusted
+        .iter()
+        .map(|p| p.weight * (p.commanded - mx).powi(2))
+        .sum();
+    let sxy: f64 = trusted
+        .iter()
+        .map(|p| p.weight * (p.commanded - mx) * (p.released - my))
+        .sum();
+    let (gain, b) = if sxx > 1e-12 {
+        let g = sxy / sxx;
+        (g, my - g * mx)
+    } else {
+        (slope, intercept)
+    };
+    if gain.is_nan() || gain <= 0.0 {
+        return Err(format!(
+            "the measurements do not increase with the commanded angle (fitted gain {gain:.4})"
+        ));
+    }
+    let residuals: Vec<f64> = pairs
+        .iter()
+        .map(|p| p.released - (b + gain * p.commanded))
+        .collect();
+    let dof = (trusted.len() as f64 - 2.0).max(1.0);
+    let sigma_deg = (trusted
+        .iter()
+        .map(|p| p.weight * (p.released - (b + gain * p.commanded)).powi(2))
+        .sum::<f64>()
+        / w
+        * trusted.len() as f64
+        / dof)
+        .sqrt();
+    let table = monotone_table(&trusted);
+    Ok(Fit {
+        gain,
+        offset_deg: -b,
+        residuals,
+        outliers,
+        sigma_deg,
+        table,
+    })
+}
+
+/// The weighted median released angle at each distinct commanded angle, pooled until
+/// increasing; `None` with fewer than [`TABLE_ANGLES`] angles or a flat stretch.
+fn monotone_table(trusted: &[&Pair]) -> Option<Vec<[f64; 2]>> {
+    let mut sorted: Vec<&Pair> = trusted.to_vec();
+    sorted.sort_by(|a, b| a.commanded.total_cmp(&b.commanded));
+    let mut groups: Vec<(f64, Vec<(f64, f64)>)> = Vec::new();
+    for p in sorted {
+        match groups.last_mut() {
+            Some((x, g)) if (p.commanded - *x).abs() < 0.01 => g.push((p.released, p.weight)),
+            _ => groups.push((p.commanded, vec![(p.released, p.weight)])),
+        }
+    }
+    if groups.len() < TABLE_ANGLES {
+        return None;
+    }
+    // Pool adjacent violators: blocks of (x values, weighted mean y, weight).
+    let mut blocks: Vec<(Vec<f64>, f64, f64)> = Vec::new();
+    for (x, g) in groups {
+        let w: f64 = g.iter().map(|p| p.1).sum();
+        let y = weighted_median(g);
+        blocks.push((vec![x], y, w));
+        while blocks.len() >= 2 && blocks[blocks.len() - 2].1 >= blocks[blocks.len() - 1].1 {
+            let (xs, y1, w1) = blocks.pop().expect("two blocks");
+            let last = blocks.last_mut().expect("two blocks");
+            last.1 = (last.1 * last.2 + y1 * w1) / (last.2 + w1);
+            last.2 += w1;
+            last.0.extend(xs);
+        }
+    }
+    if blocks.iter().any(|b| b.0.len() > 1) || blocks.len() < TABLE_ANGLES {
+        // Pooled angles would make a flat stretch with no inverse.
+        return None;
+    }
+    Some(blocks.iter().map(|b| [b.0[0], b.1]).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_xoshiro::Xoshiro256PlusPlus;
+
+    fn noisy(rng: &mut impl Rng, gain: f64, offset: f64, noise: f64) -> Vec<Pair> {
+        let mut out = Vec::new();
+        for c in [30.0, 60.0, 90.0, 120.0, 150.0] {
+            for _ in 0..3 {
+                let n: f64 = (0..12).map(|_| rng.random_range(-0.5..0.5)).sum::<f64>() * noise;
+                out.push(Pair {
+                    commanded: c,
+                    released: gain * c - offset + n,
+                    weight: 1.0,
+                });
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn one_gross_error_moves_the_law_less_than_the_noise() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(15);
+        let clean = noisy(&mut rng, 0.95, 1.5, 0.1);
+        let mut dirty = clean.clone();
+        dirty[7].released += 6.0;
+        let a = fit(&clean).unwrap();
+        let b = fit(&dirty).unwrap();
+        assert!(
+            b.outliers.contains(&7) && b.outliers.len() <= 2,
+            "{:?}",
+            b.outliers
+        );
+        for c in [30.0, 90.0, 150.0] {
+            assert!((a.released(c) - b.released(c)).abs() < 0.1, "{c}");
+            assert!((b.released(c) - (0.95 * c - 1.5)).abs() < 0.15, "{c}");
+        }
+        assert!(b.sigma_deg < 0.2 && b.sigma_deg > 0.03, "{}", b.sigma_deg);
+        let table = b.table.unwrap();
+        assert_eq!(table.len(), 5);
+        assert!(table.windows(2).all(|w| w[1][1] > w[0][1]));
+    }
+
+    #[test]
+    fn one_angle_only_is_refused() {
+        let p = Pair {
+            commanded: 90.0,
+            released: 86.0,
+            weight: 1.0,
+        };
+        assert!(fit(&[p, p]).unwrap_err().contains("at least two angles"));
+    }
+}
