@@ -12,6 +12,7 @@ pub mod geom;
 pub mod grasp;
 pub mod machine;
 pub mod material;
+pub mod measure;
 pub mod motion;
 pub mod plan;
 pub mod robot;

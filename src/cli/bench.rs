@@ -25,6 +25,8 @@ pub enum Which {
     Motion(MotionArgs),
     /// Full plans (search + grasps + motion) on the bundled shapes and random 3–8 bend sets.
     Plan(super::bench_plan::PlanArgs),
+    /// Measuring a scanned part: a 100,000-point surface cloud and a centre line.
+    Measure(super::bench_measure::MeasureArgs),
 }
 
 #[derive(clap::Args)]
@@ -97,6 +99,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Which::Sequence(a) => a,
         Which::Motion(m) => return super::bench_motion::run(m),
         Which::Plan(p) => return super::bench_plan::run(p),
+        Which::Measure(m) => return super::bench_measure::run(m),
     };
     if a.min_bends < 2 || a.max_bends < a.min_bends || a.max_bends > 60 || a.sets == 0 {
         bail!("need 2 ≤ --min-bends ≤ --max-bends ≤ 60 and --sets ≥ 1");

@@ -1,0 +1,92 @@
+//! `measure` against scans made from known shapes: centre lines and one-sided surface
+//! clouds with noise and strays, at random poses, with known per-bend angle errors.
+use rand::{Rng, SeedableRng};
+use rand_xoshiro::Xoshiro256PlusPlus;
+use wirebend::bend::{BendSet, bend_set_from_curve};
+use wirebend::geom::{Frame, Vec3, rotation};
+use wirebend::machine::Tooling;
+use wirebend::measure::synthetic::{centreline_scan, surface_scan};
+use wirebend::measure::{ScanKind, measure};
+use wirebend::shape::read_curve;
+
+fn planned(curve: &str) -> BendSet {
+    let tooling = Tooling::default();
+    let curve = read_curve(std::path::Path::new(curve), None).unwrap();
+    bend_set_from_curve(&curve, 1e-3, &tooling.bend_params(0.1, false))
+        .unwrap()
+        .built
+        .bend_set
+}
+
+/// The part as bent: each bend off by `errors` (deg), the wound length unchanged.
+fn as_bent(set: &BendSet, errors: &[f64]) -> BendSet {
+    let mut out = set.clone();
+    for (b, e) in out.bends.iter_mut().zip(errors) {
+        b.angle += e.to_radians() * b.angle.signum();
+    }
+    out
+}
+
+fn random_pose(rng: &mut impl Rng) -> Frame {
+    let axis = Vec3::new(
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+        rng.random_range(-1.0..1.0),
+    )
+    .normalize();
+    Frame::new(
+        rotation(axis, rng.random_range(0.0..std::f64::consts::TAU)),
+        Vec3::new(
+            rng.random_range(-0.5..0.5),
+            rng.random_range(-0.5..0.5),
+            rng.random_range(0.2..0.8),
+        ),
+    )
+}
+
+#[test]
+fn bend_angles_come_back_from_centre_lines_and_surface_clouds() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(15);
+    for (curve, errors) in [
+        ("examples/polygon3d.csv", vec![0.3, -0.8, 1.5, -2.0, 0.6]),
+        (
+            "examples/parts/chair3d.csv",
+            vec![-0.5, 2.0, -1.2, 0.3, 1.0],
+        ),
+    ] {
+        let set = planned(curve);
+        let truth = as_bent(&set, &errors);
+        for surface in [false, true] {
+            let pose = random_pose(&mut rng);
+            let scan = if surface {
+                let view = Vec3::new(0.3, -0.2, 1.0).normalize();
+                surface_scan(&truth, &pose, view, 60_000, 0.1e-3, 0.1, &mut rng)
+            } else {
+                centreline_scan(&truth, &pose, 0.2e-3, 0.05e-3, &mut rng)
+            };
+            let m = measure(&set, &scan, None).unwrap();
+            let want = if surface {
+                ScanKind::Surface
+            } else {
+                ScanKind::Centreline
+            };
+            assert_eq!(m.kind, want, "{curve}");
+            let limit = if surface { 0.5 } else { 0.2 };
+            for (b, e) in m.bends.iter().zip(&errors) {
+                let got = b.measured.expect("every bend has straights") - b.planned;
+                assert!(
+                    (got.to_degrees() - e).abs() < limit,
+                    "{curve} surface={surface} bend {}: measured error {:.3}° vs {e}°",
+                    b.bend + 1,
+                    got.to_degrees()
+                );
+            }
+            // The registration found the pose: the part's straights line up to the
+            // angle errors' displacement, far below the part's size.
+            assert!(m.deviation_rms < 3e-3, "{} mm", m.deviation_rms * 1e3);
+            if surface {
+                assert!(m.stray_points > 3000, "{} strays", m.stray_points);
+            }
+        }
+    }
+}
