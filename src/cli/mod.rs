@@ -11,6 +11,7 @@ mod demo;
 mod figures;
 mod machine;
 mod material;
+mod measure;
 mod plan;
 mod reach;
 mod search;
@@ -41,6 +42,8 @@ enum Command {
     Bendset(bendset::Args),
     /// Print the bending machine's parameters and derived quantities, or dump its TOML.
     Machine(machine::Args),
+    /// Measure a bent part from a scan: each bend's angle, and optionally refit the material.
+    Measure(measure::Args),
     /// Plan straight calibration coupons, one bend per angle and direction.
     Coupons(coupons::Args),
     /// Fit a material's springback law to measured bends (coupons, parts).
@@ -101,6 +104,7 @@ pub fn run() -> ExitCode {
         Command::Material(args) => material::run(args),
         Command::Calibrate(args) => calibrate::run(args),
         Command::Coupons(args) => coupons::run(args),
+        Command::Measure(args) => measure::run(args),
         Command::Simulate(args) => simulate::run(args),
         Command::Reach(args) => reach::run(args),
         Command::Bench(args) => bench::run(args),

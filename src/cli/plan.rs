@@ -324,6 +324,14 @@ fn print_summary(plan: &Plan, dir: &Path) {
                 n(LegKind::Regrasp, "regrasp", "regrasps")
             );
             println!("estimated cycle time: {:.1} s", plan.stats.cycle_time);
+            if let Some(e) = &plan.final_shape.envelope {
+                println!(
+                    "predicted error envelope: {:.0} % of parts within {:.3} mm of the planned shape (bend angles scattering {:.2}° (1σ) about the material's law; the held end fixed)",
+                    e.confidence * 100.0,
+                    e.deviation * 1e3,
+                    e.sigma_deg
+                );
+            }
             println!(
                 "final shape vs input: max {:.3} mm, mean {:.3} mm (bend-radius rounding up to {:.3} mm); simulator vs bend set {:.2e} mm",
                 plan.final_shape.deviation_max * 1e3,

@@ -11,7 +11,7 @@ window.addEventListener("error", (e) => reportError(e.message));
 const COLORS = {
   table: [0.78, 0.74, 0.68], machine: [0.55, 0.6, 0.66], roller: [0.35, 0.38, 0.42],
   punch: [0.85, 0.45, 0.1], robot: [0.62, 0.72, 0.82], joint: [0.25, 0.33, 0.45],
-  gripper: [0.2, 0.2, 0.22], wire: [0.9, 0.1, 0.55], desired: [0.1, 0.6, 0.2], blocked: [0.9, 0.0, 0.0],
+  gripper: [0.2, 0.2, 0.22], wire: [0.9, 0.1, 0.55], desired: [0.1, 0.6, 0.2], envelope: [0.35, 0.6, 0.95], blocked: [0.9, 0.0, 0.0],
 };
 
 function main() {
@@ -134,6 +134,30 @@ function main() {
     }
     return mesh(pos, nor);
   }
+  // The predicted error envelope: a ring of its radius at every station, and four
+  // lines along it, around the finished wire.
+  let cageMesh = null, cageKey = "";
+  function envelopeCage(env, pose) {
+    const w = env.points.map((p) => transform(pose, p)); const k = 12; const pos = [];
+    const rings = w.map((p, i) => {
+      const a = w[Math.max(0, i - 1)], b = w[Math.min(w.length - 1, i + 1)];
+      let t = [b[0] - a[0], b[1] - a[1], b[2] - a[2]]; const tl = Math.hypot(...t) || 1; t = t.map((x) => x / tl);
+      const ref = Math.abs(t[2]) < 0.9 ? [0, 0, 1] : [1, 0, 0];
+      let u = [ref[1] * t[2] - ref[2] * t[1], ref[2] * t[0] - ref[0] * t[2], ref[0] * t[1] - ref[1] * t[0]];
+      const ul = Math.hypot(...u) || 1; u = u.map((x) => x / ul);
+      const v = [t[1] * u[2] - t[2] * u[1], t[2] * u[0] - t[0] * u[2], t[0] * u[1] - t[1] * u[0]];
+      const r = Math.max(env.radius[i], SCENE.wire_radius);
+      const ring = [];
+      for (let j = 0; j < k; j++) { const an = (j / k) * 2 * Math.PI, c = Math.cos(an), s = Math.sin(an);
+        ring.push([p[0] + r * (u[0] * c + v[0] * s), p[1] + r * (u[1] * c + v[1] * s), p[2] + r * (u[2] * c + v[2] * s)]); }
+      return ring;
+    });
+    rings.forEach((ring, i) => {
+      if (i % 4 === 0) for (let j = 0; j < k; j++) pos.push(...ring[j], ...ring[(j + 1) % k]);
+      if (i + 1 < rings.length) for (let j = 0; j < k; j += 3) pos.push(...ring[j], ...rings[i + 1][j]);
+    });
+    return mesh(pos, pos.map(() => 0), gl.LINES);
+  }
   let desiredMesh = null, desiredKey = "";
   function desiredLine(pose) {
     const p = []; for (const q of SCENE.desired) p.push(...transform(pose, q));
@@ -169,7 +193,8 @@ function main() {
   let time = 0, playing = false, last = null;
   function keyframeAt(t) { let lo = 0, hi = K.length - 1; while (lo < hi) { const mid = (lo + hi + 1) >> 1; if (K[mid].t <= t) lo = mid; else hi = mid - 1; } return K[lo]; }
   const scrub = document.getElementById("scrub"), timeLabel = document.getElementById("time"), playBtn = document.getElementById("play");
-  document.getElementById("headline").textContent = SCENE.headline;
+  document.getElementById("headline").textContent =
+    SCENE.headline + (SCENE.envelope ? " · predicted envelope (blue rings, after the last bend): " + SCENE.envelope.label : "");
   document.getElementById("blocked").textContent = SCENE.blocked || "";
   const stepsDiv = document.getElementById("steps");
   SCENE.steps.forEach((s, i) => {
@@ -219,6 +244,10 @@ function main() {
     draw(tube, ident(), COLORS.wire, false);
     const dk = kf.wire_pose.join(",");
     if (SCENE.desired.length > 1) { if (dk !== desiredKey) { desiredMesh = desiredLine(kf.wire_pose); desiredKey = dk; } draw(desiredMesh, ident(), COLORS.desired, true); }
+    if (SCENE.envelope && kf.wire === SCENE.wires.length - 1) {
+      if (dk !== cageKey) { cageMesh = envelopeCage(SCENE.envelope, kf.wire_pose); cageKey = dk; }
+      draw(cageMesh, ident(), COLORS.envelope, true);
+    }
     if (SCENE.blocked_at) draw(SPH, mul(translate(...SCENE.blocked_at), scale(0.004, 0.004, 0.004)), COLORS.blocked, true);
   }
   window.addEventListener("resize", requestDraw);

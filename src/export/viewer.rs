@@ -67,11 +67,21 @@ struct Scene {
     wire_radius: f64,
     /// The desired curve in wire coordinates (drawn with each keyframe's wire pose).
     desired: Vec<[f32; 3]>,
+    /// The predicted error envelope around the finished wire (wire coordinates, m):
+    /// centre points and radii, drawn as rings once every bend is made.
+    envelope: Option<EnvelopeScene>,
     keyframes: Vec<Keyframe>,
     steps: Vec<StepInfo>,
     duration: f64,
     /// Where the camera looks first: the bender frame's origin (m, world).
     focus: [f64; 3],
+}
+
+#[derive(Serialize)]
+struct EnvelopeScene {
+    points: Vec<[f32; 3]>,
+    radius: Vec<f32>,
+    label: String,
 }
 
 fn mat(f: &Frame) -> [f64; 16] {
@@ -309,8 +319,9 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
             title: format!("{}. bend {}", k + 1, step.bend + 1),
             lines: vec![
                 format!(
-                    "θ {:.1}°, rotation {:.1}°, {:?}",
+                    "θ {:.1}° (wound {:.2}°), rotation {:.1}°, punch {}",
                     b.angle.to_degrees(),
+                    step.commanded_angle.to_degrees(),
                     b.rotation.to_degrees(),
                     step.direction
                 ),
@@ -422,6 +433,26 @@ fn scene(plan: &Plan) -> crate::Result<Scene> {
         ],
         wires,
         wire_radius: set.wire_diameter / 2.0,
+        envelope: plan.final_shape.envelope.as_ref().map(|e| {
+            let chain = crate::bend::forward_chain(set);
+            EnvelopeScene {
+                points: e
+                    .s
+                    .iter()
+                    .map(|&q| {
+                        let v = chain.point_at(q);
+                        [v.x as f32, v.y as f32, v.z as f32]
+                    })
+                    .collect(),
+                radius: e.radius.iter().map(|&r| r as f32).collect(),
+                label: format!(
+                    "{:.0} % of parts within {:.2} mm (bend angles ±{:.2}° 1σ)",
+                    e.confidence * 100.0,
+                    e.deviation * 1e3,
+                    e.sigma_deg
+                ),
+            }
+        }),
         desired: plan
             .input
             .desired

@@ -77,10 +77,7 @@ pub fn fit(pairs: &[Pair]) -> Result<Fit, String> {
         }
     }
     if slopes.is_empty() {
-        return Err(
-            "every measured bend was commanded to the same angle: measure at least two angles"
-                .into(),
-        );
+        return proportional(pairs);
     }
     let slope = weighted_median(slopes);
     let intercept = weighted_median(
@@ -154,6 +151,74 @@ pub fn fit(pairs: &[Pair]) -> Result<Fit, String> {
         outliers,
         sigma_deg,
         table,
+    })
+}
+
+/// Every bend commanded to one angle (a part with equal bends): the law through the
+/// origin, released = gain · commanded, with the gain the weighted median ratio of the
+/// trusted pairs. Exact at that angle; elsewhere as good as proportional springback is.
+fn proportional(pairs: &[Pair]) -> Result<Fit, String> {
+    let ratio = weighted_median(
+        pairs
+            .iter()
+            .map(|p| (p.released / p.commanded, p.weight))
+            .collect(),
+    );
+    let initial: Vec<f64> = pairs
+        .iter()
+        .map(|p| p.released - ratio * p.commanded)
+        .collect();
+    let mad = weighted_median(
+        initial
+            .iter()
+            .zip(pairs)
+            .map(|(r, p)| (r.abs(), p.weight))
+            .collect(),
+    );
+    let scale = (1.4826 * mad).max(MIN_SCALE);
+    let outliers: Vec<usize> = (0..pairs.len())
+        .filter(|&i| initial[i].abs() > 4.0 * scale)
+        .collect();
+    let trusted: Vec<&Pair> = pairs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !outliers.contains(i))
+        .map(|(_, p)| p)
+        .collect();
+    let w: f64 = trusted.iter().map(|p| p.weight).sum();
+    let gain = trusted
+        .iter()
+        .map(|p| p.weight * p.released * p.commanded)
+        .sum::<f64>()
+        / trusted
+            .iter()
+            .map(|p| p.weight * p.commanded * p.commanded)
+            .sum::<f64>();
+    if gain.is_nan() || gain <= 0.0 {
+        return Err(format!(
+            "the measured bends give no positive gain ({gain:.4})"
+        ));
+    }
+    let residuals: Vec<f64> = pairs
+        .iter()
+        .map(|p| p.released - gain * p.commanded)
+        .collect();
+    let dof = (trusted.len() as f64 - 1.0).max(1.0);
+    let sigma_deg = (trusted
+        .iter()
+        .map(|p| p.weight * (p.released - gain * p.commanded).powi(2))
+        .sum::<f64>()
+        / w
+        * trusted.len() as f64
+        / dof)
+        .sqrt();
+    Ok(Fit {
+        gain,
+        offset_deg: 0.0,
+        residuals,
+        outliers,
+        sigma_deg,
+        table: None,
     })
 }
 
@@ -238,12 +303,15 @@ mod tests {
     }
 
     #[test]
-    fn one_angle_only_is_refused() {
-        let p = Pair {
-            commanded: 90.0,
-            released: 86.0,
+    fn one_angle_only_gives_a_proportional_law() {
+        let p = |released: f64| Pair {
+            commanded: 94.0,
+            released,
             weight: 1.0,
         };
-        assert!(fit(&[p, p]).unwrap_err().contains("at least two angles"));
+        let f = fit(&[p(88.0), p(88.1), p(87.9), p(93.0)]).unwrap();
+        assert_eq!(f.outliers, vec![3]);
+        assert!((f.released(94.0) - 88.0).abs() < 1e-9);
+        assert_eq!(f.offset_deg, 0.0);
     }
 }

@@ -6,7 +6,8 @@ use crate::bend::{BendSet, forward_chain};
 use crate::geom::{Frame, Vec3};
 use rand::Rng;
 
-fn gauss(rng: &mut impl Rng) -> f64 {
+/// A standard normal sample.
+pub fn gauss(rng: &mut impl Rng) -> f64 {
     // Box–Muller.
     let u: f64 = rng.random_range(1e-12..1.0);
     let v: f64 = rng.random_range(0.0..1.0);

@@ -226,6 +226,28 @@ pub struct FinalShape {
     /// Simulated wire vs the bend set's exact forward model (m): the simulator's
     /// fidelity; absent when not every bend was made.
     pub vs_bend_set: Option<f64>,
+    /// How far a real part may come from this shape, from the material's angle scatter;
+    /// absent without a material or when not every bend was made. Informative: `check`
+    /// does not re-derive it.
+    #[serde(default)]
+    pub envelope: Option<Envelope>,
+}
+
+/// The predicted error envelope (plan::envelope).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Envelope {
+    /// The fraction of parts inside it (0.95).
+    pub confidence: f64,
+    /// The released-angle scatter (1σ, degrees) it was drawn with.
+    pub sigma_deg: f64,
+    /// The largest displacement of any point of the wire from the planned shape that
+    /// `confidence` of parts stay within (m).
+    pub deviation: f64,
+    /// Arc lengths from the held end (m) and, at each, the displacement `confidence` of
+    /// parts stay within there (m).
+    pub s: Vec<f64>,
+    pub radius: Vec<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

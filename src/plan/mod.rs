@@ -3,6 +3,7 @@
 //! sequence experiment.
 
 pub mod document;
+pub mod envelope;
 pub mod experiment;
 pub mod leg_cache;
 pub mod motion_level;

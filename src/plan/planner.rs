@@ -458,6 +458,13 @@ pub fn plan_bend_set(
     let mut plan = assemble(
         &checker, &state, legs, tooling, cell_file, &set, input, status, blocked,
     );
+    if let (Some(m), Some(_)) = (&tooling.material, plan.final_shape.vs_bend_set) {
+        plan.final_shape.envelope = Some(super::envelope::envelope(
+            &set,
+            m.angle_sigma_deg,
+            settings.seed,
+        ));
+    }
     plan.stats.prefixes = stats.nodes;
     plan.stats.checks = stats.checks;
     plan.stats.trie_prunes = stats.trie_prunes;
@@ -663,6 +670,7 @@ fn assemble(
             deviation_mean: dev.mean,
             corner_rounding: corner,
             vs_bend_set: vs_set,
+            envelope: None,
         },
         blocked,
         stats: PlanStats {

@@ -2,6 +2,7 @@
 //! validation. Every problem names the file and line; nothing is silently fixed.
 
 mod json;
+pub mod ply;
 mod text;
 mod units;
 
@@ -48,6 +49,23 @@ pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     } else {
         text::parse(&text, &source, units.unwrap_or_default())
     }
+}
+
+/// A point cloud or point list: ASCII PLY (`.ply`), or any curve file (CSV/TXT/XYZ,
+/// JSON), in `units` (default mm) → metres.
+pub fn read_points(path: &Path, units: Option<Units>) -> Result<Vec<Vec3>> {
+    if path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+    {
+        let text = crate::error::read_text(path)?;
+        return ply::parse(
+            &text,
+            &path.display().to_string(),
+            units.unwrap_or_default(),
+        );
+    }
+    Ok(read_curve(path, units)?.points)
 }
 
 /// Scales raw rows to metres, drops consecutive duplicates (in place) and checks that a
