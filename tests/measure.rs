@@ -90,3 +90,29 @@ fn bend_angles_come_back_from_centre_lines_and_surface_clouds() {
         }
     }
 }
+
+#[test]
+fn a_perfect_part_registers_onto_its_plan() {
+    let set = planned("examples/parts/chair3d.csv");
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+    // A random pose, and a quarter turn that once left ICP sliding along the 100 mm
+    // grip straight (a trimmed match dropped the features that hold it).
+    let quarter = Frame::new(
+        rotation(Vec3::Z, -std::f64::consts::FRAC_PI_2),
+        Vec3::new(0.1, 0.02, 0.005),
+    );
+    for pose in [random_pose(&mut rng), quarter] {
+        let scan = centreline_scan(&set, &pose, 0.2e-3, 0.0, &mut rng);
+        let m = measure(&set, &scan, None).unwrap();
+        for p in [Vec3::new(0.01, 0.2, 0.03), Vec3::new(-0.05, 0.0, 0.1)] {
+            let err = m.pose.point(p).distance(pose.point(p));
+            assert!(
+                err < 1e-4,
+                "pose off by {} mm; rms {} mm",
+                err * 1e3,
+                m.deviation_rms * 1e3
+            );
+        }
+        assert!(m.deviation_max < 0.3e-3, "{} mm", m.deviation_max * 1e3);
+    }
+}

@@ -147,7 +147,7 @@ pub fn print_report(material: &Material, report: &Refit, first_new: usize) {
 /// Measured points (trusted filled, distrusted hollow) and each direction's law, released
 /// minus commanded against commanded, so the springback itself is visible.
 fn plot(material: &Material, report: &Refit) -> String {
-    let (w, h, pad) = (720.0, 420.0, 60.0);
+    let (w, h, pad) = (760.0, 440.0, 60.0);
     let ms = &material.measurements;
     let xmin = ms
         .iter()
@@ -169,7 +169,8 @@ fn plot(material: &Material, report: &Refit) -> String {
         s,
         r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">
 <rect width="100%" height="100%" fill="white"/>
-<text x="{pad}" y="24" font-size="15">{} — springback (released − commanded) against the commanded angle</text>
+<text x="{pad}" y="22" font-size="14">{}</text>
+<text x="{pad}" y="40" font-size="12">springback (released − commanded) against the commanded angle; lines: the fitted law</text>
 <line x1="{pad}" y1="{}" x2="{}" y2="{}" stroke="black"/><line x1="{pad}" y1="{pad}" x2="{pad}" y2="{}" stroke="black"/>
 <text x="{}" y="{}" text-anchor="middle">commanded angle (°)</text>
 <text x="16" y="{}" transform="rotate(-90 16 {})" text-anchor="middle">released − commanded (°)</text>

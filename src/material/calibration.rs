@@ -146,9 +146,12 @@ fn max_difference(a: &Fit, b: &Fit, measurements: &[Measurement]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Whether the directions' laws differ by more than twice their noise (and 0.1°).
+/// Whether the directions' laws differ by more than their fits can tell apart: four
+/// times the larger residual spread (a line through five points is uncertain by about
+/// σ at its ends, so two of them by about 1.4σ; a real asymmetry of the machine is
+/// half a degree or more), and at least 0.15°.
 fn differ(a: &Fit, b: &Fit, measurements: &[Measurement]) -> bool {
-    max_difference(a, b, measurements) > (2.0 * a.sigma_deg.max(b.sigma_deg)).max(0.1)
+    max_difference(a, b, measurements) > (4.0 * a.sigma_deg.max(b.sigma_deg)).max(0.15)
 }
 
 /// A refit: the law of each direction and the pairs it rests on.

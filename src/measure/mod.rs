@@ -68,6 +68,10 @@ pub struct Measured {
 
 /// Model points along the expected shape (m).
 const MODEL_SPACING: f64 = 0.5e-3;
+/// ICP iterations from each start, and in all for the best one (it settles after
+/// `COARSE`: sliding along a long straight converges slowly).
+const COARSE: usize = 30;
+const ITERATIONS: usize = 120;
 /// Scan points used for registration.
 const REGISTRATION_POINTS: usize = 1500;
 /// Scan points farther than this from the registered shape are strays (m).
@@ -117,12 +121,14 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         // Wire → scan: cm ↦ cs, model axes ↦ scan axes (up to the flip).
         let rot = proper(rs * f * rm.transpose());
         let pose = Frame::new(rot, cs - rot * cm);
-        let (score, refined) = icp(&grid, &sample, pose.inverse(), size);
+        let (score, refined) = icp(&grid, &sample, pose.inverse(), size, 0..COARSE);
         if best.as_ref().is_none_or(|(s, _)| score < *s) {
             best = Some((score, refined));
         }
     }
-    let (_, to_wire) = best.expect("four starts");
+    // Only the best start is settled.
+    let (_, coarse) = best.expect("four starts");
+    let (_, to_wire) = icp(&grid, &sample, coarse, size, COARSE..ITERATIONS);
     let points: Vec<Vec3> = scan.iter().map(|&p| to_wire.point(p)).collect();
 
     // The expected straights, and which two each bend lies between.
@@ -301,13 +307,25 @@ fn rotation_between(a: Vec3, b: Vec3) -> Mat3 {
 
 /// Trimmed ICP of scan points onto the model grid, from `start` (scan → wire); returns
 /// the trimmed mean distance and the refined pose.
-fn icp(grid: &Grid, sample: &[Vec3], start: Frame, size: f64) -> (f64, Frame) {
+fn icp(
+    grid: &Grid,
+    sample: &[Vec3],
+    start: Frame,
+    size: f64,
+    iterations: std::ops::Range<usize>,
+) -> (f64, Frame) {
     let mut pose = start;
     let mut score = f64::INFINITY;
-    let iterations = 40;
-    for it in 0..iterations {
-        // Wide at first (the principal axes may be off), down to a few millimetres.
-        let reach = (size * 0.5 * (1.0 - it as f64 / 12.0)).max(4e-3);
+    for it in iterations {
+        // Wide at first (the principal axes may be off), down to a few millimetres;
+        // then, near the answer, nearly every point within 2.5 mm counts, so features a
+        // trimmed match could drop (the ends of long straights) hold the pose.
+        let settled = it >= COARSE;
+        let reach = if settled {
+            2.5e-3
+        } else {
+            (size * 0.5 * (1.0 - it as f64 / 12.0)).max(4e-3)
+        };
         let mut pairs: Vec<(Vec3, Vec3, f64)> = sample
             .iter()
             .filter_map(|&q| {
@@ -320,7 +338,8 @@ fn icp(grid: &Grid, sample: &[Vec3], start: Frame, size: f64) -> (f64, Frame) {
             return (f64::INFINITY, pose);
         }
         pairs.sort_by(|a, b| a.2.total_cmp(&b.2));
-        pairs.truncate((pairs.len() * 4 / 5).max(10));
+        let keep = if settled { 19 } else { 16 };
+        pairs.truncate((pairs.len() * keep / 20).max(10));
         let now = pairs.iter().map(|p| p.2).sum::<f64>() / pairs.len() as f64;
         // Unmatched points count against a pose, so a pose matching few points loses.
         let coverage = pairs.len() as f64 / (sample.len() as f64 * 0.8);
@@ -340,7 +359,7 @@ fn icp(grid: &Grid, sample: &[Vec3], start: Frame, size: f64) -> (f64, Frame) {
             .fold(0.0, f64::max)
             + (cq - r * cp).length() / size.max(1e-6);
         score = candidate;
-        if it > 12 && moved < 1e-9 {
+        if settled && moved < 1e-10 {
             break;
         }
     }
