@@ -261,3 +261,76 @@ pub fn refit(material: &mut Material) -> Result<Refit> {
     material.check("the calibrated material")?;
     Ok(Refit { fits, notes })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_are_read_and_bad_ones_named_by_line() {
+        let text = "\u{feff}# coupons\ncoupon,bend,commanded_deg,released_deg,direction,batch\n1,1,31.4,27.5,positive,A\n1,2,62.9,57.0,-,A\n";
+        let rows = read_measurements(text, "m.csv").unwrap();
+        assert_eq!(rows.len(), 2);
+        assert_eq!(rows[1].0.direction, Direction::Negative);
+        assert_eq!(rows[0].0.batch.as_deref(), Some("A"));
+        for (bad, want) in [
+            (
+                "commanded_deg,released_deg\n1,2\n",
+                "m.csv:1: the header must name",
+            ),
+            (
+                "commanded_deg,released_deg,direction\n90,x,positive\n",
+                "m.csv:2: released_deg \"x\" is not a number",
+            ),
+            (
+                "commanded_deg,released_deg,direction\n90,86,up\n",
+                "m.csv:2: direction \"up\" must be positive or negative",
+            ),
+            (
+                "commanded_deg,released_deg,direction\n90,86\n",
+                "m.csv:2: row has 2 fields, the header 3",
+            ),
+            (
+                "commanded_deg,released_deg,direction\n-5,86,+\n",
+                "m.csv:2: commanded_deg -5 must be an angle",
+            ),
+            (
+                "commanded_deg,released_deg,direction,colour\n",
+                "unknown column \"colour\"",
+            ),
+            (
+                "commanded_deg,released_deg,direction\n",
+                "contains no measured bends",
+            ),
+        ] {
+            let e = read_measurements(bad, "m.csv").unwrap_err().to_string();
+            assert!(e.contains(want), "{bad:?}: {e}");
+        }
+    }
+
+    #[test]
+    fn refit_weighs_recent_parts_more() {
+        let mut m = Material::named(super::super::DEFAULT_MATERIAL).unwrap();
+        // Part 0 says 0.95·c; part 3 (three parts later) says 0.93·c.
+        for (part, gain) in [(0u32, 0.95), (3, 0.93)] {
+            for c in [30.0, 60.0, 90.0, 120.0] {
+                for direction in Direction::BOTH {
+                    m.measurements.push(Measurement {
+                        commanded_deg: c,
+                        released_deg: gain * c,
+                        direction,
+                        part,
+                        batch: None,
+                    });
+                }
+            }
+        }
+        let r = refit(&mut m).unwrap();
+        let (f, _) = r.fits[0].as_ref().unwrap();
+        // Weights 0.343 and 1: the law follows the recent part (the old part's bends,
+        // 1.8° off it at 90°, are distrusted outright).
+        let g = f.released(100.0) / 100.0;
+        assert!((g - 0.93).abs() < 0.005, "{g}");
+        assert!(m.springback.both.is_some());
+    }
+}
