@@ -28,10 +28,37 @@ pub enum Error {
 
 pub type Result<T> = std::result::Result<T, Error>;
 
-/// The text of a file people give (curves, machines, cells); the error names the path.
+/// Largest input file read (bytes): curves, scans, plans, machine and cell files.
+pub const MAX_INPUT_BYTES: u64 = 512 << 20;
+
+/// The text of a file people give (curves, machines, cells, scans); the error names the
+/// path. At most [`MAX_INPUT_BYTES`] are read, so `/dev/zero` or a runaway file is an
+/// error, not an exhausted memory.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
-    std::fs::read_to_string(path).map_err(|cause| Error::Io {
+    use std::io::Read;
+    let io = |cause| Error::Io {
         path: path.display().to_string(),
         cause,
+    };
+    let file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::new();
+    file.take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(Error::Input {
+            file: path.display().to_string(),
+            message: format!(
+                "is larger than {} MiB; wirebend reads inputs up to that size",
+                MAX_INPUT_BYTES >> 20
+            ),
+        });
+    }
+    String::from_utf8(bytes).map_err(|e| Error::Input {
+        file: path.display().to_string(),
+        message: format!(
+            "is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ),
     })
 }

@@ -31,7 +31,6 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
         let config = MotionConfig {
             rrt: default_rrt(&cell, 1),
             motion_attempts: 8,
-            park_clearance: machine.punch.clearance_deg.to_radians(),
             grasp_spacing: 0.02,
             roll_step: 15f64.to_radians(),
             regrasp: true,

@@ -38,10 +38,7 @@ fn pull_and_pick_and_place_between_two_bends() {
         .apply(&b3.state, &set, 1, cum[1], Direction::Positive)
         .unwrap();
     // Between the bends the punch waits just short of where bend 3 started.
-    let cell = home_cell.with_punch_at(
-        b3.machine
-            .park_angle(machine.punch.clearance_deg.to_radians()),
-    );
+    let cell = home_cell.with_punch_at(b3.machine.park_angle());
     let at3 = cell.machine_pose.then(&b3.placement);
     let at2 = cell.machine_pose.then(&b2.placement);
 

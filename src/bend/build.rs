@@ -342,6 +342,7 @@ fn build(
         start_frame,
         bends,
     };
+    bend_set.validate()?;
     Ok(Built {
         bend_set,
         vertices: pts,

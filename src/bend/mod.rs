@@ -22,6 +22,10 @@ use crate::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 
+/// Longest stock a bend set may need (m): far beyond any part a robot cell bends, and
+/// small enough that planning it stays bounded.
+pub const MAX_STOCK: f64 = 20.0;
+
 /// Version of the bend set JSON; bump on any incompatible change.
 /// Format 2 added each bend's commanded (springback-compensated) angle.
 pub const BENDSET_FORMAT: u32 = 2;
@@ -202,6 +206,12 @@ impl BendSet {
                     "bend set: {name} must be zero or positive (m), got {v}"
                 )));
             }
+        }
+        if self.stock_length > MAX_STOCK {
+            return Err(Error::Invalid(format!(
+                "the wire would be {:.1} m long; wirebend plans parts of up to {MAX_STOCK} m of wire (check the curve's units)",
+                self.stock_length
+            )));
         }
         if self.bend_radius < self.wire_diameter / 2.0 {
             return Err(Error::Invalid(

@@ -1,5 +1,5 @@
 use super::common::write_file;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -25,8 +25,7 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<ExitCode> {
     let mut material = Material::resolve(args.material.as_deref().unwrap_or(DEFAULT_MATERIAL))?;
-    let text = std::fs::read_to_string(&args.measurements)
-        .with_context(|| format!("cannot read {}", args.measurements.display()))?;
+    let text = wirebend::error::read_text(&args.measurements)?;
     let source = args.measurements.display().to_string();
     let rows = read_measurements(&text, &source)?;
     for (k, (_, d)) in rows.iter().enumerate() {

@@ -76,8 +76,8 @@ impl CurveArgs {
     }
 
     pub fn params(&self, tooling: &Tooling) -> Result<BendParams> {
-        if !(self.grip_allowance.is_finite() && self.grip_allowance >= 0.0) {
-            anyhow::bail!("--grip-allowance must be zero or a positive number of mm");
+        if !(self.grip_allowance.is_finite() && (0.0..=2000.0).contains(&self.grip_allowance)) {
+            anyhow::bail!("--grip-allowance must be from 0 to 2000 mm");
         }
         if !(self.free_end_margin.is_finite() && (0.0..=100.0).contains(&self.free_end_margin)) {
             anyhow::bail!("--free-end-margin must be between 0 and 100 mm");
@@ -183,8 +183,7 @@ fn read_bend_set(path: &Path) -> Result<Option<BendSet>> {
     {
         return Ok(None);
     }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = wirebend::error::read_text(path)?;
     let Ok(value) = serde_json::from_str::<serde_json::Value>(&text) else {
         return Ok(None); // not JSON at all: the curve reader reports it
     };
@@ -242,8 +241,7 @@ pub fn write_file(path: &Path, text: &str) -> Result<()> {
 
 /// A plan.json, parsed and version-checked; errors name the file (and line).
 pub fn read_plan(path: &Path) -> Result<wirebend::plan::document::Plan> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let text = wirebend::error::read_text(path)?;
     Ok(wirebend::plan::verify::parse(
         &text,
         &path.display().to_string(),

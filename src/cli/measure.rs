@@ -148,8 +148,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         println!("wrote {}", path.display());
     }
     if let Some(path) = &args.update {
-        let text = std::fs::read_to_string(path)
-            .with_context(|| format!("cannot read {}", path.display()))?;
+        let text = wirebend::error::read_text(path)?;
         let mut material = Material::from_toml(&text, &path.display().to_string())?;
         if let Some(planned) = &plan.material
             && planned.name != material.name

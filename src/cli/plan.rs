@@ -95,8 +95,7 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     let hooks = match &o.hooks {
         None => ScriptHooks::default(),
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .with_context(|| format!("cannot read {}", p.display()))?;
+            let text = wirebend::error::read_text(p)?;
             ScriptHooks::from_toml(&text, &p.display().to_string())?
         }
     };
@@ -171,7 +170,7 @@ pub fn settings(
     tooling: &wirebend::machine::Tooling,
 ) -> Result<Settings> {
     if !(o.time_limit.is_finite() && o.time_limit > 0.0 && o.time_limit < 1e7) {
-        anyhow::bail!("--time-limit must be a positive number of seconds");
+        anyhow::bail!("--time-limit must be a positive number of seconds, under 1e7");
     }
     let params = curve_args.params(tooling)?;
     let settings = Settings {

@@ -72,8 +72,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let set = bends.set;
     let sim = Simulator::new(bends.tooling);
     let checker = TaskChecker::new(&sim, &set);
-    if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
-        anyhow::bail!("--time-limit must be a positive number of seconds");
+    if !(args.time_limit.is_finite() && args.time_limit > 0.0 && args.time_limit < 1e7) {
+        anyhow::bail!("--time-limit must be a positive number of seconds, under 1e7");
     }
     let limits = Limits {
         time: Some(Duration::from_secs_f64(args.time_limit)),

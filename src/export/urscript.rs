@@ -45,8 +45,87 @@ impl Default for ScriptHooks {
 
 impl ScriptHooks {
     pub fn from_toml(text: &str, source: &str) -> crate::Result<ScriptHooks> {
-        toml::from_str(text).map_err(|e| crate::Error::Invalid(format!("{source}: {e}")))
+        let hooks: ScriptHooks =
+            toml::from_str(text).map_err(|e| crate::Error::Invalid(format!("{source}: {e}")))?;
+        hooks.validate().map_err(|message| crate::Error::Input {
+            file: source.into(),
+            message,
+        })?;
+        Ok(hooks)
     }
+
+    /// Every value that reaches the program is checked, so no text from the file can
+    /// become a statement of its own: the gripper hooks must be one function call with
+    /// plain arguments, the host a host name or IPv4 address, the numbers finite and in
+    /// range.
+    pub fn validate(&self) -> Result<(), String> {
+        for (key, call) in [
+            ("gripper_open", &self.gripper_open),
+            ("gripper_close", &self.gripper_close),
+        ] {
+            if !is_plain_call(call) {
+                return Err(format!(
+                    "{key} must be one URScript function call such as rq_open_and_wait() (a name, then arguments of letters, digits, _ . , + - and spaces in parentheses), got {:?}",
+                    call.chars().take(60).collect::<String>()
+                ));
+            }
+        }
+        let host = &self.machine_host;
+        if host.is_empty()
+            || host.len() > 253
+            || !host
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '.' || c == '-')
+            || host.starts_with(['-', '.'])
+        {
+            return Err(format!(
+                "machine_host must be a host name or IPv4 address (letters, digits, dots, hyphens), got {:?}",
+                host.chars().take(60).collect::<String>()
+            ));
+        }
+        if self.machine_port == 0 {
+            return Err("machine_port must be 1 to 65535".into());
+        }
+        for (key, v, max) in [
+            ("machine_timeout", self.machine_timeout, 3600.0),
+            (
+                "first_move_acceleration",
+                self.first_move_acceleration,
+                10.0,
+            ),
+            ("first_move_speed", self.first_move_speed, 3.2),
+        ] {
+            if !(v.is_finite() && v > 0.0 && v <= max) {
+                return Err(format!(
+                    "{key} must be a positive number up to {max}, got {v}"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `name(args)` with an identifier name and arguments of letters, digits, `_ . , + -`
+/// and spaces only: no quotes, no newlines, no second statement.
+fn is_plain_call(s: &str) -> bool {
+    let Some((name, rest)) = s.split_once('(') else {
+        return false;
+    };
+    let Some(args) = rest.strip_suffix(')') else {
+        return false;
+    };
+    let ident = !name.is_empty()
+        && name.len() <= 64
+        && name
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_alphabetic() || c == '_')
+        && name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_');
+    ident
+        && args.len() <= 200
+        && args
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || " _.,+-".contains(c))
 }
 
 fn joints(q: &[f64; 6]) -> String {
@@ -77,6 +156,7 @@ fn kind_text(k: LegKind) -> &'static str {
 
 /// The URScript program of a plan, or an error for a plan without motions.
 pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
+    hooks.validate().map_err(crate::Error::Invalid)?;
     if plan.status != Status::Planned || plan.motions.is_empty() {
         return Err(crate::Error::Invalid(
             "the plan has no robot motions (no plan was found), so there is no robot program"
@@ -232,4 +312,40 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
     let _ = writeln!(o, "  socket_close(\"wb_machine\")");
     let _ = writeln!(o, "end");
     Ok(o)
+}
+
+#[cfg(test)]
+mod hook_tests {
+    use super::*;
+
+    #[test]
+    fn hooks_cannot_inject_statements() {
+        let ok = ScriptHooks::default();
+        assert_eq!(ok.validate(), Ok(()));
+        let cases = [
+            (
+                "machine_host = \"1.2.3.4\\\")\\npopup(1)#\"",
+                "machine_host",
+            ),
+            ("machine_host = \"a b\"", "machine_host"),
+            (
+                "gripper_open = \"rq_open()\\nsocket_send_string(1)\"",
+                "gripper_open",
+            ),
+            ("gripper_close = \"rq_close(); halt\"", "gripper_close"),
+            ("gripper_close = \"rq_move(\\\"x\\\")\"", "gripper_close"),
+            ("machine_timeout = -1.0", "machine_timeout"),
+            ("first_move_speed = 1e300", "first_move_speed"),
+            ("machine_port = 0", "machine_port"),
+        ];
+        for (text, key) in cases {
+            let e = ScriptHooks::from_toml(text, "hooks.toml")
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(key), "{text}: {e}");
+        }
+        let fine =
+            ScriptHooks::from_toml("gripper_close = \"rq_move_and_wait_mm(0.5, 1)\"", "h").unwrap();
+        assert_eq!(fine.gripper_close, "rq_move_and_wait_mm(0.5, 1)");
+    }
 }

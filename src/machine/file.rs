@@ -286,6 +286,25 @@ impl Machine {
         if !(r.collision_shrink_mm.is_finite() && r.collision_shrink_mm >= 0.0) {
             return Err("rollers.collision_shrink_mm must be zero or positive".into());
         }
+        let thinnest = r.centre_radius_mm.min(r.side_radius_mm);
+        if r.collision_shrink_mm >= 0.5 * thinnest {
+            return Err(format!(
+                "rollers.collision_shrink_mm ({}) must be under half the thinnest roller's radius ({} mm): the rollers are tested that much thinner",
+                r.collision_shrink_mm,
+                0.5 * thinnest
+            ));
+        }
+        let d = &self.drive;
+        let per_turn = d.steps_per_revolution as f64 * d.microsteps as f64 * d.gear_ratio;
+        if !(per_turn.is_finite() && per_turn <= 1e12 && d.gear_ratio <= 1e5) {
+            return Err(format!(
+                "drive: {} steps × {} microsteps × gear ratio {} = {per_turn:.3e} microsteps per punch turn; at most 1e12 (and a ratio up to 1e5) keep motor positions exact",
+                d.steps_per_revolution, d.microsteps, d.gear_ratio
+            ));
+        }
+        if d.punch_speed_deg_per_s > 3600.0 {
+            return Err("drive.punch_speed_deg_per_s must be at most 3600".into());
+        }
         if r.centre_distance_mm <= r.centre_radius_mm + r.side_radius_mm {
             return Err(format!(
                 "rollers.centre_distance_mm ({}) must exceed centre_radius_mm + side_radius_mm ({}) to leave room for the wire",
@@ -317,8 +336,23 @@ impl Machine {
                 p.zero_deg
             ));
         }
-        if !(p.clearance_deg.is_finite() && p.clearance_deg >= 0.0) {
-            return Err("punch.clearance_deg must be zero or positive".into());
+        if !(p.clearance_deg.is_finite() && p.clearance_deg >= 0.0 && p.clearance_deg <= 45.0) {
+            return Err(format!(
+                "punch.clearance_deg must be from 0 to 45 (it parks the punch that far back from the wire, never past its travel), got {}",
+                p.clearance_deg
+            ));
+        }
+        let lengths = [
+            ("rollers.centre_radius_mm", r.centre_radius_mm),
+            ("rollers.side_radius_mm", r.side_radius_mm),
+            ("rollers.centre_distance_mm", r.centre_distance_mm),
+            ("rollers.height_mm", r.height_mm),
+            ("rollers.plane_height_mm", r.plane_height_mm),
+        ];
+        for (key, v) in lengths {
+            if v > 10_000.0 {
+                return Err(format!("{key} ({v}) must be at most 10 m"));
+            }
         }
         for (i, part) in self.body.iter().enumerate() {
             if let Some(problem) = part.shape.problem() {
@@ -412,5 +446,29 @@ mod tests {
             .replace("max_deg = 325.0", "max_deg = 359.0");
         let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
         assert!(e.contains("cannot pass the die"), "{e}");
+        // Values that made wrong programs or panics.
+        for (from, to, key) in [
+            (
+                "collision_shrink_mm = 0.5",
+                "collision_shrink_mm = 7.0",
+                "collision_shrink_mm",
+            ),
+            (
+                "gear_ratio = 80.0",
+                "gear_ratio = 1e300",
+                "microsteps per punch turn",
+            ),
+            (
+                "clearance_deg = 3.0",
+                "clearance_deg = 200.0",
+                "punch.clearance_deg",
+            ),
+            ("height_mm = 40.0", "height_mm = 1e300", "rollers.height_mm"),
+        ] {
+            let text = Machine::default().to_toml().replace(from, to);
+            assert_ne!(text, Machine::default().to_toml(), "{from}");
+            let e = Machine::from_toml(&text, "m.toml").unwrap_err().to_string();
+            assert!(e.contains(key), "{to}: {e}");
+        }
     }
 }

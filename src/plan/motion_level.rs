@@ -42,8 +42,6 @@ pub struct MotionConfig {
     pub rrt: RrtConfig,
     /// Tracks tried with motion planning per prefix before it is given up.
     pub motion_attempts: usize,
-    /// How far the punch backs off from its first contact while the robot moves (rad).
-    pub park_clearance: f64,
     /// Grasp positions' spacing along the wire (m) and approach step (rad).
     pub grasp_spacing: f64,
     pub roll_step: f64,
@@ -411,9 +409,7 @@ impl<'a> PlanChecker<'a> {
         let rrt = self.leg_rrt(j);
         if is_retreat {
             let last = &steps[j];
-            let cell = self
-                .cell
-                .with_punch_at(last.machine.park_angle(self.config.park_clearance));
+            let cell = self.cell.with_punch_at(last.machine.park_angle());
             let hold = self.hold(track, &last.after);
             let q = start.expect("a retreat follows a leg");
             let path = retreat(&cell, self.gripper, &hold, q, &last.placement)
@@ -453,7 +449,7 @@ impl<'a> PlanChecker<'a> {
         let mut failure = None;
         // In a pull the wire stays in the rollers, so the punch turns from where it
         // parked to the next start with the wire there.
-        let parked = steps[j - 1].machine.park_angle(self.config.park_clearance);
+        let parked = steps[j - 1].machine.park_angle();
         let in_bender = self.cell.machine_pose.inverse().then(&placed.placement);
         let punch_clear = pull
             && self
@@ -513,7 +509,7 @@ impl<'a> PlanChecker<'a> {
                 let top = *lift.last().expect("a move has samples");
                 // The robot waits at the lift's top while the punch turns to the next
                 // start: that pose must be clear of the punch all the way.
-                let ready = placed.machine.park_angle(self.config.park_clearance);
+                let ready = placed.machine.park_angle();
                 let lifted = hold_prev.held_free();
                 if let Some(c) = self.cell.with_punch_sweep(parked, ready).collides(
                     &top,
@@ -1050,9 +1046,8 @@ impl Checker for PlanChecker<'_> {
                 }
             };
             let mut steps = state.steps.clone();
-            let clearance = self.config.park_clearance;
-            let parked = state.steps.last().map(|p| p.machine.park_angle(clearance));
-            let cell = Arc::new(self.cell_for(parked, o.machine.park_angle(clearance)));
+            let parked = state.steps.last().map(|p| p.machine.park_angle());
+            let cell = Arc::new(self.cell_for(parked, o.machine.park_angle()));
             let punch_travel = (o.machine.punch_end - o.machine.punch_start).abs();
             steps.push(Arc::new(Placed {
                 bend,

@@ -106,8 +106,8 @@ impl Settings {
             ),
             (
                 Setting::GripAllowance,
-                self.grip_allowance.is_finite() && self.grip_allowance >= 0.0,
-                "the grip allowance must be zero or a positive length",
+                self.grip_allowance.is_finite() && (0.0..=2.0).contains(&self.grip_allowance),
+                "the grip allowance must be from 0 to 2000 mm",
             ),
             (
                 Setting::FreeEndMargin,
@@ -316,7 +316,6 @@ pub fn plan_bend_set(
     let config = MotionConfig {
         rrt: default_rrt(&cell, settings.seed),
         motion_attempts: settings.motion_attempts.max(1),
-        park_clearance: tooling.park_clearance,
         regrasp: settings.regrasp,
         deadline: Some(Instant::now() + settings.time_limit),
         grasp_spacing: settings.grasp_spacing,
@@ -545,10 +544,9 @@ fn assemble(
     status: Status,
     blocked: Option<BlockedReport>,
 ) -> Plan {
-    let clearance = tooling.park_clearance;
     let mut sequence = Vec::new();
     for p in &state.steps {
-        let park = p.machine.park_angle(clearance);
+        let park = p.machine.park_angle();
         sequence.push(PlanStep {
             bend: p.bend,
             choice: if set.bends[p.bend].lift != 0.0 {

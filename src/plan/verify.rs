@@ -148,7 +148,7 @@ pub fn verify(plan: &Plan) -> Report {
                 }
                 // What the machine executes is re-derived, not trusted: its park
                 // angle (within the punch's travel), motor steps and time.
-                let park = o.machine.park_angle(sim.tooling.park_clearance);
+                let park = o.machine.park_angle();
                 if !sim.tooling.punch_reaches(step.punch_park) {
                     v.push(format!(
                         "{label}: park angle {:.3}° is outside the punch's travel",

@@ -68,6 +68,12 @@ pub fn read_points(path: &Path, units: Option<Units>) -> Result<Vec<Vec3>> {
     Ok(read_curve(path, units)?.points)
 }
 
+/// Largest coordinate of a curve point (m): a reader's sanity bound (the bend set
+/// bounds the wire itself, `bend::MAX_STOCK`).
+pub const MAX_COORDINATE: f64 = 1000.0;
+/// Longest curve (m of wire).
+pub const MAX_LENGTH: f64 = 10_000.0;
+
 /// Scales raw rows to metres, drops consecutive duplicates (in place) and checks that a
 /// curve remains.
 fn finish(
@@ -94,6 +100,31 @@ fn finish(
     let duplicates_removed = points.len() - kept;
     points.truncate(kept);
     lines.truncate(kept);
+    // A wire part spans metres at most; coordinates beyond this are a units mistake or
+    // garbage, and would overflow lengths (1e308 mm gives an infinite length).
+    if let Some((i, p)) = points
+        .iter()
+        .enumerate()
+        .find(|(_, p)| p.abs().max_element() > MAX_COORDINATE)
+    {
+        return Err(Error::Parse {
+            file: source.to_string(),
+            line: lines[i],
+            message: format!(
+                "a coordinate of {:.3e} m is beyond the ±{MAX_COORDINATE} m a bending cell can hold (check the units: {units})",
+                p.abs().max_element()
+            ),
+        });
+    }
+    let length: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+    if length > MAX_LENGTH {
+        return Err(Error::Input {
+            file: source.to_string(),
+            message: format!(
+                "the curve is {length:.1} m long; wirebend bends parts up to {MAX_LENGTH} m of wire (check the units: {units})"
+            ),
+        });
+    }
     if points.len() < 2 {
         return Err(Error::Input {
             file: source.to_string(),

@@ -51,13 +51,17 @@ pub struct MachineStep {
     /// The angle wound on the roller (signed like the bend's angle, rad): the bend's
     /// angle plus the springback of this direction.
     pub commanded: f64,
+    /// Where the punch waits after this bend while the robot moves the wire (rad,
+    /// physical): backed off from its first contact by the park clearance, on the side
+    /// it came from, but never past its travel limit (where it started from, clear of
+    /// the wire).
+    pub park: f64,
 }
 
 impl MachineStep {
-    /// Where the punch waits after this bend while the robot moves the wire: backed off
-    /// from its first-contact angle by `clearance` (rad), on the side it came from.
-    pub fn park_angle(&self, clearance: f64) -> f64 {
-        (self.punch_start - self.direction.sign() * clearance).rem_euclid(std::f64::consts::TAU)
+    /// Where the punch waits after this bend while the robot moves the wire (rad).
+    pub fn park_angle(&self) -> f64 {
+        self.park
     }
 }
 
@@ -468,6 +472,7 @@ impl Simulator {
                 motor_start_steps: self.motor_steps(ps),
                 motor_end_steps: self.motor_steps(pe),
                 commanded,
+                park: to_physical((punch_start - self.tooling.park_clearance).max(lo)),
             },
         })
     }

@@ -1,0 +1,74 @@
+//! Inputs at and past the edge: refused at once with the value's name and range, never
+//! a panic, a hang, or an exhausted memory.
+mod common;
+use common::{stderr, stdout, temp_file, wirebend};
+
+fn refused(args: &[&str], message: &str) {
+    let t = std::time::Instant::now();
+    let o = wirebend(args);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{args:?}: {}{err}", stdout(&o));
+    assert!(
+        err.contains(message),
+        "{args:?}: expected {message:?} in {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        t.elapsed().as_secs_f64() < 20.0,
+        "{args:?} took {:?}",
+        t.elapsed()
+    );
+}
+
+#[test]
+fn numbers_and_files_past_the_edge_are_refused() {
+    let far = temp_file("far.csv", "0,0,0\n1e308,0,0\n");
+    refused(
+        &["bendset", far.to_str().unwrap()],
+        "far.csv:2: a coordinate of",
+    );
+    let long = temp_file("long.csv", "0,0,0\n1e9,0,0\n");
+    refused(&["plan", long.to_str().unwrap()], "beyond the ±1000 m");
+    let km = temp_file("km.csv", "0,0,0\n100000,0,0\n100000,1000,0\n");
+    refused(
+        &["plan", km.to_str().unwrap()],
+        "wirebend plans parts of up to 20 m of wire",
+    );
+    if std::path::Path::new("/dev/zero").exists() {
+        refused(&["bendset", "/dev/zero"], "is larger than 512 MiB");
+    }
+    refused(
+        &["search", "examples/square.csv", "--time-limit", "1e300"],
+        "--time-limit must be a positive number of seconds",
+    );
+    refused(
+        &["plan", "examples/square.csv", "--grip-allowance", "1e6"],
+        "--grip-allowance must be from 0 to 2000 mm",
+    );
+    let hooks = temp_file(
+        "evil-hooks.toml",
+        "machine_host = \"10.0.0.1\\\")\\npopup(\\\"x\\\")#\"\n",
+    );
+    refused(
+        &[
+            "plan",
+            "examples/square.csv",
+            "--hooks",
+            hooks.to_str().unwrap(),
+        ],
+        "machine_host must be a host name",
+    );
+    let text = wirebend::machine::Machine::default()
+        .to_toml()
+        .replace("collision_shrink_mm = 0.5", "collision_shrink_mm = 9.0");
+    let machine = temp_file("shrink.toml", &text);
+    refused(
+        &[
+            "plan",
+            "examples/square.csv",
+            "--machine",
+            machine.to_str().unwrap(),
+        ],
+        "collision_shrink_mm",
+    );
+}
