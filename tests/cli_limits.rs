@@ -72,3 +72,52 @@ fn numbers_and_files_past_the_edge_are_refused() {
         "collision_shrink_mm",
     );
 }
+
+#[test]
+fn a_failed_run_leaves_no_programs_of_an_earlier_plan() {
+    let dir = std::env::temp_dir().join(format!("wirebend-limits-{}-outputs", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = dir.to_str().unwrap();
+    let o = wirebend(&["plan", "examples/square.csv", "-o", out]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    for f in [
+        "plan.json",
+        "bends.csv",
+        "plan.html",
+        "machine.txt",
+        "robot.script",
+    ] {
+        assert!(dir.join(f).is_file(), "{f}");
+    }
+    assert!(
+        stdout(&o).contains("machine.txt, robot.script"),
+        "{}",
+        stdout(&o)
+    );
+    // A closed pentagon whose free end would pass through its held end while over-bent:
+    // no plan exists.
+    let closed = temp_file(
+        "closed-pentagon.csv",
+        "0,0\n50,0\n65.45085,47.552826\n25,76.942088\n-15.45085,47.552826\n-0.927051,2.85317\n",
+    );
+    let o = wirebend(&["plan", closed.to_str().unwrap(), "-o", out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    let plan: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    assert_eq!(plan["status"], "no_plan");
+    assert!(
+        plan["blocked"]["reason"]
+            .as_str()
+            .unwrap()
+            .contains("through")
+    );
+    assert!(!dir.join("machine.txt").exists() && !dir.join("robot.script").exists());
+    assert!(dir.join("plan.html").is_file());
+    // No temporary files are left behind.
+    let stray: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(stray.is_empty());
+}

@@ -340,7 +340,7 @@ fn corrupted_plans_are_reported_not_panicked_on() {
     assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
     // What the machine and the cell execute is re-derived, never trusted: each edit
     // alone is a violation naming what was edited.
-    let edits: [(&str, Edit, &str); 7] = [
+    let edits: [(&str, Edit, &str); 11] = [
         (
             "no-steps.json",
             |p| p["sequence"] = serde_json::json!([]),
@@ -375,6 +375,36 @@ fn corrupted_plans_are_reported_not_panicked_on() {
             "grasp.json",
             |p| p["grasps"][0]["roll"] = 0.3.into(),
             "recorded TCP frame",
+        ),
+        (
+            "faster.json",
+            |p| {
+                // Every time of the first pick-and-place halved: accelerations × 4.
+                let m = &mut p["motions"][1]["t"];
+                let halved: Vec<f64> = m
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|t| t.as_f64().unwrap() / 2.0)
+                    .collect();
+                *m = serde_json::json!(halved);
+            },
+            "the motion's times were changed",
+        ),
+        (
+            "commanded.json",
+            |p| p["sequence"][0]["commanded_angle"] = std::f64::consts::FRAC_PI_2.into(),
+            "commanded angle",
+        ),
+        (
+            "expected.json",
+            |p| p["sequence"][0]["expected_angle"] = 1.5.into(),
+            "expected angle",
+        ),
+        (
+            "material.json",
+            |p| p["material"]["springback"]["both"]["law"] = "none".into(),
+            "needs 90.0000°",
         ),
     ];
     let pristine: serde_json::Value = serde_json::from_str(&good).unwrap();

@@ -118,8 +118,8 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     }
     let mut plan = result.with_context(|| format!("cannot plan {}", curve_args.curve.display()))?;
     plan.stats.phase_seconds.insert("read".into(), read_time);
-    write_outputs(&plan, &hooks, &o.output)?;
-    print_summary(&plan, &o.output);
+    let written = write_outputs(&plan, &hooks, &o.output)?;
+    print_summary(&plan, &o.output, &written);
     println!("total: {:.2} s", started.elapsed().as_secs_f64());
     Ok(match plan.status {
         Status::Planned => ExitCode::SUCCESS,
@@ -209,19 +209,40 @@ pub fn settings(
     Ok(settings)
 }
 
-pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    write_file(&dir.join("plan.json"), &plan_json(plan))?;
-    write_file(&dir.join("bends.csv"), &bends_csv(plan))?;
-    write_file(&dir.join("plan.html"), &viewer_html(plan)?)?;
+/// Writes a run's files: every one is rendered first, so a failure writes none, and
+/// each is written atomically. A complete plan gets plan.json, bends.csv, plan.html,
+/// machine.txt and robot.script; any other (no plan, time limit, rejected) gets
+/// plan.json with the reasons, bends.csv and plan.html, and the programs an earlier run
+/// left in the directory are removed, so no program stands next to a plan it is not from.
+pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec<&'static str>> {
+    let mut files = vec![
+        ("plan.json", plan_json(plan)),
+        ("bends.csv", bends_csv(plan)),
+        ("plan.html", viewer_html(plan)?),
+    ];
+    let programs = ["machine.txt", "robot.script"];
     if plan.status == Status::Planned {
-        write_file(&dir.join("machine.txt"), &machine_program(plan))?;
-        write_file(&dir.join("robot.script"), &urscript(plan, hooks)?)?;
+        files.push(("machine.txt", machine_program(plan)));
+        files.push(("robot.script", urscript(plan, hooks)?));
     }
-    Ok(())
+    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    if plan.status != Status::Planned {
+        for name in programs {
+            let path = dir.join(name);
+            if path.exists() {
+                std::fs::remove_file(&path)
+                    .with_context(|| format!("cannot remove the earlier {}", path.display()))?;
+            }
+        }
+    }
+    let names = files.iter().map(|f| f.0).collect();
+    for (name, text) in files {
+        write_file(&dir.join(name), &text)?;
+    }
+    Ok(names)
 }
 
-fn print_summary(plan: &Plan, dir: &Path) {
+fn print_summary(plan: &Plan, dir: &Path, written: &[&str]) {
     let set = &plan.bend_set;
     println!(
         "bend set: {} bends (polyline fit error {:.3} mm), the robot holding the curve's {}",
@@ -376,5 +397,5 @@ fn print_summary(plan: &Plan, dir: &Path) {
         plan.stats.prefixes,
         plan.stats.checks
     );
-    println!("wrote: {}", dir.display());
+    println!("wrote in {}: {}", dir.display(), written.join(", "));
 }

@@ -458,6 +458,27 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 ));
             }
         }
+        // Timing: re-derived from the waypoints by the planner's own law (joint speed and
+        // acceleration limits, rest at the ends and at sharp corners), never trusted: a
+        // motion sped up (or slowed) in the file is a violation, so accelerations stay
+        // within the limits the timing respects.
+        let derived =
+            crate::motion::time_parameterise_smooth(&motion.q, limits, crate::motion::CORNER);
+        if derived.q.len() != motion.q.len() {
+            r.violations.push(format!(
+                "{label}: {} waypoints recorded, {} distinct ones (a waypoint repeats)",
+                motion.q.len(),
+                derived.q.len()
+            ));
+        } else if let Some(k) = (0..motion.t.len())
+            .find(|&k| (motion.t[k] - derived.t[k]).abs() > 1e-6 * derived.t[k].max(1.0))
+        {
+            r.violations.push(format!(
+                "{label}: waypoint {k} at {:.4} s, but the joint speed and acceleration limits time it at {:.4} s (the motion's times were changed)",
+                motion.t[k],
+                derived.t[k]
+            ));
+        }
         // Speeds.
         for k in 1..motion.q.len() {
             let dt = motion.t[k] - motion.t[k - 1];
