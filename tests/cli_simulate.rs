@@ -46,7 +46,7 @@ fn an_infeasible_order_names_the_reason_and_exits_2() {
     let text = stdout(&out);
     assert!(text.contains("5  infeasible:"), "{text}");
     assert!(
-        text.contains("Negative: wire hits the top plate before the bend"),
+        text.contains("negative: wire hits the top plate before the bend"),
         "{text}"
     );
 }

@@ -84,7 +84,7 @@ fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()
         times.push(secs);
         planned += usize::from(p.status == Status::Planned);
         println!(
-            "| {name} | {} | {:?} | {} | {} | {} | {secs:.2} | {:.1} |",
+            "| {name} | {} | {} | {} | {} | {} | {secs:.2} | {:.1} |",
             p.bend_set.bends.len(),
             p.status,
             p.grasps.len().saturating_sub(1),
@@ -214,7 +214,7 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             let t = Instant::now();
             let p = plan(&curve, &tooling, &cell, &settings, &quiet)?;
             println!(
-                "| {name} | {} | {:?} | {:.1} | {} | {} |",
+                "| {name} | {} | {} | {:.1} | {} | {} |",
                 p.bend_set.bends.len(),
                 p.status,
                 t.elapsed().as_secs_f64() * 1e3,

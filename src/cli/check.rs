@@ -66,7 +66,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
             if report.violations.is_empty() {
                 String::new()
             } else {
-                format!(" ({} violations)", report.violations.len())
+                format!(
+                    " ({})",
+                    super::common::count(report.violations.len(), "violation")
+                )
             }
         );
         return Ok(ExitCode::from(code));
@@ -75,6 +78,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         println!("ok: no violations");
         return Ok(ExitCode::SUCCESS);
     }
-    println!("{} violations", report.violations.len());
+    println!(
+        "{}",
+        super::common::count(report.violations.len(), "violation")
+    );
     Ok(ExitCode::from(2))
 }

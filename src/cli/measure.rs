@@ -71,7 +71,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let plan = read_plan(&args.plan)?;
     if plan.status != Status::Planned {
         anyhow::bail!(
-            "{}: not a complete plan (status {:?}): there is no part to measure",
+            "{}: not a complete plan ({}): there is no part to measure",
             args.plan.display(),
             plan.status
         );

@@ -146,7 +146,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                     i + 1,
                     b.angle.to_degrees(),
                     b.s * 1e3,
-                    format!("{:?}", m.direction).to_lowercase(),
+                    m.direction.name(),
                     m.plate_angle.to_degrees(),
                     m.punch_start.to_degrees(),
                     m.punch_end.to_degrees(),
@@ -165,7 +165,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             None => {
                 println!("{:>4}  infeasible:", i + 1);
                 for (d, r) in directions.iter().zip(&reasons) {
-                    println!("        {:?}: {r}", d);
+                    println!("        {}: {r}", d.name());
                 }
                 steps.push(StepJson {
                     bend: i + 1,

@@ -14,7 +14,13 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let plan = super::common::read_plan(&args.plan)?;
+    let plan = match super::common::read_verified_plan(&args.plan)? {
+        Ok(plan) => plan,
+        Err(why) => {
+            eprintln!("error: {}", why.0);
+            return Ok(ExitCode::from(2));
+        }
+    };
     let out = args
         .output
         .unwrap_or_else(|| args.plan.with_file_name("plan.html"));

@@ -183,11 +183,11 @@ pub fn sequence_figure(plan: &Plan) -> String {
             });
             let title = match bend {
                 Some(b) => format!(
-                    "{}. bend {} ({:.0}°, {:?})",
+                    "{}. bend {} ({:.0}°, {})",
                     k + 1,
                     step.bend + 1,
                     b.angle.to_degrees(),
-                    step.direction
+                    step.direction.name()
                 ),
                 None => format!("{}. bend {}", k + 1, step.bend + 1),
             };
@@ -211,7 +211,7 @@ pub fn sequence_figure(plan: &Plan) -> String {
     );
     let _ = writeln!(
         s,
-        "<text x=\"8\" y=\"16\">{} — the wire after each bend, in bending order (held end: the curve's {:?}); the new bend in red</text>",
+        "<text x=\"8\" y=\"16\">{} — the wire after each bend, in bending order (held end: the curve's {}); the new bend in red</text>",
         xml(&plan.input.source),
         plan.input.held_end
     );

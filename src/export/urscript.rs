@@ -293,12 +293,12 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
             let b = &plan.bend_set.bends[s.bend];
             let _ = writeln!(
                 o,
-                "  # bend {} of {}: bend {} ({:.1} deg, {:?})",
+                "  # bend {} of {}: bend {} ({:.1} deg, {})",
                 step + 1,
                 plan.sequence.len(),
                 s.bend + 1,
                 b.angle.to_degrees(),
-                s.direction
+                s.direction.name()
             );
             let _ = writeln!(o, "  wb_machine(\"STEP {}\")", step + 1);
         }

@@ -33,6 +33,13 @@ impl Direction {
             Direction::Negative => Frame::from_rotation(rotation(Vec3::X, PI)),
         }
     }
+    /// The file formats' name: `positive` or `negative`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Positive => "positive",
+            Direction::Negative => "negative",
+        }
+    }
     pub fn sign(self) -> f64 {
         match self {
             Direction::Positive => 1.0,

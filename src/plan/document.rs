@@ -56,6 +56,26 @@ pub enum Status {
     Rejected,
 }
 
+impl std::fmt::Display for Status {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Status::Planned => "planned",
+            Status::NoPlan => "no plan",
+            Status::LimitReached => "time limit reached",
+            Status::Rejected => "rejected by its own verification",
+        })
+    }
+}
+
+impl std::fmt::Display for HeldEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            HeldEnd::Start => "start",
+            HeldEnd::End => "end",
+        })
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum HeldEnd {

@@ -262,7 +262,7 @@ fn plan_holding(
         ..tooling.bend_params(settings.grip_allowance, settings.merge_short)
     };
     progress(&format!(
-        "simplifying and building the bend set (holding the {end:?} end)"
+        "simplifying and building the bend set (holding the {end} end)"
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
     let set = match settings.max_lift {

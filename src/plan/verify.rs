@@ -403,8 +403,10 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         };
         if !ready_ok {
             r.violations.push(format!(
-                "{label}: the punch is recorded to turn at waypoint {:?}, which a {} does not allow",
-                motion.punch_ready_at,
+                "{label}: the punch is recorded to turn {}, which a {} does not allow",
+                motion
+                    .punch_ready_at
+                    .map_or("nowhere".to_string(), |i| format!("at waypoint {i}")),
                 kind_name(motion.kind)
             ));
         }
