@@ -508,3 +508,37 @@ fn rotations_by_lift_where_the_lift_is_small() {
     let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
     assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
 }
+
+#[test]
+fn check_compares_the_plan_with_the_files_the_cell_has() {
+    let dir = out_dir("against-files");
+    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0), "{}", stdout(&o));
+    let plan = dir.join("plan.json");
+    let plan = plan.to_str().unwrap();
+    // The plan names examples/square.csv, which is here: it is re-read.
+    let c = wirebend(&["check", plan]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+    assert!(stdout(&c).contains("curve: examples/square.csv re-read"));
+    // Another curve: the plan is not for it.
+    let c = wirebend(&["check", plan, "--curve", "examples/pentagon.csv"]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(
+        stdout(&c).contains("differs from the plan's embedded copy"),
+        "{}",
+        stdout(&c)
+    );
+    // Another machine (a 15 mm centre roller): the bend set does not fit it.
+    let text = wirebend::machine::Machine::default()
+        .to_toml()
+        .replace("centre_radius_mm = 10.0", "centre_radius_mm = 15.0")
+        .replace("centre_distance_mm = 23.5", "centre_distance_mm = 28.5");
+    let machine = temp_file("other-machine.toml", &text);
+    let c = wirebend(&["check", plan, "--machine", machine.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(
+        stdout(&c).contains("rebuild the bend set for this machine"),
+        "{}",
+        stdout(&c)
+    );
+}

@@ -13,6 +13,24 @@ pub struct Args {
     /// from its springback law, so a plan made for another wire fails.
     #[arg(long, value_name = "NAME|FILE")]
     pub material: Option<String>,
+    /// Check against this machine file instead of the plan's embedded machine.
+    #[arg(long)]
+    pub machine: Option<PathBuf>,
+    /// Check against this cell file instead of the plan's embedded cell.
+    #[arg(long)]
+    pub cell: Option<PathBuf>,
+    /// The curve the part must match (default: the plan's `input.source`, re-read when
+    /// it exists): its shape is compared with the plan's embedded copy, and the final
+    /// shape is measured against it.
+    #[arg(long)]
+    pub curve: Option<PathBuf>,
+    /// Units of a text curve file.
+    #[arg(long, value_parser = parse_units)]
+    pub units: Option<wirebend::shape::Units>,
+}
+
+fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
+    s.parse()
 }
 
 /// Exit 0 only for a complete plan without violations; 2 for violations or a plan that
@@ -33,8 +51,67 @@ pub fn run(args: Args) -> Result<ExitCode> {
         }
         plan.material = given;
     }
+    if let Some(path) = &args.machine {
+        let m = wirebend::machine::Machine::load(Some(path))?;
+        if m != plan.machine {
+            println!(
+                "checking against the machine in {} (the plan embeds another)",
+                path.display()
+            );
+        }
+        plan.machine = m;
+    }
+    if let Some(path) = &args.cell {
+        let c = wirebend::robot::CellFile::load(Some(path))?;
+        if c != plan.cell {
+            println!(
+                "checking against the cell in {} (the plan embeds another)",
+                path.display()
+            );
+        }
+        plan.cell = c;
+    }
+    let mut curve_problems = Vec::new();
+    if plan.input.tolerance.is_some() {
+        let named = std::path::PathBuf::from(&plan.input.source);
+        match args
+            .curve
+            .clone()
+            .or_else(|| named.is_file().then_some(named))
+        {
+            Some(path) => {
+                let mut curve = wirebend::shape::read_curve(&path, args.units)?;
+                if plan.input.held_end == wirebend::plan::document::HeldEnd::End {
+                    curve.points.reverse();
+                }
+                let desired = wirebend::plan::planner::thin(
+                    &curve.points,
+                    wirebend::plan::planner::DESIRED_POINTS,
+                );
+                let embedded = &plan.input.desired;
+                let differs = embedded.len() != desired.len()
+                    || embedded
+                        .iter()
+                        .zip(&desired)
+                        .any(|(a, b)| wirebend::plan::document::vec3(a).distance(*b) > 1e-9);
+                if differs {
+                    curve_problems.push(format!(
+                        "input: the curve in {} differs from the plan's embedded copy: the plan is not for this curve (or was edited)",
+                        path.display()
+                    ));
+                }
+                println!("curve: {} re-read", path.display());
+                plan.input.desired = desired.iter().map(|p| p.to_array()).collect();
+            }
+            None => println!(
+                "warning: the curve {} the plan names is not here: the final shape is checked against the plan's own embedded copy; give --curve FILE to check against the curve the part must match",
+                plan.input.source
+            ),
+        }
+    }
     let t = std::time::Instant::now();
-    let report = verify(&plan);
+    let mut report = verify(&plan);
+    report.violations.splice(0..0, curve_problems);
     println!(
         "checked {}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape {:.3} mm from the input ({:.0} ms)",
         args.plan.display(),

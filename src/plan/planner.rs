@@ -158,7 +158,7 @@ pub enum Setting {
 }
 
 /// At most this many input points are kept in the plan for display.
-const DESIRED_POINTS: usize = 4000;
+pub const DESIRED_POINTS: usize = 4000;
 /// Chord error of the wire shapes written into the plan (m).
 const SHAPE_CHORD: f64 = 0.5e-3;
 
@@ -518,7 +518,9 @@ fn world_points(segments: &[Segment], placement: &crate::geom::Frame) -> Vec<[f6
     out
 }
 
-fn thin(points: &[Vec3], max: usize) -> Vec<Vec3> {
+/// The curve as a plan keeps it for display and `check`: at most `max` points, the
+/// last one always among them.
+pub fn thin(points: &[Vec3], max: usize) -> Vec<Vec3> {
     if points.len() <= max {
         return points.to_vec();
     }
