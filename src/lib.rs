@@ -8,6 +8,7 @@ pub mod bend;
 pub mod collide;
 pub mod error;
 pub mod export;
+pub mod fuzzing;
 pub mod geom;
 pub mod grasp;
 pub mod machine;

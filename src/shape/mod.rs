@@ -51,6 +51,16 @@ pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     }
 }
 
+/// A curve from its text: JSON (`{"units","points"}`) when `json`, else a point list;
+/// the same checks as [`read_curve`], errors naming `source` and the line.
+pub fn parse_curve(text: &str, source: &str, units: Option<Units>, json: bool) -> Result<Curve> {
+    if json {
+        json::parse(text, source, units)
+    } else {
+        text::parse(text, source, units.unwrap_or_default())
+    }
+}
+
 /// A point cloud or point list: ASCII PLY (`.ply`), or any curve file (CSV/TXT/XYZ,
 /// JSON), in `units` (default mm) → metres.
 pub fn read_points(path: &Path, units: Option<Units>) -> Result<Vec<Vec3>> {
