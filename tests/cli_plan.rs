@@ -340,7 +340,7 @@ fn corrupted_plans_are_reported_not_panicked_on() {
     assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
     // What the machine and the cell execute is re-derived, never trusted: each edit
     // alone is a violation naming what was edited.
-    let edits: [(&str, Edit, &str); 11] = [
+    let edits: [(&str, Edit, &str); 14] = [
         (
             "no-steps.json",
             |p| p["sequence"] = serde_json::json!([]),
@@ -400,6 +400,21 @@ fn corrupted_plans_are_reported_not_panicked_on() {
             "expected.json",
             |p| p["sequence"][0]["expected_angle"] = 1.5.into(),
             "expected angle",
+        ),
+        (
+            "rounding.json",
+            |p| p["final_shape"]["corner_rounding"] = 0.5.into(),
+            "recorded corner rounding",
+        ),
+        (
+            "points.json",
+            |p| p["final_shape"]["points"][3][0] = 1.0.into(),
+            "the recorded points are not the simulated wire",
+        ),
+        (
+            "wire-after.json",
+            |p| p["sequence"][1]["wire_after"][5][2] = 0.3.into(),
+            "the recorded wire_after is not the simulated wire",
         ),
         (
             "material.json",

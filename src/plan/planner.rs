@@ -160,7 +160,7 @@ pub enum Setting {
 /// At most this many input points are kept in the plan for display.
 pub const DESIRED_POINTS: usize = 4000;
 /// Chord error of the wire shapes written into the plan (m).
-const SHAPE_CHORD: f64 = 0.5e-3;
+pub const SHAPE_CHORD: f64 = 0.5e-3;
 
 /// The planner's RRT-Connect settings. The iteration budget binds, so a plan depends on
 /// its seed and not on how busy the machine is; the time cap only guards a very slow one.
@@ -510,12 +510,21 @@ fn longest_start(checker: &PlanChecker) -> (PlanState, usize, Option<Blocked>) {
     }
 }
 
-fn world_points(segments: &[Segment], placement: &crate::geom::Frame) -> Vec<[f64; 3]> {
+/// A wire's collision segments placed in the world, as plan.json records them.
+pub fn world_points(segments: &[Segment], placement: &crate::geom::Frame) -> Vec<[f64; 3]> {
     let mut out: Vec<[f64; 3]> = segments.iter().map(|g| arr(placement.point(g.a))).collect();
     if let Some(last) = segments.last() {
         out.push(arr(placement.point(last.b)));
     }
     out
+}
+
+/// The largest distance the bend radius alone puts between a sharp corner and the wire:
+/// max over bends of R'·(sec(θ/2) − 1), with each bend's released radius (m).
+pub fn corner_rounding(set: &BendSet) -> f64 {
+    (0..set.bends.len())
+        .map(|i| set.released_radius(i) * (1.0 / (set.bends[i].angle.abs() / 2.0).cos() - 1.0))
+        .fold(0.0, f64::max)
 }
 
 /// The curve as a plan keeps it for display and `check`: at most `max` points, the
@@ -633,9 +642,7 @@ fn assemble(
     let dev = deviation(&desired, &shape);
     let exact = forward_chain(set).sample_points(1e-6);
     let vs_set = (state.steps.len() == set.bends.len()).then(|| deviation(&shape, &exact).max);
-    let corner = (0..set.bends.len())
-        .map(|i| set.released_radius(i) * (1.0 / (set.bends[i].angle.abs() / 2.0).cos() - 1.0))
-        .fold(0.0, f64::max);
+    let corner = corner_rounding(set);
     let pulls = motions.iter().filter(|m| m.kind == LegKind::Pull).count();
     let cycle: f64 = motions
         .iter()

@@ -43,6 +43,13 @@ pub fn parse(text: &str, source: &str) -> crate::Result<Plan> {
     Ok(plan)
 }
 
+fn same_points(a: &[[f64; 3]], b: &[[f64; 3]], tolerance: f64) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(p, q)| vec3(p).distance(vec3(q)) <= tolerance)
+}
+
 fn frames_close(a: &Frame, b: &Frame) -> bool {
     a.pos.distance(b.pos) < POSE_TOLERANCE
         && (a.rot - b.rot)
@@ -198,6 +205,17 @@ pub fn verify(plan: &Plan) -> Report {
                         ));
                     }
                 }
+                for (name, recorded, wire) in [
+                    ("wire_before", &step.wire_before, before),
+                    ("wire_after", &step.wire_after, &o.state),
+                ] {
+                    let derived = super::planner::world_points(&wire.segments, &placement);
+                    if !same_points(recorded, &derived, 1e-6) {
+                        v.push(format!(
+                            "{label}: the recorded {name} is not the simulated wire"
+                        ));
+                    }
+                }
                 states.push(o.state);
                 r.bends_simulated += 1;
             }
@@ -233,9 +251,45 @@ pub fn verify(plan: &Plan) -> Report {
             dev.max * 1e3
         ));
     }
+    // What is recorded about the final shape is re-derived too.
+    let corner = super::planner::corner_rounding(set);
+    if (corner - plan.final_shape.corner_rounding).abs() > 1e-9 {
+        r.violations.push(format!(
+            "final shape: recorded corner rounding {:.4} mm, the released arcs give {:.4} mm",
+            plan.final_shape.corner_rounding * 1e3,
+            corner * 1e3
+        ));
+    }
+    let points: Vec<[f64; 3]> = finished
+        .chain
+        .sample_points(super::planner::SHAPE_CHORD)
+        .into_iter()
+        .map(|p| p.to_array())
+        .collect();
+    if !same_points(&plan.final_shape.points, &points, 1e-9) {
+        r.violations
+            .push("final shape: the recorded points are not the simulated wire".into());
+    }
+    if plan.sequence.len() == n {
+        let exact = crate::bend::forward_chain(set).sample_points(1e-6);
+        let vs = deviation(&shape, &exact).max;
+        if plan
+            .final_shape
+            .vs_bend_set
+            .is_none_or(|recorded| (recorded - vs).abs() > 1e-9)
+        {
+            r.violations.push(format!(
+                "final shape: simulated wire vs the bend set recorded as {}, re-measured {:.3e} mm",
+                plan.final_shape
+                    .vs_bend_set
+                    .map_or("absent".to_string(), |v| format!("{:.3e} mm", v * 1e3)),
+                vs * 1e3
+            ));
+        }
+    }
     // A bend set's desired shape is its own exact forward model: only sampling is allowed.
     let allowed = match plan.input.tolerance {
-        Some(t) => t + plan.final_shape.corner_rounding + 1e-5,
+        Some(t) => t + corner + 1e-5,
         None => 1e-5,
     };
     if plan.status == Status::Planned && dev.max > allowed {
