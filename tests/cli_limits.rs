@@ -121,3 +121,18 @@ fn a_failed_run_leaves_no_programs_of_an_earlier_plan() {
         .collect();
     assert!(stray.is_empty());
 }
+
+#[test]
+fn a_huge_field_is_named_not_echoed() {
+    let text = format!("0,0,0\n1,{}x,0\n", "9".repeat(100_000));
+    let f = temp_file("huge-field.csv", &text);
+    let o = wirebend(&["bendset", f.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = stderr(&o);
+    assert!(
+        err.contains("huge-field.csv:2: field 2 \"9999"),
+        "{}",
+        &err[..200.min(err.len())]
+    );
+    assert!(err.len() < 500, "{} bytes of error", err.len());
+}

@@ -108,9 +108,15 @@ fn parse_fields<'a>(
             Field::NotFinite => "is not a finite number",
             Field::Empty => "is empty",
         };
+        // A huge field is named by its start, not echoed whole.
+        let text = if f.chars().count() > 40 {
+            format!("{}…", f.chars().take(40).collect::<String>())
+        } else {
+            f.to_string()
+        };
         return Err(RowError {
             field: k,
-            text: f.to_string(),
+            text,
             what,
         });
     }
