@@ -62,3 +62,15 @@ pub fn read_text(path: &std::path::Path) -> Result<String> {
         ),
     })
 }
+
+/// Parses a TOML file into `T`; an error names `source` and the line.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, source: &str) -> Result<T> {
+    toml::from_str(text).map_err(|e| Error::Parse {
+        file: source.to_string(),
+        line: e
+            .span()
+            .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
+            .unwrap_or(0),
+        message: e.message().to_string(),
+    })
+}

@@ -67,11 +67,7 @@ impl CurveArgs {
     /// The machine's tooling for `--wire-diameter` and `--material`.
     pub fn tooling(&self) -> Result<Tooling> {
         let named = material_arg(self.material.as_deref())?;
-        let d = match (self.wire_diameter, &named) {
-            (Some(d), _) => d * 1e-3,
-            (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
-            _ => defaults::WIRE_DIAMETER_MM * 1e-3,
-        };
+        let d = wire_diameter(self.wire_diameter, &named);
         tooling_for(self.machine()?, named, d)
     }
 
@@ -151,6 +147,16 @@ pub fn material_arg(arg: Option<&str>) -> Result<Option<Option<Material>>> {
         Some(s) if s.eq_ignore_ascii_case("none") => Some(None),
         Some(s) => Some(Some(Material::resolve(s).context("--material")?)),
     })
+}
+
+/// The wire diameter (m): `--wire-diameter` (mm), else a named material's nominal one,
+/// else the default.
+pub fn wire_diameter(arg_mm: Option<f64>, material: &Option<Option<Material>>) -> f64 {
+    match (arg_mm, material) {
+        (Some(d), _) => d * 1e-3,
+        (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
+        _ => defaults::WIRE_DIAMETER_MM * 1e-3,
+    }
 }
 
 /// The tooling of `machine` for a wire of diameter `d` (m) and the `--material` choice.

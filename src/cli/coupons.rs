@@ -80,11 +80,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         anyhow::bail!("--time-limit must be a positive number of seconds");
     }
     let named = material_arg(args.material.as_deref())?;
-    let d = match (args.wire_diameter, &named) {
-        (Some(d), _) => d * 1e-3,
-        (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
-        _ => defaults::WIRE_DIAMETER_MM * 1e-3,
-    };
+    let d = super::common::wire_diameter(args.wire_diameter, &named);
     let tooling = tooling_for(Machine::load(args.machine.as_deref())?, named, d)?;
     let cell = CellFile::load(args.cell.as_deref())?;
     println!(

@@ -30,11 +30,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let named = super::common::material_arg(args.material.as_deref())?;
-    let d = match (args.wire_diameter, &named) {
-        (Some(d), _) => d * 1e-3,
-        (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
-        _ => wirebend::plan::planner::defaults::WIRE_DIAMETER_MM * 1e-3,
-    };
+    let d = super::common::wire_diameter(args.wire_diameter, &named);
     if !(d.is_finite() && d > 0.0) {
         anyhow::bail!("--wire-diameter must be a positive number of mm");
     }

@@ -225,17 +225,7 @@ impl Machine {
 
     /// Reads a machine TOML file; every problem names the key.
     pub fn from_toml(text: &str, source: &str) -> Result<Machine> {
-        let m: Machine = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-                .unwrap_or(0);
-            Error::Parse {
-                file: source.to_string(),
-                line,
-                message: e.message().to_string(),
-            }
-        })?;
+        let m: Machine = crate::error::parse_toml(text, source)?;
         m.check(source)?;
         Ok(m)
     }

@@ -90,23 +90,7 @@ pub fn fit(pairs: &[Pair]) -> Result<Fit, String> {
         .iter()
         .map(|p| p.released - (intercept + slope * p.commanded))
         .collect();
-    let mad = weighted_median(
-        initial
-            .iter()
-            .zip(pairs)
-            .map(|(r, p)| (r.abs(), p.weight))
-            .collect(),
-    );
-    let scale = (1.4826 * mad).max(MIN_SCALE);
-    let outliers: Vec<usize> = (0..pairs.len())
-        .filter(|&i| initial[i].abs() > 4.0 * scale)
-        .collect();
-    let trusted: Vec<&Pair> = pairs
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !outliers.contains(i))
-        .map(|(_, p)| p)
-        .collect();
+    let (outliers, trusted) = distrust(pairs, &initial);
     // Weighted least squares through the trusted pairs.
     let w: f64 = trusted.iter().map(|p| p.weight).sum();
     let mx = trusted.iter().map(|p| p.weight * p.commanded).sum::<f64>() / w;
@@ -154,6 +138,29 @@ pub fn fit(pairs: &[Pair]) -> Result<Fit, String> {
     })
 }
 
+/// The pairs whose residual about a robust first line is beyond 4 robust standard
+/// deviations (1.4826 · weighted median |r|, at least [`MIN_SCALE`]), and the rest.
+fn distrust<'a>(pairs: &'a [Pair], residuals: &[f64]) -> (Vec<usize>, Vec<&'a Pair>) {
+    let mad = weighted_median(
+        residuals
+            .iter()
+            .zip(pairs)
+            .map(|(r, p)| (r.abs(), p.weight))
+            .collect(),
+    );
+    let scale = (1.4826 * mad).max(MIN_SCALE);
+    let outliers: Vec<usize> = (0..pairs.len())
+        .filter(|&i| residuals[i].abs() > 4.0 * scale)
+        .collect();
+    let trusted = pairs
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !outliers.contains(i))
+        .map(|(_, p)| p)
+        .collect();
+    (outliers, trusted)
+}
+
 /// Every bend commanded to one angle (a part with equal bends): the law through the
 /// origin, released = gain · commanded, with the gain the weighted median ratio of the
 /// trusted pairs. Exact at that angle; elsewhere as good as proportional springback is.
@@ -168,23 +175,7 @@ fn proportional(pairs: &[Pair]) -> Result<Fit, String> {
         .iter()
         .map(|p| p.released - ratio * p.commanded)
         .collect();
-    let mad = weighted_median(
-        initial
-            .iter()
-            .zip(pairs)
-            .map(|(r, p)| (r.abs(), p.weight))
-            .collect(),
-    );
-    let scale = (1.4826 * mad).max(MIN_SCALE);
-    let outliers: Vec<usize> = (0..pairs.len())
-        .filter(|&i| initial[i].abs() > 4.0 * scale)
-        .collect();
-    let trusted: Vec<&Pair> = pairs
-        .iter()
-        .enumerate()
-        .filter(|(i, _)| !outliers.contains(i))
-        .map(|(_, p)| p)
-        .collect();
+    let (outliers, trusted) = distrust(pairs, &initial);
     let w: f64 = trusted.iter().map(|p| p.weight).sum();
     let gain = trusted
         .iter()

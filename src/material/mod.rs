@@ -255,17 +255,7 @@ impl Material {
 
     /// Reads a material TOML file; every problem names the key or the line.
     pub fn from_toml(text: &str, source: &str) -> Result<Material> {
-        let m: Material = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-                .unwrap_or(0);
-            Error::Parse {
-                file: source.to_string(),
-                line,
-                message: e.message().to_string(),
-            }
-        })?;
+        let m: Material = crate::error::parse_toml(text, source)?;
         m.check(source)?;
         Ok(m)
     }

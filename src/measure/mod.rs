@@ -52,6 +52,19 @@ pub struct BendMeasurement {
     pub why_not: Option<String>,
 }
 
+impl BendMeasurement {
+    fn unmeasured(bend: usize, planned: f64, why: String) -> BendMeasurement {
+        BendMeasurement {
+            bend,
+            planned,
+            measured: None,
+            rotation_planned: None,
+            rotation_measured: None,
+            why_not: Some(why),
+        }
+    }
+}
+
 #[derive(Clone, Debug)]
 pub struct Measured {
     /// Wire coordinates → scan coordinates.
@@ -225,26 +238,16 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         .map(|i| {
             let planned = set.bends[i].angle.abs();
             let (Some(kb), Some(ka)) = (before[i], after[i]) else {
-                return BendMeasurement {
-                    bend: i,
-                    planned,
-                    measured: None,
-                    rotation_planned: None,
-                    rotation_measured: None,
-                    why_not: Some("no straight on one side (the arcs touch)".into()),
-                };
+                return BendMeasurement::unmeasured(i, planned, "no straight on one side (the arcs touch)".into());
             };
             let (Some(ub), Some(ua)) = (measured_dir(kb), measured_dir(ka)) else {
-                return BendMeasurement {
-                    bend: i,
+                return BendMeasurement::unmeasured(
+                    i,
                     planned,
-                    measured: None,
-                    rotation_planned: None,
-                    rotation_measured: None,
-                    why_not: Some(format!(
+                    format!(
                         "a straight next to it is too short or too thinly scanned (fewer than {MIN_POINTS} points)"
-                    )),
-                };
+                    ),
+                );
             };
             let measured = ub.cross(ua).length().atan2(ub.dot(ua));
             // The plane's rotation from the previous bend's, about the straight between.

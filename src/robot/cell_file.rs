@@ -77,14 +77,7 @@ impl CellFile {
     }
 
     pub fn from_toml(text: &str, source: &str) -> Result<CellFile> {
-        let f: CellFile = toml::from_str(text).map_err(|e| Error::Parse {
-            file: source.to_string(),
-            line: e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].matches('\n').count() + 1)
-                .unwrap_or(0),
-            message: e.message().to_string(),
-        })?;
+        let f: CellFile = crate::error::parse_toml(text, source)?;
         f.check(source)?;
         Ok(f)
     }

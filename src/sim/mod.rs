@@ -448,7 +448,7 @@ impl Simulator {
         } else {
             let released = state.with_bend(&winding.released(released_angle));
             let moved_placed = moved(&released.segments[moved_start..], &physical);
-            self.check_fixed(&moved_placed, Phase::Released)?;
+            self.check_against(&moved_placed, self.fixed.iter(), Phase::Released)?;
             let arc_count = released.segments.len() - moved_start - far.len();
             if let Some((f, h)) = self.self_hit(&moved_placed[arc_count..], &held_placed, |_| 0.0) {
                 return Err(Infeasible::SelfIntersection {
@@ -504,21 +504,6 @@ impl Simulator {
                     .find(|o| o.hits_capsule(a, b, radius))
             };
             if let Some(o) = hit {
-                return Err(Infeasible::Collision {
-                    phase,
-                    part: o.name.clone(),
-                    s: 0.5 * (g.s0 + g.s1),
-                });
-            }
-        }
-        Ok(())
-    }
-
-    /// The wire against every fixed solid (not the punch).
-    fn check_fixed(&self, segs: &[Segment], phase: Phase) -> Result<(), Infeasible> {
-        let radius = self.tooling.wire_diameter / 2.0;
-        for g in segs {
-            if let Some(o) = self.fixed.iter().find(|o| o.hits_capsule(g.a, g.b, radius)) {
                 return Err(Infeasible::Collision {
                     phase,
                     part: o.name.clone(),
