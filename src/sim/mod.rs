@@ -103,8 +103,8 @@ fn moved(segments: &[Segment], f: &Frame) -> Vec<Segment> {
 }
 
 /// Segments in the slab |z| ≤ h (where the rollers are), projected on the bending plane.
-fn in_slab(segments: &[Segment], f: &Frame, h: f64) -> Vec<[Vec2; 2]> {
-    let mut out = Vec::with_capacity(segments.len());
+fn in_slab<'a>(segments: impl Iterator<Item = &'a Segment>, f: &Frame, h: f64) -> Vec<[Vec2; 2]> {
+    let mut out = Vec::with_capacity(segments.size_hint().1.unwrap_or(0));
     for g in segments {
         let g = Segment {
             a: f.point(g.a),
@@ -210,7 +210,7 @@ impl Simulator {
     ) -> Result<(), Infeasible> {
         let reach = self.rho - self.tooling.collision_shrink;
         let (inner, outer) = (self.c - reach, self.c + reach);
-        let near: Vec<[Vec2; 2]> = in_slab(&wire.segments, placement, self.half_height)
+        let near: Vec<[Vec2; 2]> = in_slab(wire.segments.iter(), placement, self.half_height)
             .into_iter()
             .filter(|[a, b]| {
                 // Segments wholly inside or outside the punch's ring cannot meet it.
@@ -277,16 +277,17 @@ impl Simulator {
             });
             spans.push((p.s0, p.s0 + p.length));
         }
-        let rest: Vec<Segment> = segments
-            .iter()
-            .filter(|g| {
-                !spans
-                    .iter()
-                    .any(|&(a, b)| g.s0 >= a - 1e-12 && g.s1 <= b + 1e-12)
-            })
-            .copied()
-            .collect();
-        (in_slab(&rest, frame, self.half_height), arcs)
+        // Segments and spans both run along the wire: one pass over each.
+        let mut next = 0;
+        let rest = segments.iter().filter(|g| {
+            while next < spans.len() && spans[next].1 + 1e-12 < g.s1 {
+                next += 1;
+            }
+            !spans
+                .get(next)
+                .is_some_and(|&(a, b)| g.s0 >= a - 1e-12 && g.s1 <= b + 1e-12)
+        });
+        (in_slab(rest, frame, self.half_height), arcs)
     }
 
     /// Punch travel limits in the canonical frame for a direction (rad).
@@ -348,7 +349,7 @@ impl Simulator {
         let before = split_at(&state.segments, s);
 
         // Plate angle: the die, seen from the turning wire, moves clockwise.
-        let held0 = in_slab(&before.held, &unrotated, self.half_height);
+        let held0 = in_slab(before.held.iter(), &unrotated, self.half_height);
         let plate = first_contact(self.c, 0.0, -1.0, PI / 2.0, &held0, self.rho)
             .ok_or(Infeasible::NoDieContact)?;
         if plate == 0.0 {
