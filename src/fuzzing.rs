@@ -16,7 +16,16 @@ pub fn curve(data: &[u8]) {
     for json in [false, true] {
         if let Ok(c) = crate::shape::parse_curve(t, "fuzz", None, json) {
             let tooling = crate::machine::Tooling::default();
-            let _ = crate::bend::bend_set_from_curve(&c, 1e-3, &tooling.bend_params(0.1, false));
+            let _ = crate::bend::bend_set_from_curve(
+                &c,
+                1e-3,
+                &tooling.bend_params(0.1, false),
+                // Fuzzing looks for panics and hangs, not the fewest bends.
+                &crate::bend::FitOptions {
+                    effort: 2_000_000,
+                    ..Default::default()
+                },
+            );
         }
     }
 }

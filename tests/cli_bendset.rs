@@ -150,6 +150,13 @@ fn bad_inputs_exit_1_with_a_specific_message() {
         "short.csv",
         "0,0\n50,0\n50,15\n0,15\n",
         &[],
+        "the curve turns with a radius of about 7.50 mm near input line 2, tighter than the wire can follow",
+    );
+    // RDP's fit names the straight that cannot hold both setbacks.
+    fails_with(
+        "short-rdp.csv",
+        "0,0\n50,0\n50,15\n0,15\n",
+        &["--fit", "rdp"],
         "bend 1: the straight between this bend and bend 2 is 15.000 mm long but the setbacks R·tan(θ/2) of the released arcs need 22.637 mm (7.637 mm missing) (the vertex from input line 2)",
     );
     fails_with(
@@ -166,7 +173,14 @@ fn bad_inputs_exit_1_with_a_specific_message() {
 #[test]
 fn duplicates_are_reported_and_merges_are_listed() {
     let path = temp_file("dups.csv", "0,0\n0,0\n50,0\n52,4\n52,50\n52,50\n");
-    let out = wirebend(&["bendset", path.to_str().unwrap(), "--merge-short"]);
+    // Merging is RDP's remedy; the minimax fit never leaves a straight too short.
+    let out = wirebend(&[
+        "bendset",
+        path.to_str().unwrap(),
+        "--merge-short",
+        "--fit",
+        "rdp",
+    ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let text = stdout(&out);
     assert!(
@@ -174,5 +188,5 @@ fn duplicates_are_reported_and_merges_are_listed() {
         "{text}"
     );
     assert!(text.contains("merged bends 1 and 2"), "{text}");
-    assert!(text.contains("1 bends:"), "{text}");
+    assert!(text.contains("1 bend:"), "{text}");
 }

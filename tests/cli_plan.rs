@@ -75,7 +75,8 @@ fn bundled_shapes_plan_and_check() {
     let square = plan_and_check("examples/square.csv", "square");
     assert_eq!(square.sequence.len(), 3);
     let arch = plan_and_check("examples/arch.json", "arch");
-    assert_eq!(arch.sequence.len(), 7);
+    // The minimax fit bends the arch 5 times within 1 mm (RDP needed 7).
+    assert_eq!(arch.sequence.len(), 5);
     // The arch is made free end first, pulling the wire through between bends.
     assert!(arch.stats.pulls >= 1, "{:?}", arch.stats);
 }

@@ -12,10 +12,15 @@ use wirebend::shape::read_curve;
 fn planned(curve: &str) -> BendSet {
     let tooling = Tooling::default();
     let curve = read_curve(std::path::Path::new(curve), None).unwrap();
-    bend_set_from_curve(&curve, 1e-3, &tooling.bend_params(0.1, false))
-        .unwrap()
-        .built
-        .bend_set
+    bend_set_from_curve(
+        &curve,
+        1e-3,
+        &tooling.bend_params(0.1, false),
+        &Default::default(),
+    )
+    .unwrap()
+    .built
+    .bend_set
 }
 
 /// The part as bent: each bend off by `errors` (deg), the wound length unchanged.

@@ -1,5 +1,9 @@
-use super::{BENDSET_FORMAT, Bend, BendSet};
-use crate::geom::{Frame, Mat3, Vec3};
+use super::fit::{
+    CornerReport, FitMethod, FitOptions, SharpCorner, TightSpot, TightTurn, at_equal_turning,
+    cumulative_length, cumulative_turning, minimax_fit, released_radius, wire_excess, work_curve,
+};
+use super::{BENDSET_FORMAT, Bend, BendSet, forward_chain};
+use crate::geom::{Deviation, Frame, MEASURE_CHORD, Mat3, Simplified, Vec3, deviation};
 use crate::material::Springback;
 use crate::{Error, Result};
 use std::f64::consts::PI;
@@ -353,12 +357,11 @@ fn build(
     })
 }
 
-/// A curve simplified by RDP and turned into a bend set.
+/// A curve fitted and turned into a bend set.
 #[derive(Clone, Debug)]
 pub struct FromCurve {
-    /// The polyline's vertices (indices into the curve) and its largest deviation from
-    /// the curve.
-    pub simplified: crate::geom::Simplified,
+    /// How the vertices were chosen and how close the wire comes to the curve.
+    pub fit: FitSummary,
     pub built: Built,
     /// When RDP's polyline turned too sharply for the setbacks of two neighbouring bends
     /// and the curve was resampled at equal turning instead: the turning per vertex
@@ -366,15 +369,56 @@ pub struct FromCurve {
     pub resampled: Option<(f64, String)>,
 }
 
+/// The fit's figures, as `bendset` and `plan` report them (m).
+#[derive(Clone, Debug)]
+pub struct FitSummary {
+    pub method: FitMethod,
+    pub tolerance: f64,
+    /// What the tolerance bounded: the polyline's deviation for RDP, the wire's beyond
+    /// the sharp corners' rounding for the minimax fit.
+    pub fit_error: f64,
+    /// The wire's (straights and released arcs) deviation from every input point.
+    pub wire: Deviation,
+    /// The wire's largest deviation away from the sharp corners.
+    pub outside_corners: f64,
+    /// The input's sharp corners and the wire's distance from each.
+    pub corners: Vec<CornerReport>,
+    /// Bends RDP uses at the same tolerance.
+    pub rdp_bends: usize,
+    /// Vertices the minimax search started from (RDP's, at the tolerance).
+    pub started_from: usize,
+    /// Where the wire was allowed beyond the tolerance (`--allow-radius-change`).
+    pub radius_change: Option<TightSpot>,
+}
+
 impl FromCurve {
     /// What a user should read about how the curve became bends, one line each.
-    pub fn notes(&self) -> Vec<String> {
+    pub fn notes(&self, lines: &[usize]) -> Vec<String> {
         let b = &self.built;
+        let f = &self.fit;
+        let line = |i: usize| lines.get(i).copied().unwrap_or(i + 1);
         let mut notes = Vec::new();
         if let Some((delta, why)) = &self.resampled {
             notes.push(format!(
                 "RDP's polyline could not be bent ({why}); the curve was resampled with a vertex every {:.1}° of its turning instead",
                 delta.to_degrees()
+            ));
+        }
+        for c in f.corners.iter().filter(|c| c.rounding > f.tolerance) {
+            notes.push(format!(
+                "sharp corner at input line {} ({:.1}°): the bend radius rounds it, so the wire passes {:.3} mm from the corner (outside the tolerance, unavoidable)",
+                line(c.index),
+                c.angle.to_degrees(),
+                c.rounding * 1e3
+            ));
+        }
+        if let Some(t) = &f.radius_change {
+            notes.push(format!(
+                "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire's {:.2} mm; as allowed (--allow-radius-change), this is the nearest shape the wire can take, {:.3} mm from the curve",
+                t.radius * 1e3,
+                line(t.index),
+                t.wire_radius * 1e3,
+                f.outside_corners * 1e3
             ));
         }
         if b.straight_vertices > 0 {
@@ -404,7 +448,210 @@ impl FromCurve {
     }
 }
 
-/// Simplifies `curve` within `tolerance` (m) and builds its bend set.
+/// Fits `curve` within `tolerance` (m) and builds its bend set.
+///
+/// The minimax fit (the default) bounds the wire: its straights and released arcs lie
+/// within the tolerance of every input point except near the input's sharp corners,
+/// whose rounding is reported. Where the curve turns tighter than the wire's radius
+/// it refuses, naming the place, unless `allow_radius_change`. With `FitMethod::Rdp`
+/// the polyline is bounded instead (see [`rdp_bend_set`]).
+pub fn bend_set_from_curve(
+    curve: &crate::shape::Curve,
+    tolerance: f64,
+    params: &BendParams,
+    options: &FitOptions,
+) -> Result<FromCurve> {
+    if !(tolerance.is_finite() && tolerance > 0.0) {
+        return Err(Error::Invalid(format!(
+            "the simplification tolerance must be positive, got {} mm",
+            tolerance * 1e3
+        )));
+    }
+    let radius = |a: f64| released_radius(params, a);
+    let work = work_curve(
+        &curve.points,
+        tolerance,
+        super::fit::work_spacing(&curve.points, tolerance),
+        &radius,
+    );
+    let corners = work.corners;
+    if options.method == FitMethod::Rdp {
+        let (simplified, built, resampled) = rdp_bend_set(curve, tolerance, params)?;
+        let rdp_bends = simplified.indices.len().saturating_sub(2);
+        let fit = summary(
+            curve,
+            &built.bend_set,
+            &corners,
+            FitMethod::Rdp,
+            tolerance,
+            simplified.max_deviation,
+            rdp_bends,
+            0,
+        );
+        return Ok(FromCurve {
+            fit,
+            built,
+            resampled,
+        });
+    }
+    let mut target = 0.97 * tolerance;
+    let mut best: Option<FromCurve> = None;
+    for _ in 0..2 {
+        let fitted = minimax_fit(&curve.points, tolerance, target, params, options.effort);
+        let lines: Vec<usize> = fitted.source.iter().map(|&i| curve.lines[i]).collect();
+        let built = match build(&fitted.vertices, params, Some(&lines)) {
+            Ok(b) => b,
+            Err(f) => return Err(f.error),
+        };
+        let fit = summary(
+            curve,
+            &built.bend_set,
+            &corners,
+            FitMethod::Minimax,
+            tolerance,
+            0.0,
+            fitted.rdp_bends,
+            fitted.started_from,
+        );
+        let excess = fit.outside_corners;
+        let candidate = FromCurve {
+            fit: FitSummary {
+                fit_error: excess,
+                ..fit
+            },
+            built,
+            resampled: None,
+        };
+        let better = best.as_ref().is_none_or(|b| excess < b.fit.outside_corners);
+        if better {
+            best = Some(candidate);
+        }
+        if excess <= tolerance {
+            break;
+        }
+        // The work curve is a thinned copy; aim lower by what the exact measure found.
+        target *= 0.97 * tolerance / excess;
+    }
+    let mut best = best.expect("one fit ran");
+    if best.fit.outside_corners <= tolerance {
+        return Ok(best);
+    }
+    let at = best.fit.wire.worst_index;
+    let spot = tight_turn_at(curve, at, &work.tight_turns, params)
+        .or_else(|| tight_spot(curve, at, params));
+    match spot {
+        Some(t) if options.allow_radius_change => {
+            best.fit.radius_change = Some(t);
+            Ok(best)
+        }
+        Some(t) => Err(Error::Invalid(
+            format!(
+                "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire can follow: \
+                 the machine bends at R = {:.2} mm and the wire springs back to about {:.2} mm, so the wire stays {:.3} mm from the curve there \
+                 (tolerance {:.3} mm). Use a smaller centre roller or a thinner wire, loosen the tolerance, \
+                 or accept the nearest shape the wire can take with --allow-radius-change",
+                t.radius * 1e3,
+                curve.lines[t.index],
+                params.bend_radius * 1e3,
+                t.wire_radius * 1e3,
+                best.fit.outside_corners * 1e3,
+                tolerance * 1e3
+            )
+            .replace("  ", " "),
+        )),
+        None => Err(Error::Invalid(format!(
+            "the fit could not bring the wire within {:.3} mm of the curve: it stays {:.3} mm away near input line {}; \
+             loosen the tolerance, or try --fit rdp",
+            tolerance * 1e3,
+            best.fit.outside_corners * 1e3,
+            curve.lines[best.fit.wire.worst_index.min(curve.lines.len() - 1)]
+        ))),
+    }
+}
+
+/// The wire of `set` measured against `curve` with the corners' allowance.
+#[allow(clippy::too_many_arguments)]
+fn summary(
+    curve: &crate::shape::Curve,
+    set: &BendSet,
+    corners: &[SharpCorner],
+    method: FitMethod,
+    tolerance: f64,
+    fit_error: f64,
+    rdp_bends: usize,
+    started_from: usize,
+) -> FitSummary {
+    let wire = forward_chain(set).sample_points(MEASURE_CHORD);
+    let (outside, worst, rounding) = wire_excess(&curve.points, corners, &wire);
+    let mut dev = deviation(&curve.points, &wire);
+    // Name the worst point outside the corners: that is where the tolerance binds.
+    if outside > 0.0 {
+        dev.worst_index = worst;
+    }
+    FitSummary {
+        method,
+        tolerance,
+        fit_error,
+        wire: dev,
+        outside_corners: outside,
+        corners: corners
+            .iter()
+            .zip(rounding)
+            .map(|(c, r)| CornerReport {
+                index: c.index,
+                angle: c.angle,
+                rounding: r,
+            })
+            .collect(),
+        rdp_bends,
+        started_from,
+        radius_change: None,
+    }
+}
+
+/// The tight turn of the input near point `at`, if any.
+fn tight_turn_at(
+    curve: &crate::shape::Curve,
+    at: usize,
+    turns: &[TightTurn],
+    params: &BendParams,
+) -> Option<TightSpot> {
+    let s = cumulative_length(&curve.points)[at];
+    let wire_radius =
+        released_radius(params, std::f64::consts::FRAC_PI_2).unwrap_or(params.bend_radius);
+    turns
+        .iter()
+        .find(|t| (t.zone.0..=t.zone.1).contains(&s))
+        .map(|t| TightSpot {
+            index: t.first,
+            radius: t.radius,
+            wire_radius,
+        })
+}
+
+/// The curve's local radius at point `at` (the tightest circle through points about a
+/// millimetre apart nearby), when it is tighter than the wire's released radius.
+fn tight_spot(curve: &crate::shape::Curve, at: usize, params: &BendParams) -> Option<TightSpot> {
+    let pts = &curve.points;
+    let length = cumulative_length(pts);
+    let near: Vec<usize> = (0..pts.len())
+        .filter(|&i| (length[i] - length[at]).abs() <= 5e-3)
+        .collect();
+    let (best, where_) = tightest_circle(pts, near.into_iter(), at);
+    let angle = std::f64::consts::FRAC_PI_2;
+    let wire_radius = released_radius(params, angle).unwrap_or(params.bend_radius);
+    (best < wire_radius * 1.05).then_some(TightSpot {
+        index: where_,
+        radius: best,
+        wire_radius,
+    })
+}
+
+/// RDP's polyline, its bend set, and the resampling note when there was one.
+pub type RdpBuilt = (Simplified, Built, Option<(f64, String)>);
+
+/// RDP's polyline within `tolerance` of the curve, made into a bend set; resampled at
+/// equal turning where RDP's uneven chords cannot be bent.
 ///
 /// Where the curve bends almost as tightly as the wire's (released) bend radius R',
 /// RDP's vertices can turn so much, or so unevenly, that the straight between two of
@@ -415,17 +662,11 @@ impl FromCurve {
 /// largest `Δ` that keeps the polyline within the tolerance and whose bends fit. A
 /// curve that turns more tightly than the bend radius is refused with its local radius
 /// and where.
-pub fn bend_set_from_curve(
+pub fn rdp_bend_set(
     curve: &crate::shape::Curve,
     tolerance: f64,
     params: &BendParams,
-) -> Result<FromCurve> {
-    if !(tolerance.is_finite() && tolerance > 0.0) {
-        return Err(Error::Invalid(format!(
-            "the simplification tolerance must be positive, got {} mm",
-            tolerance * 1e3
-        )));
-    }
+) -> Result<RdpBuilt> {
     let attempt = |indices: &[usize]| {
         let poly: Vec<Vec3> = indices.iter().map(|&i| curve.points[i]).collect();
         let lines: Vec<usize> = indices.iter().map(|&i| curve.lines[i]).collect();
@@ -433,13 +674,7 @@ pub fn bend_set_from_curve(
     };
     let simplified = crate::geom::simplify(&curve.points, tolerance);
     let failure = match attempt(&simplified.indices) {
-        Ok(built) => {
-            return Ok(FromCurve {
-                simplified,
-                built,
-                resampled: None,
-            });
-        }
+        Ok(built) => return Ok((simplified, built, None)),
         Err(f) => f,
     };
     let Some((a, b)) = failure.short_edge.filter(|_| !params.merge_short) else {
@@ -453,13 +688,13 @@ pub fn bend_set_from_curve(
         if dev <= tolerance
             && let Ok(built) = attempt(&indices)
         {
-            return Ok(FromCurve {
-                simplified: crate::geom::Simplified {
+            return Ok((
+                Simplified {
                     indices,
                     max_deviation: dev,
                 },
                 built,
-                resampled: Some((
+                Some((
                     delta,
                     // The hint is for a user who must change something; here nothing.
                     failure
@@ -470,43 +705,11 @@ pub fn bend_set_from_curve(
                         .unwrap_or_default()
                         .to_string(),
                 )),
-            });
+            ));
         }
         delta *= 0.9;
     }
     Err(tight_curvature(curve, &simplified.indices, a, b, params).unwrap_or(failure.error))
-}
-
-/// The curve's turning from its start up to each point (rad): the sum of the angles
-/// between consecutive chords.
-fn cumulative_turning(points: &[Vec3]) -> Vec<f64> {
-    let mut out = vec![0.0; points.len()];
-    for j in 1..points.len() {
-        let turn = if j + 1 < points.len() {
-            let (u, v) = (points[j] - points[j - 1], points[j + 1] - points[j]);
-            turning_angle(u.normalize(), v.normalize())
-        } else {
-            0.0
-        };
-        out[j] = out[j - 1] + turn;
-    }
-    out
-}
-
-/// Indices of the points where the cumulative turning passes Δ/2, 3Δ/2, …, plus both
-/// ends: on an arc, vertices every ρ·Δ; one vertex at a sharp corner.
-fn at_equal_turning(turning: &[f64], delta: f64) -> Vec<usize> {
-    let n = turning.len();
-    let mut out = vec![0];
-    let mut next = 0.5 * delta;
-    for (j, &t) in turning.iter().enumerate().take(n - 1).skip(1) {
-        if t >= next {
-            out.push(j);
-            next += delta * ((t - next) / delta).floor() + delta;
-        }
-    }
-    out.push(n - 1);
-    out
 }
 
 /// The largest distance of any curve point from the polyline segment covering it (m).
@@ -538,20 +741,7 @@ fn tight_curvature(
         return None;
     }
     // The tightest circle through three curve points about a millimetre apart.
-    let pts = &curve.points;
-    let (mut best, mut at) = (f64::INFINITY, lo);
-    for i in lo..=hi {
-        let step = (1..)
-            .take_while(|k| i >= *k && i + k < pts.len())
-            .find(|&k| pts[i - k].distance(pts[i]) >= 1e-3 && pts[i + k].distance(pts[i]) >= 1e-3);
-        if let Some(k) = step {
-            let rho = circumradius(pts[i - k], pts[i], pts[i + k]);
-            if rho < best {
-                best = rho;
-                at = i;
-            }
-        }
-    }
+    let (best, at) = tightest_circle(&curve.points, lo..=hi, lo);
     let angle = std::f64::consts::FRAC_PI_2;
     let released = params
         .springback
@@ -570,6 +760,29 @@ fn tight_curvature(
             released * 1e3
         ),
     })
+}
+
+/// The tightest circle through a point of `candidates` and its neighbours about a
+/// millimetre either side: its radius (m) and the point (`fallback` when none).
+fn tightest_circle(
+    pts: &[Vec3],
+    candidates: impl Iterator<Item = usize>,
+    fallback: usize,
+) -> (f64, usize) {
+    let (mut best, mut at) = (f64::INFINITY, fallback);
+    for i in candidates {
+        let step = (1..)
+            .take_while(|k| i >= *k && i + k < pts.len())
+            .find(|&k| pts[i - k].distance(pts[i]) >= 1e-3 && pts[i + k].distance(pts[i]) >= 1e-3);
+        if let Some(k) = step {
+            let rho = circumradius(pts[i - k], pts[i], pts[i + k]);
+            if rho < best {
+                best = rho;
+                at = i;
+            }
+        }
+    }
+    (best, at)
 }
 
 fn circumradius(a: Vec3, b: Vec3, c: Vec3) -> f64 {

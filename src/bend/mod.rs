@@ -8,11 +8,16 @@
 //! bending plane, turning the arc into a helix.
 
 mod build;
+pub mod fit;
 mod forward;
 mod lift;
 mod lra;
 
-pub use build::{BendParams, Built, FromCurve, Merge, bend_set_from_curve, build_bend_set};
+pub use build::{
+    BendParams, Built, FitSummary, FromCurve, Merge, bend_set_from_curve, build_bend_set,
+    rdp_bend_set,
+};
+pub use fit::{FitMethod, FitOptions};
 pub use forward::{Winding, arc_piece, bend_screw, forward_chain, twisted_frame};
 pub use lift::{LiftNote, lift_where_possible, with_lift};
 pub use lra::{LraRow, lra_csv, lra_rows, lra_table};

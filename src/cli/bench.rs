@@ -27,6 +27,9 @@ pub enum Which {
     Plan(super::bench_plan::PlanArgs),
     /// Measuring a scanned part: a 100,000-point surface cloud and a centre line.
     Measure(super::bench_measure::MeasureArgs),
+    /// The minimax fit against RDP on smooth curves (bends, the wire's deviation, time)
+    /// and the fit of a million-point curve.
+    Fit(super::bench_fit::FitArgs),
 }
 
 #[derive(clap::Args)]
@@ -100,6 +103,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         Which::Motion(m) => return super::bench_motion::run(m),
         Which::Plan(p) => return super::bench_plan::run(p),
         Which::Measure(m) => return super::bench_measure::run(m),
+        Which::Fit(f) => return super::bench_fit::run(f),
     };
     if a.min_bends < 2 || a.max_bends < a.min_bends || a.max_bends > 60 || a.sets == 0 {
         bail!("need 2 ≤ --min-bends ≤ --max-bends ≤ 60 and --sets ≥ 1");

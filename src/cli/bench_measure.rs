@@ -28,9 +28,14 @@ pub fn run(args: MeasureArgs) -> Result<ExitCode> {
     )?;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/parts/chair3d.csv");
     let curve = wirebend::shape::read_curve(&path, None)?;
-    let set = bend_set_from_curve(&curve, 1e-3, &tooling.bend_params(0.1, false))?
-        .built
-        .bend_set;
+    let set = bend_set_from_curve(
+        &curve,
+        1e-3,
+        &tooling.bend_params(0.1, false),
+        &Default::default(),
+    )?
+    .built
+    .bend_set;
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(args.seed);
     let pose = Frame::new(
         rotation(Vec3::new(0.4, -0.3, 0.87).normalize(), 2.0),

@@ -37,7 +37,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             println!("material: none — bends command their own angles (no springback compensation)")
         }
     }
-    println!("{} bends:", set.bends.len());
+    println!("{}:", super::common::count(set.bends.len(), "bend"));
     print!("{}", lra_table(set));
     println!(
         "stock: {:.3} mm (grip allowance {:.3} mm + curve + trim allowance {:.3} mm)",

@@ -1,6 +1,8 @@
 use anyhow::{Context, Result};
 use std::path::{Path, PathBuf};
-use wirebend::bend::{BendParams, BendSet, FromCurve, bend_set_from_curve, forward_chain};
+use wirebend::bend::{
+    BendParams, BendSet, FitMethod, FitOptions, FromCurve, bend_set_from_curve, forward_chain,
+};
 use wirebend::geom::Vec3;
 use wirebend::machine::{Machine, Tooling};
 use wirebend::material::Material;
@@ -18,9 +20,22 @@ pub struct CurveArgs {
     /// Units of a text point file (JSON files say their own).
     #[arg(long, value_parser = parse_units)]
     pub units: Option<Units>,
-    /// RDP simplification tolerance (mm).
+    /// Tolerance (mm): with the default fit, the largest distance of the bent wire
+    /// (straights and released arcs) from the curve, away from the curve's sharp
+    /// corners (their unavoidable rounding is reported per corner); with `--fit rdp`,
+    /// of the simplified polyline.
     #[arg(long, default_value_t = defaults::TOLERANCE_MM)]
     pub tolerance: f64,
+    /// How the curve becomes bends: `minimax` places the bend vertices (on or off the
+    /// curve) so the wire is within the tolerance with as few bends as it can find;
+    /// `rdp` keeps the Ramer–Douglas–Peucker polyline's vertices (for comparison).
+    #[arg(long, value_enum, default_value_t = Fit::Minimax)]
+    pub fit: Fit,
+    /// Where the curve turns tighter than the wire can (its radius below the released
+    /// bend radius), make the nearest shape the wire can take and report its
+    /// deviation, instead of refusing.
+    #[arg(long)]
+    pub allow_radius_change: bool,
     /// Wire diameter (mm); a bend set file carries its own. Default: the material's
     /// nominal diameter with --material, else 1.6 mm.
     #[arg(long)]
@@ -46,6 +61,12 @@ pub struct CurveArgs {
     pub machine: Option<PathBuf>,
 }
 
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fit {
+    Minimax,
+    Rdp,
+}
+
 /// Bends to make: a bend set, the tooling it is made with, and the shape it should give.
 pub struct Bends {
     pub tooling: Tooling,
@@ -69,6 +90,18 @@ impl CurveArgs {
         let named = material_arg(self.material.as_deref())?;
         let d = wire_diameter(self.wire_diameter, &named);
         tooling_for(self.machine()?, named, d)
+    }
+
+    /// `--fit` and `--allow-radius-change`.
+    pub fn fit_options(&self) -> FitOptions {
+        FitOptions {
+            method: match self.fit {
+                Fit::Minimax => FitMethod::Minimax,
+                Fit::Rdp => FitMethod::Rdp,
+            },
+            allow_radius_change: self.allow_radius_change,
+            ..Default::default()
+        }
     }
 
     pub fn params(&self, tooling: &Tooling) -> Result<BendParams> {
@@ -124,18 +157,45 @@ impl CurveArgs {
         let curve = self.read()?;
         let params = self.params(tooling)?;
         print_curve(&curve, &self.curve);
-        let fc = bend_set_from_curve(&curve, self.tolerance * 1e-3, &params)
+        let fc = bend_set_from_curve(&curve, self.tolerance * 1e-3, &params, &self.fit_options())
             .with_context(|| format!("cannot make a bend set of {}", self.curve.display()))?;
-        println!(
-            "simplified: {} vertices (RDP tolerance {:.3} mm), max deviation {:.4} mm",
-            fc.simplified.indices.len(),
-            self.tolerance,
-            fc.simplified.max_deviation * 1e3
-        );
-        for note in fc.notes() {
+        println!("{}", fit_line(&fc));
+        for note in fc.notes(&curve.lines) {
             println!("note: {note}");
         }
         Ok((curve, fc, params))
+    }
+}
+
+/// One line on how the curve became bends, in the user's terms.
+pub fn fit_line(fc: &FromCurve) -> String {
+    let f = &fc.fit;
+    let bends = fc.built.bend_set.bends.len();
+    match f.method {
+        FitMethod::Minimax => format!(
+            "fit: {} (minimax fit; RDP at the same tolerance: {}); the bent wire is within {:.3} mm of the curve{} (tolerance {:.3} mm)",
+            count(bends, "bend"),
+            count(f.rdp_bends, "bend"),
+            f.outside_corners * 1e3,
+            if f.corners.iter().any(|c| c.rounding > f.tolerance) {
+                " away from its sharp corners"
+            } else {
+                ""
+            },
+            f.tolerance * 1e3
+        ),
+        FitMethod::Rdp => format!(
+            "fit: {} (RDP: the polyline is within {:.4} mm of the curve, tolerance {:.3} mm); the bent wire is within {:.3} mm{}",
+            count(bends, "bend"),
+            f.fit_error * 1e3,
+            f.tolerance * 1e3,
+            f.outside_corners * 1e3,
+            if f.corners.iter().any(|c| c.rounding > f.tolerance) {
+                " away from its sharp corners"
+            } else {
+                ""
+            },
+        ),
     }
 }
 

@@ -1,4 +1,5 @@
 mod bench;
+mod bench_fit;
 mod bench_measure;
 mod bench_motion;
 mod bench_plan;

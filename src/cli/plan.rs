@@ -175,6 +175,7 @@ pub fn settings(
     let params = curve_args.params(tooling)?;
     let settings = Settings {
         tolerance: curve_args.tolerance * 1e-3,
+        fit: curve_args.fit_options(),
         grip_allowance: params.grip_allowance,
         free_end_margin: params.free_end_margin,
         merge_short: params.merge_short,

@@ -7,6 +7,7 @@ mod deviation;
 mod frame;
 mod polyline;
 mod rdp;
+mod rounded;
 mod segment;
 
 pub use chain::{Chain, Piece, Screw};
@@ -14,6 +15,7 @@ pub use deviation::{Deviation, MEASURE_CHORD, PolylineDistance, deviation};
 pub use frame::Frame;
 pub use polyline::{point_segment_distance, polyline_length};
 pub use rdp::{Simplified, simplify};
+pub use rounded::RoundedCorner;
 pub use segment::segment_segment_distance2;
 
 pub use parry3d_f64::glamx::{DMat3 as Mat3, DVec3 as Vec3};

@@ -1,7 +1,7 @@
 //! The plan as data: what `plan.json` holds (docs/plan-format.md). Every exporter reads
 //! this, never the planner's internals. SI units throughout: m, rad, s.
 
-use crate::bend::BendSet;
+use crate::bend::{BendSet, FitMethod};
 use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
 use crate::material::Material;
@@ -91,11 +91,15 @@ pub struct Input {
     /// The curve file as given.
     pub source: String,
     pub point_count: usize,
-    /// RDP tolerance (m) and the simplified polyline's largest deviation from the input.
-    /// `None` for a bend set planned directly: its desired shape is its own forward
-    /// model, so there is no tolerance to allow.
+    /// The fit's tolerance (m) and what it bounded: for the minimax fit the wire's
+    /// largest deviation from the input outside sharp corners, for RDP the simplified
+    /// polyline's. `None` for a bend set planned directly: its desired shape is its own
+    /// forward model, so there is no tolerance to allow.
     pub tolerance: Option<f64>,
     pub fit_error: f64,
+    /// How the curve became bends (plans before format 4 used RDP).
+    #[serde(default = "rdp")]
+    pub fit: FitMethod,
     pub held_end: HeldEnd,
     /// The simplified polyline (curve coordinates = wire coordinates, m).
     pub polyline: Vec<[f64; 3]>,
@@ -105,6 +109,10 @@ pub struct Input {
     /// tightened tolerance, merged bends, extrapolated springback.
     #[serde(default)]
     pub notes: Vec<String>,
+}
+
+fn rdp() -> FitMethod {
+    FitMethod::Rdp
 }
 
 impl Input {
@@ -121,6 +129,7 @@ impl Input {
             point_count: desired.len(),
             tolerance: None,
             fit_error: 0.0,
+            fit: FitMethod::Minimax,
             held_end: HeldEnd::Start,
             polyline: Vec::new(),
             desired,

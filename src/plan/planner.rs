@@ -30,8 +30,10 @@ pub enum HoldChoice {
 
 #[derive(Clone, Debug)]
 pub struct Settings {
-    /// RDP tolerance (m).
+    /// The fit's tolerance (m): on the wire for the minimax fit, on the polyline for RDP.
     pub tolerance: f64,
+    /// How the curve becomes bends.
+    pub fit: crate::bend::FitOptions,
     pub grip_allowance: f64,
     /// Straight kept beyond the minimum flange at the free end (m).
     pub free_end_margin: f64,
@@ -77,6 +79,7 @@ impl Default for Settings {
     fn default() -> Self {
         Settings {
             tolerance: defaults::TOLERANCE_MM * 1e-3,
+            fit: Default::default(),
             grip_allowance: defaults::GRIP_ALLOWANCE_MM * 1e-3,
             free_end_margin: defaults::FREE_END_MARGIN_MM * 1e-3,
             merge_short: false,
@@ -264,7 +267,7 @@ fn plan_holding(
     progress(&format!(
         "simplifying and building the bend set (holding the {end} end)"
     ));
-    let fc = bend_set_from_curve(&oriented, settings.tolerance, &params)?;
+    let fc = bend_set_from_curve(&oriented, settings.tolerance, &params, &settings.fit)?;
     let set = match settings.max_lift {
         Some(max) => {
             crate::bend::lift_where_possible(fc.built.bend_set.clone(), max, &tooling.springback).0
@@ -277,11 +280,12 @@ fn plan_holding(
         source: curve.source.clone(),
         point_count: curve.points.len(),
         tolerance: Some(settings.tolerance),
-        fit_error: fc.simplified.max_deviation,
+        fit_error: fc.fit.fit_error,
+        fit: fc.fit.method,
         held_end: end,
         polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
         desired: desired.iter().map(|&p| arr(p)).collect(),
-        notes: fc.notes(),
+        notes: fc.notes(&oriented.lines),
     };
     let mut plan = plan_bend_set(&set, input, tooling, cell_file, settings, progress)?;
     for (k, v) in phases {

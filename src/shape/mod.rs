@@ -3,6 +3,7 @@
 
 mod json;
 pub mod ply;
+pub mod smooth;
 mod text;
 mod units;
 

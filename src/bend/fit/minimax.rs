@@ -1,0 +1,511 @@
+//! The minimax fit: polyline vertices (free to leave the curve) placed so that the
+//! rounded polyline — straights and the released arcs, the wire the machine makes —
+//! stays as close to the curve as it can, with as few vertices as keep it within the
+//! target.
+//!
+//! Moving vertex i changes the arcs at i−1, i and i+1 only, so every move is judged on
+//! the stretch between vertices i−2 and i+2: the work points there against the rounded
+//! pieces there (an upper bound of their true distance to the whole wire), and a few
+//! points of those pieces against the curve (so the wire cannot wander off where no
+//! curve point looks). Each vertex is moved by a compass search; sweeps repeat until
+//! nothing improves.
+
+use super::work::WorkCurve;
+use crate::geom::{RoundedCorner, Vec3, point_segment_distance};
+
+/// Costs at or above this are infeasible polylines (arcs overlapping, turning back);
+/// below it the cost is the largest excess of distance over allowance (m).
+const INFEASIBLE: f64 = 1e6;
+
+/// Largest turning a vertex may have (rad): a bend must be under 180°.
+const MAX_TURN: f64 = 175.0 * std::f64::consts::PI / 180.0;
+
+pub struct Fitter<'a> {
+    work: &'a WorkCurve,
+    released_radius: &'a dyn Fn(f64) -> Option<f64>,
+    pub vertices: Vec<Vec3>,
+    /// Index of the work point nearest each vertex's arc (increasing).
+    pub anchors: Vec<usize>,
+    /// Wire evaluations spent by every fitter of this fit, and the most it may spend:
+    /// a deterministic bound on the fit's time, whatever the input.
+    spent: &'a std::cell::Cell<usize>,
+    limit: usize,
+}
+
+/// A vertex's arc, or the vertex itself where the polyline runs straight through.
+#[derive(Clone, Copy)]
+enum Corner {
+    Arc(RoundedCorner),
+    Point(Vec3),
+}
+
+impl Corner {
+    fn enter(&self) -> Vec3 {
+        match self {
+            Corner::Arc(c) => c.enter,
+            Corner::Point(p) => *p,
+        }
+    }
+    fn exit(&self) -> Vec3 {
+        match self {
+            Corner::Arc(c) => c.exit,
+            Corner::Point(p) => *p,
+        }
+    }
+    fn setback(&self) -> f64 {
+        match self {
+            Corner::Arc(c) => c.setback,
+            Corner::Point(_) => 0.0,
+        }
+    }
+    fn middle(&self) -> Vec3 {
+        match self {
+            Corner::Arc(c) => c.point(0.5),
+            Corner::Point(p) => *p,
+        }
+    }
+}
+
+impl<'a> Fitter<'a> {
+    pub fn new(
+        work: &'a WorkCurve,
+        released_radius: &'a dyn Fn(f64) -> Option<f64>,
+        indices: &[usize],
+        spent: &'a std::cell::Cell<usize>,
+        limit: usize,
+    ) -> Self {
+        Fitter {
+            work,
+            released_radius,
+            vertices: indices.iter().map(|&i| work.points[i]).collect(),
+            anchors: indices.to_vec(),
+            spent,
+            limit,
+        }
+    }
+
+    pub fn evaluations(&self) -> usize {
+        self.spent.get()
+    }
+
+    fn exhausted(&self) -> bool {
+        self.spent.get() >= self.limit
+    }
+
+    fn last(&self) -> usize {
+        self.vertices.len() - 1
+    }
+
+    /// The corner at vertex `k`; `None` when it turns too far or the material has no
+    /// released radius for its angle.
+    fn corner(&self, k: usize) -> Option<Corner> {
+        let v = &self.vertices;
+        if k == 0 || k == self.last() {
+            return Some(Corner::Point(v[k]));
+        }
+        let (a, b) = (v[k] - v[k - 1], v[k + 1] - v[k]);
+        let (la, lb) = (a.length(), b.length());
+        if la < 1e-9 || lb < 1e-9 {
+            return None;
+        }
+        let (a, b) = (a / la, b / lb);
+        let angle = a.cross(b).length().atan2(a.dot(b));
+        if angle > MAX_TURN {
+            return None;
+        }
+        if angle < 1e-7 {
+            return Some(Corner::Point(v[k]));
+        }
+        let r = (self.released_radius)(angle)?;
+        Some(RoundedCorner::new(v[k], a, b, r).map_or(Corner::Point(v[k]), Corner::Arc))
+    }
+
+    /// Cost of the wire between vertices `lo` and `hi`: the largest excess of a work
+    /// point's distance over its allowance, or `INFEASIBLE` plus the overlap of arcs.
+    /// Also the work point with the largest excess.
+    fn window(&mut self, lo: usize, hi: usize) -> (f64, usize) {
+        let (cost, at, _) = self.window_spread(lo, hi);
+        (cost, at)
+    }
+
+    /// [`Self::window`] and the sum of the fourth powers of the work points' distances
+    /// (m⁴): where moving a vertex leaves the largest excess where it is (it lies
+    /// elsewhere in the window), it still tells a move that brings the wire closer.
+    fn window_spread(&mut self, lo: usize, hi: usize) -> (f64, usize, f64) {
+        let points = (self.anchors[lo], self.anchors[hi]);
+        self.measure(lo, hi, points, (lo, hi))
+    }
+
+    /// Work points `points` (an inclusive index range) against the rounded pieces of
+    /// corners `lo..=hi`, and probes of the pieces that start at corners `probed`
+    /// (its arc and the straight after it) against the curve.
+    fn measure(
+        &mut self,
+        lo: usize,
+        hi: usize,
+        points: (usize, usize),
+        probed: (usize, usize),
+    ) -> (f64, usize, f64) {
+        // Spent in work points visited, a fair measure of time on any input.
+        let from = self.anchors[probed.0.saturating_sub(1)];
+        let to = self.anchors[(probed.1 + 2).min(self.last())];
+        self.spent
+            .set(self.spent.get() + (points.1 - points.0 + 1) + 6 * (to - from + 1));
+        let mut corners = Vec::with_capacity(hi - lo + 1);
+        for k in lo..=hi {
+            match self.corner(k) {
+                Some(c) => corners.push(c),
+                None => return (INFEASIBLE * 2.0, 0, 0.0),
+            }
+        }
+        let mut overlap = 0.0;
+        for e in 0..corners.len() - 1 {
+            let needed = corners[e].setback() + corners[e + 1].setback();
+            let length = self.vertices[lo + e].distance(self.vertices[lo + e + 1]);
+            overlap += (needed - length).max(0.0);
+        }
+        if overlap > 0.0 {
+            return (INFEASIBLE + overlap, 0, 0.0);
+        }
+        let w = self.work;
+        let (first, last) = points;
+        let distance = |p: Vec3| {
+            let mut d = f64::INFINITY;
+            for (e, c) in corners.iter().enumerate() {
+                if let Corner::Arc(a) = c {
+                    d = d.min(a.distance(p));
+                }
+                if e + 1 < corners.len() {
+                    d = d.min(point_segment_distance(p, c.exit(), corners[e + 1].enter()));
+                }
+            }
+            d
+        };
+        let (mut worst, mut at) = (f64::NEG_INFINITY, first);
+        let mut spread = 0.0;
+        for j in first..=last {
+            let d = distance(w.points[j]);
+            spread += (d * d) * (d * d);
+            let excess = d - w.slack[j];
+            if excess > worst {
+                worst = excess;
+                at = j;
+            }
+        }
+        // The wire against the curve: a few points of every piece, each to the nearest
+        // work segment of a slightly wider stretch.
+        let mut probe = |p: Vec3| {
+            let (mut best, mut near) = (f64::INFINITY, from);
+            for j in from..=to {
+                let d = w.points[j].distance_squared(p);
+                if d < best {
+                    best = d;
+                    near = j;
+                }
+            }
+            let mut d = best.sqrt();
+            if near > 0 {
+                d = d.min(point_segment_distance(
+                    p,
+                    w.points[near - 1],
+                    w.points[near],
+                ));
+            }
+            if near + 1 < w.points.len() {
+                d = d.min(point_segment_distance(
+                    p,
+                    w.points[near],
+                    w.points[near + 1],
+                ));
+            }
+            let excess = d - w.slack[near];
+            if excess > worst {
+                worst = excess;
+                at = near;
+            }
+        };
+        for (e, c) in corners.iter().enumerate() {
+            if !(probed.0..=probed.1).contains(&(lo + e)) {
+                continue;
+            }
+            if let Corner::Arc(a) = c {
+                for f in [0.25, 0.5, 0.75] {
+                    probe(a.point(f));
+                }
+            }
+            if e + 1 < corners.len() {
+                let (a, b) = (c.exit(), corners[e + 1].enter());
+                for f in [0.25, 0.5, 0.75] {
+                    probe(a + (b - a) * f);
+                }
+            }
+        }
+        (worst.max(0.0), at, spread)
+    }
+
+    fn neighbourhood(&self, k: usize) -> (usize, usize) {
+        (k.saturating_sub(2), (k + 2).min(self.last()))
+    }
+
+    /// The whole wire's cost and its worst work point: each stretch between two
+    /// neighbouring vertices against the pieces of the corners around it, so the cost
+    /// grows with the curve, not with the curve times its bends.
+    pub fn cost(&mut self) -> (f64, usize) {
+        let last = self.last();
+        let (mut worst, mut at) = (0.0, 0);
+        for k in 0..last {
+            let (lo, hi) = (k.saturating_sub(1), (k + 2).min(last));
+            let (c, j, _) = self.measure(lo, hi, (self.anchors[k], self.anchors[k + 1]), (k, k));
+            if c > worst {
+                worst = c;
+                at = j;
+            }
+        }
+        (worst, at)
+    }
+
+    /// Re-anchors vertices `lo..=hi` to the work point nearest their arcs, keeping the
+    /// anchors increasing.
+    fn reanchor(&mut self, lo: usize, hi: usize) {
+        let n = self.work.points.len();
+        for k in lo.max(1)..=hi.min(self.last().saturating_sub(1)) {
+            let target = match self.corner(k) {
+                Some(c) => c.middle(),
+                None => self.vertices[k],
+            };
+            let from = self.anchors[k - 1] + 1;
+            let to = self.anchors[k + 1].saturating_sub(1).min(n - 1);
+            if from > to {
+                continue;
+            }
+            self.anchors[k] = (from..=to)
+                .min_by(|&a, &b| {
+                    let da = self.work.points[a].distance_squared(target);
+                    let db = self.work.points[b].distance_squared(target);
+                    da.total_cmp(&db)
+                })
+                .unwrap_or(self.anchors[k]);
+        }
+    }
+
+    /// Compass search on vertex `k` from step `step` down to `min_step` (m). True when
+    /// the vertex moved.
+    fn optimise_vertex(&mut self, k: usize, step: f64, min_step: f64) -> bool {
+        if k == 0 || k == self.last() || self.exhausted() {
+            return false;
+        }
+        let (lo, hi) = self.neighbourhood(k);
+        let (mut best, _, mut best_spread) = self.window_spread(lo, hi);
+        let start = self.vertices[k];
+        let mut h = step;
+        const DIRECTIONS: [Vec3; 6] = [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ];
+        while h >= min_step && !self.exhausted() {
+            let mut improved = false;
+            for d in DIRECTIONS {
+                let keep = self.vertices[k];
+                self.vertices[k] = keep + d * h;
+                let (c, _, spread) = self.window_spread(lo, hi);
+                let better = c < best - 1e-12
+                    || (c <= best + 1e-12 && c < INFEASIBLE && spread < best_spread * (1.0 - 1e-6));
+                if better {
+                    best = c;
+                    best_spread = spread;
+                    improved = true;
+                    break;
+                }
+                self.vertices[k] = keep;
+            }
+            if !improved {
+                h *= 0.5;
+            }
+        }
+        let moved = self.vertices[k] != start;
+        if moved {
+            self.reanchor(lo, hi);
+        }
+        moved
+    }
+
+    /// Sweeps compass searches over vertices `lo..=hi` until none moves (at most
+    /// `sweeps` times).
+    pub fn optimise(&mut self, lo: usize, hi: usize, step: f64, min_step: f64, sweeps: usize) {
+        for _ in 0..sweeps {
+            let mut moved = false;
+            for k in lo.max(1)..=hi.min(self.last().saturating_sub(1)) {
+                moved |= self.optimise_vertex(k, step, min_step);
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+
+    /// Adds a vertex at work point `j` (between the vertices whose anchors bracket it).
+    /// Returns its index, or `None` when `j` is already an anchor.
+    pub fn insert_at(&mut self, j: usize) -> Option<usize> {
+        let k = self.anchors.partition_point(|&a| a < j);
+        if k == 0 || k > self.last() || self.anchors[k] == j {
+            return None;
+        }
+        self.vertices.insert(k, self.work.points[j]);
+        self.anchors.insert(k, j);
+        Some(k)
+    }
+
+    /// Removes interior vertex `k`.
+    pub fn remove(&mut self, k: usize) {
+        self.vertices.remove(k);
+        self.anchors.remove(k);
+    }
+
+    /// The cost around vertex `k` (its neighbourhood widened by one).
+    pub fn local_cost(&mut self, k: usize) -> f64 {
+        let lo = k.saturating_sub(3);
+        let hi = (k + 3).min(self.last());
+        self.window(lo, hi).0
+    }
+
+    /// The gentler interior vertex of the first edge too short for its two arcs (or
+    /// of the first vertex that cannot be bent).
+    fn crowded_vertex(&self) -> Option<usize> {
+        let last = self.last();
+        for k in 1..last {
+            if self.corner(k).is_none() {
+                return Some(k);
+            }
+        }
+        let setback = |k: usize| self.corner(k).map_or(0.0, |c| c.setback());
+        for e in 0..last {
+            let needed = setback(e) + setback(e + 1);
+            if self.vertices[e].distance(self.vertices[e + 1]) < needed {
+                let candidates = [e, e + 1].into_iter().filter(|&k| k > 0 && k < last);
+                return candidates.min_by(|&a, &b| self.turning(a).total_cmp(&self.turning(b)));
+            }
+        }
+        None
+    }
+
+    /// Turning angle at interior vertex `k` (rad).
+    pub fn turning(&self, k: usize) -> f64 {
+        let v = &self.vertices;
+        let (a, b) = ((v[k] - v[k - 1]).normalize(), (v[k + 1] - v[k]).normalize());
+        a.cross(b).length().atan2(a.dot(b))
+    }
+}
+
+/// Fewest vertices within `target` (m) of excess, starting from `indices` (work point
+/// indices, both ends included).
+pub fn fit<'a>(
+    work: &'a WorkCurve,
+    released_radius: &'a dyn Fn(f64) -> Option<f64>,
+    indices: &[usize],
+    target: f64,
+    spent: &'a std::cell::Cell<usize>,
+    limit: usize,
+) -> Fitter<'a> {
+    let mut best = greedy(work, released_radius, indices, target, spent, limit);
+    // Greedy removal cannot re-space a long arc's vertices; an even start (a vertex at
+    // every equal share of the curve's turning) with one vertex fewer often can.
+    let turning = super::cumulative_turning(&work.points);
+    let total = turning.last().copied().unwrap_or(0.0);
+    for _ in 0..8 {
+        if best.cost().0 > target || best.vertices.len() <= 3 || best.exhausted() {
+            break;
+        }
+        let fewer = best.vertices.len() - 3;
+        let even = super::at_equal_turning(&turning, total / fewer as f64);
+        if even.len() - 2 > fewer {
+            break;
+        }
+        let mut f = Fitter::new(work, released_radius, &even, spent, limit);
+        let step = target.max(1e-5);
+        f.optimise(0, f.last(), step, step / 16.0, 8);
+        if f.cost().0 > target {
+            break;
+        }
+        best = f;
+    }
+    best
+}
+
+/// Optimise, add where the wire is farthest out, then remove while within `target`.
+fn greedy<'a>(
+    work: &'a WorkCurve,
+    released_radius: &'a dyn Fn(f64) -> Option<f64>,
+    indices: &[usize],
+    target: f64,
+    spent: &'a std::cell::Cell<usize>,
+    limit: usize,
+) -> Fitter<'a> {
+    let mut f = Fitter::new(work, released_radius, indices, spent, limit);
+    let step = target.max(1e-5);
+    let fine = step / 16.0;
+    let last = f.last();
+    f.optimise(0, last, step, fine, 8);
+    // Arcs that overlap even after moving: drop the gentler vertex of the first
+    // overlapping pair until the wire can be bent.
+    while f.cost().0 >= INFEASIBLE && f.vertices.len() > 2 && !f.exhausted() {
+        let Some(k) = f.crowded_vertex() else {
+            break;
+        };
+        f.remove(k);
+        let last = f.last();
+        let (lo, hi) = (k.saturating_sub(2), (k + 1).min(last));
+        f.reanchor(lo, hi);
+        f.optimise(lo, hi, step, fine, 4);
+    }
+    // Add vertices where the wire is farthest out, while that helps.
+    for _ in 0..4 * indices.len() + 16 {
+        let (cost, worst) = f.cost();
+        if cost <= target || f.exhausted() {
+            break;
+        }
+        let (vertices, anchors) = (f.vertices.clone(), f.anchors.clone());
+        let Some(k) = f.insert_at(worst) else {
+            break;
+        };
+        let last = f.last();
+        f.optimise(k.saturating_sub(2), (k + 2).min(last), step, fine, 4);
+        if f.cost().0 >= cost - 1e-9 {
+            f.vertices = vertices;
+            f.anchors = anchors;
+            break;
+        }
+    }
+    // Remove vertices while the wire stays within the target, gentlest turn first; a
+    // vertex that could not go is retried only after a neighbour changed.
+    if f.cost().0 <= target {
+        let mut settled = vec![false; f.vertices.len()];
+        while !f.exhausted() {
+            let mut candidates: Vec<usize> = (1..f.last()).filter(|&k| !settled[k]).collect();
+            candidates.sort_by(|&a, &b| f.turning(a).total_cmp(&f.turning(b)));
+            let Some(&k) = candidates.first() else {
+                break;
+            };
+            let (vertices, anchors) = (f.vertices.clone(), f.anchors.clone());
+            f.remove(k);
+            let last = f.last();
+            let (lo, hi) = (k.saturating_sub(2), (k + 1).min(last));
+            f.reanchor(lo, hi);
+            f.optimise(lo, hi, step, fine, 4);
+            if f.local_cost(k.min(f.last())) <= target && f.cost().0 <= target {
+                settled.remove(k);
+                for s in settled.iter_mut().take(k + 2).skip(k.saturating_sub(2)) {
+                    *s = false;
+                }
+            } else {
+                f.vertices = vertices;
+                f.anchors = anchors;
+                settled[k] = true;
+            }
+        }
+    }
+    f
+}

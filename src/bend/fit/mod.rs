@@ -1,0 +1,179 @@
+//! From a dense curve to the polyline whose vertices become bends.
+//!
+//! The default fit bounds the wire, not a polyline: the rounded shape (straights and
+//! released arcs) must lie within the tolerance of the curve, except at the input's
+//! sharp corners, whose unavoidable rounding is reported per corner. It starts from
+//! RDP's vertices, lets them leave the curve (a minimax compass search per vertex),
+//! adds vertices where the wire is farthest out and removes every vertex it can do
+//! without. RDP alone (`FitMethod::Rdp`) bounds only its polyline and stays for
+//! comparison. See docs/fit.md.
+
+pub mod compare;
+mod minimax;
+mod work;
+
+pub use work::{
+    SharpCorner, TightTurn, WorkCurve, at_equal_turning, cumulative_length, cumulative_turning,
+    slack_at, work_curve,
+};
+
+use super::BendParams;
+use crate::geom::{PolylineDistance, Vec3, simplify};
+use serde::{Deserialize, Serialize};
+
+/// How the curve is turned into bend vertices.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum FitMethod {
+    /// Vertices placed so the wire itself is within the tolerance, with the fewest
+    /// bends the search finds.
+    #[default]
+    Minimax,
+    /// Ramer–Douglas–Peucker: the polyline (not the wire) within the tolerance.
+    Rdp,
+}
+
+impl std::fmt::Display for FitMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            FitMethod::Minimax => "minimax",
+            FitMethod::Rdp => "rdp",
+        })
+    }
+}
+
+/// What the fit may do beyond its tolerance, and how hard it may try.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FitOptions {
+    pub method: FitMethod,
+    /// Where the curve turns tighter than the wire can, accept the nearest shape the
+    /// wire can take instead of refusing.
+    pub allow_radius_change: bool,
+    /// Work points the minimax search may visit (a deterministic bound on its time,
+    /// about 20 ns each on this machine): the default lets a smooth 30-bend part finish
+    /// (a 2-turn helix visits 47 million) and stops a pathological input in about 2 s.
+    pub effort: usize,
+}
+
+/// The default search effort (work points visited).
+pub const EFFORT: usize = 100_000_000;
+
+impl Default for FitOptions {
+    fn default() -> Self {
+        FitOptions {
+            method: FitMethod::Minimax,
+            allow_radius_change: false,
+            effort: EFFORT,
+        }
+    }
+}
+
+/// A sharp corner of the input and how far the wire passes from it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CornerReport {
+    /// Index of the input point at the corner.
+    pub index: usize,
+    /// The curve's turning there (rad).
+    pub angle: f64,
+    /// Largest distance of the input near the corner from the wire (m).
+    pub rounding: f64,
+}
+
+/// Where the curve is tighter than the wire's bend radius.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TightSpot {
+    pub index: usize,
+    /// The curve's local radius there and the wire's released radius (m).
+    pub radius: f64,
+    pub wire_radius: f64,
+}
+
+/// The polyline a fit chose and how close its wire comes to the curve (m).
+#[derive(Clone, Debug)]
+pub struct Fitted {
+    pub method: FitMethod,
+    pub vertices: Vec<Vec3>,
+    /// For each vertex, the input point it lies nearest (for messages).
+    pub source: Vec<usize>,
+    /// RDP's polyline's deviation (for `Rdp`), or the wire's beyond the corner
+    /// allowances (for `Minimax`), which is the figure the tolerance bounds.
+    pub fit_error: f64,
+    /// Bends RDP uses at the same tolerance.
+    pub rdp_bends: usize,
+    /// Vertices the minimax fit started from, and the compass search's cost in wire
+    /// evaluations.
+    pub started_from: usize,
+    pub evaluations: usize,
+    pub corners: Vec<SharpCorner>,
+    /// Set when `allow_radius_change` let through a shape beyond the tolerance.
+    pub radius_change: Option<TightSpot>,
+}
+
+/// The work curve's spacing (m): the tolerance, within 0.05–1 mm, and coarser for
+/// curves so long they would need more than 50,000 work points.
+pub fn work_spacing(points: &[Vec3], tolerance: f64) -> f64 {
+    let length: f64 = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+    tolerance.clamp(0.05e-3, 1e-3).max(length / 50_000.0)
+}
+
+/// The released radius of a bend turning `angle` (rad) under `params`' springback.
+pub fn released_radius(params: &BendParams, angle: f64) -> Option<f64> {
+    let c = params.springback.design(angle).ok()?;
+    Some(params.bend_radius * c.commanded / angle)
+}
+
+/// Input points' largest distance from `wire` beyond their corner allowance, its
+/// index, and each corner's measured rounding (m).
+pub fn wire_excess(
+    points: &[Vec3],
+    corners: &[SharpCorner],
+    wire: &[Vec3],
+) -> (f64, usize, Vec<f64>) {
+    let q = PolylineDistance::new(wire);
+    let length = cumulative_length(points);
+    let mut rounding = vec![0.0; corners.len()];
+    let (mut worst, mut at) = (0.0, 0);
+    for (j, &p) in points.iter().enumerate() {
+        let d = q.distance(p);
+        for (c, r) in corners.iter().zip(rounding.iter_mut()) {
+            if (c.zone.0..=c.zone.1).contains(&length[j]) {
+                *r = f64::max(*r, d);
+            }
+        }
+        let excess = d - slack_at(corners, length[j]);
+        if excess > worst {
+            worst = excess;
+            at = j;
+        }
+    }
+    (worst, at, rounding)
+}
+
+/// The minimax fit of `points` with `target` (m) as the largest excess allowed on
+/// the work curve.
+pub fn minimax_fit(
+    points: &[Vec3],
+    tolerance: f64,
+    target: f64,
+    params: &BendParams,
+    effort: usize,
+) -> Fitted {
+    let radius = |a: f64| released_radius(params, a);
+    let work = work_curve(points, tolerance, work_spacing(points, tolerance), &radius);
+    let start = simplify(&work.points, tolerance).indices;
+    let rdp_bends = simplify(points, tolerance).indices.len().saturating_sub(2);
+    let spent = std::cell::Cell::new(0);
+    let mut f = minimax::fit(&work, &radius, &start, target, &spent, effort);
+    let (cost, _) = f.cost();
+    Fitted {
+        method: FitMethod::Minimax,
+        source: f.anchors.iter().map(|&a| work.source[a]).collect(),
+        vertices: f.vertices.clone(),
+        fit_error: cost,
+        rdp_bends,
+        started_from: start.len().saturating_sub(2),
+        evaluations: f.evaluations(),
+        corners: work.corners.clone(),
+        radius_change: None,
+    }
+}
