@@ -245,10 +245,29 @@ pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec
 
 fn print_summary(plan: &Plan, dir: &Path, written: &[&str]) {
     let set = &plan.bend_set;
+    let fit = match plan.input.fit {
+        wirebend::bend::FitMethod::Minimax => format!(
+            "the bent wire within {:.3} mm of the curve{}",
+            plan.input.fit_error * 1e3,
+            if plan
+                .input
+                .notes
+                .iter()
+                .any(|n| n.starts_with("sharp corner"))
+            {
+                " away from its sharp corners"
+            } else {
+                ""
+            }
+        ),
+        wirebend::bend::FitMethod::Rdp => format!(
+            "RDP polyline within {:.3} mm of the curve",
+            plan.input.fit_error * 1e3
+        ),
+    };
     println!(
-        "bend set: {} bends (polyline fit error {:.3} mm), the robot holding the curve's {}",
-        set.bends.len(),
-        plan.input.fit_error * 1e3,
+        "bend set: {} ({fit}), the robot holding the curve's {}",
+        super::common::count(set.bends.len(), "bend"),
         match plan.input.held_end {
             wirebend::plan::document::HeldEnd::Start => "start",
             wirebend::plan::document::HeldEnd::End => "end (the curve reversed)",
