@@ -474,14 +474,14 @@ pub fn bend_set_from_curve(
         super::fit::work_spacing(&curve.points, tolerance),
         &radius,
     );
-    let corners = work.corners;
+    let corners = &work.corners;
     if options.method == FitMethod::Rdp {
         let (simplified, built, resampled) = rdp_bend_set(curve, tolerance, params)?;
         let rdp_bends = simplified.indices.len().saturating_sub(2);
         let fit = summary(
             curve,
             &built.bend_set,
-            &corners,
+            corners,
             FitMethod::Rdp,
             tolerance,
             simplified.max_deviation,
@@ -497,7 +497,14 @@ pub fn bend_set_from_curve(
     let mut target = 0.97 * tolerance;
     let mut best: Option<FromCurve> = None;
     for _ in 0..2 {
-        let fitted = minimax_fit(&curve.points, tolerance, target, params, options.effort);
+        let fitted = minimax_fit(
+            &curve.points,
+            &work,
+            tolerance,
+            target,
+            params,
+            options.effort,
+        );
         let lines: Vec<usize> = fitted.source.iter().map(|&i| curve.lines[i]).collect();
         let built = match build(&fitted.vertices, params, Some(&lines)) {
             Ok(b) => b,
@@ -506,7 +513,7 @@ pub fn bend_set_from_curve(
         let fit = summary(
             curve,
             &built.bend_set,
-            &corners,
+            corners,
             FitMethod::Minimax,
             tolerance,
             0.0,

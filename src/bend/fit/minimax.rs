@@ -84,10 +84,6 @@ impl<'a> Fitter<'a> {
         }
     }
 
-    pub fn evaluations(&self) -> usize {
-        self.spent.get()
-    }
-
     fn exhausted(&self) -> bool {
         self.spent.get() >= self.limit
     }

@@ -88,25 +88,16 @@ pub struct TightSpot {
     pub wire_radius: f64,
 }
 
-/// The polyline a fit chose and how close its wire comes to the curve (m).
+/// The vertices the minimax fit chose (m), and what it started from.
 #[derive(Clone, Debug)]
 pub struct Fitted {
-    pub method: FitMethod,
     pub vertices: Vec<Vec3>,
     /// For each vertex, the input point it lies nearest (for messages).
     pub source: Vec<usize>,
-    /// RDP's polyline's deviation (for `Rdp`), or the wire's beyond the corner
-    /// allowances (for `Minimax`), which is the figure the tolerance bounds.
-    pub fit_error: f64,
-    /// Bends RDP uses at the same tolerance.
+    /// Bends RDP uses at the same tolerance, and the vertices the search started from
+    /// (RDP's on the work curve).
     pub rdp_bends: usize,
-    /// Vertices the minimax fit started from, and the compass search's cost in wire
-    /// evaluations.
     pub started_from: usize,
-    pub evaluations: usize,
-    pub corners: Vec<SharpCorner>,
-    /// Set when `allow_radius_change` let through a shape beyond the tolerance.
-    pub radius_change: Option<TightSpot>,
 }
 
 /// The work curve's spacing (m): the tolerance, within 0.05–1 mm, and coarser for
@@ -149,31 +140,25 @@ pub fn wire_excess(
     (worst, at, rounding)
 }
 
-/// The minimax fit of `points` with `target` (m) as the largest excess allowed on
-/// the work curve.
+/// The minimax fit of `points` on their work curve `work`, with `target` (m) as the
+/// largest excess allowed on it.
 pub fn minimax_fit(
     points: &[Vec3],
+    work: &WorkCurve,
     tolerance: f64,
     target: f64,
     params: &BendParams,
     effort: usize,
 ) -> Fitted {
     let radius = |a: f64| released_radius(params, a);
-    let work = work_curve(points, tolerance, work_spacing(points, tolerance), &radius);
     let start = simplify(&work.points, tolerance).indices;
     let rdp_bends = simplify(points, tolerance).indices.len().saturating_sub(2);
     let spent = std::cell::Cell::new(0);
-    let mut f = minimax::fit(&work, &radius, &start, target, &spent, effort);
-    let (cost, _) = f.cost();
+    let f = minimax::fit(work, &radius, &start, target, &spent, effort);
     Fitted {
-        method: FitMethod::Minimax,
         source: f.anchors.iter().map(|&a| work.source[a]).collect(),
-        vertices: f.vertices.clone(),
-        fit_error: cost,
+        vertices: f.vertices,
         rdp_bends,
         started_from: start.len().saturating_sub(2),
-        evaluations: f.evaluations(),
-        corners: work.corners.clone(),
-        radius_change: None,
     }
 }
