@@ -43,8 +43,8 @@ pub struct PlanArgs {
     pub material: Option<String>,
 }
 
-/// Parts people bend, 4 to 20 bends (examples/parts).
-const PARTS: [&str; 10] = [
+/// Parts people bend, 3 to 12 bends (examples/parts).
+const PARTS: [&str; 11] = [
     "bracket3d.csv",
     "chair3d.csv",
     "frame3d.csv",
@@ -53,6 +53,7 @@ const PARTS: [&str; 10] = [
     "zigzag10.csv",
     "meander3d.csv",
     "helix_r25_1turn.csv",
+    "helix_r25_1_5turn.csv",
     "helix_r30_1turn.csv",
     "letter_s.csv",
 ];
@@ -257,6 +258,14 @@ pub fn run(args: PlanArgs) -> Result<ExitCode> {
             verify_times.push(tv.elapsed().as_secs_f64() * 1e3);
             grasp_times.push(p.stats.phase_seconds.get("grasps").copied().unwrap_or(0.0) * 1e3);
             times.push(t.elapsed().as_secs_f64() * 1e3);
+            tracing::debug!(
+                n,
+                ms = t.elapsed().as_secs_f64() * 1e3,
+                status = ?p.status,
+                phases = ?p.stats.phase_seconds,
+                prefixes = p.stats.prefixes,
+                "random set planned"
+            );
             match p.status {
                 Status::Planned => planned += 1,
                 Status::NoPlan => none += 1,

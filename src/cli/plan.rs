@@ -57,6 +57,11 @@ pub struct PlanOptions {
     /// Hold one grasp throughout (the paper's common grasp): never regrasp.
     #[arg(long)]
     pub no_regrasp: bool,
+    /// Plan the fit at the tolerance only. By default, when that fit can be shown to
+    /// have no plan (not a time limit), the curve is fitted again at half the tolerance,
+    /// up to twice, and the plan's notes say so.
+    #[arg(long)]
+    pub no_refine: bool,
     /// How robot.script moves the arm: `movel` (one movel per straight stretch, movej
     /// elsewhere; the verified path at the fewest lines), `movej` (joint moves only) or
     /// `servoj` (the timed trajectory streamed at 125 Hz). `check` verifies what the mode
@@ -210,6 +215,7 @@ pub fn settings(
         roll_step: o.roll_step.to_radians(),
         max_lift: o.max_lift.map(f64::to_radians),
         regrasp: !o.no_regrasp,
+        refine_fit: !o.no_refine,
         direction: None,
         robot_motion: match o.robot_motion {
             MotionMode::Movel => RobotMotion::Movel,

@@ -108,6 +108,9 @@ pub struct Leg {
     /// A pick-and-place whose transit is not planned yet: it goes between
     /// `path[i - 1]` (the lift's top) and `path[i]` (the chosen descent's top).
     pub pending_transit: Option<usize>,
+    /// A regrasp whose motion is not planned yet: `path` holds only its ends (the arm
+    /// holding the old grasp, and the new grasp's posture, both checked free).
+    pub pending_regrasp: bool,
     /// A pick-and-place's lift top (index into `path`): from there the wire is out of
     /// the machine and the punch may move to the next bend's start.
     pub lift_top: Option<usize>,
@@ -418,6 +421,7 @@ impl<'a> PlanChecker<'a> {
                 kind: LegKind::Retreat,
                 path,
                 pending_transit: None,
+                pending_regrasp: false,
                 lift_top: None,
             }));
         }
@@ -440,6 +444,7 @@ impl<'a> PlanChecker<'a> {
                 kind: LegKind::Approach,
                 path,
                 pending_transit: None,
+                pending_regrasp: false,
                 lift_top: None,
             }));
         };
@@ -487,6 +492,7 @@ impl<'a> PlanChecker<'a> {
                         kind: LegKind::Pull,
                         path,
                         pending_transit: None,
+                        pending_regrasp: false,
                         lift_top: None,
                     }));
                 }
@@ -538,6 +544,7 @@ impl<'a> PlanChecker<'a> {
                     kind: LegKind::PickAndPlace,
                     path,
                     pending_transit: Some(at),
+                    pending_regrasp: false,
                     lift_top: Some(at - 1),
                 }))
             }
@@ -574,6 +581,24 @@ impl<'a> PlanChecker<'a> {
             // Legs of a later segment start with its regrasp.
             let offset = usize::from(k > 0);
             for (i, leg) in legs.iter().enumerate() {
+                if leg.pending_regrasp {
+                    let j = seg.start - 1;
+                    let from = seg.from.expect("a regrasp has a grasp before it");
+                    let result = self.compute_regrasp(from, *track, &state.steps, j, &leg.path[0]);
+                    let failed = result.is_err();
+                    let key: LegKey = (
+                        *track,
+                        seg.start,
+                        seg.from,
+                        prefix_key(&state.steps, j),
+                        Role::Regrasp,
+                    );
+                    self.cache.legs.insert(key, result);
+                    if failed {
+                        return None;
+                    }
+                    continue;
+                }
                 let Some(at) = leg.pending_transit else {
                     continue;
                 };
@@ -589,6 +614,7 @@ impl<'a> PlanChecker<'a> {
                             kind: LegKind::PickAndPlace,
                             path,
                             pending_transit: None,
+                            pending_regrasp: false,
                             lift_top: Some(at - 1),
                         })
                     })
@@ -631,13 +657,21 @@ impl<'a> PlanChecker<'a> {
                 .compute_leg(track, steps, j, start, false)
                 .and_then(|leg| self.bent_wire_clear(track, steps, j, &leg).map(|()| leg)),
             Role::Retreat => self.compute_leg(track, steps, j, start, true),
-            Role::Regrasp => self.compute_regrasp(
-                seg.from.expect("a regrasp has a grasp before it"),
-                track,
-                steps,
-                j,
-                start.expect("a regrasp starts where the arm holds the wire"),
-            ),
+            // Its motion waits for a complete order, as a pick-and-place's transit does:
+            // a regrasp's RRT costs as much as dozens of placements, and most prefixes
+            // that need one are dropped for other reasons.
+            Role::Regrasp => self.regrasp_goal(track, steps, j).map(|goal| {
+                Arc::new(Leg {
+                    kind: LegKind::Regrasp,
+                    path: vec![
+                        *start.expect("a regrasp starts where the arm holds the wire"),
+                        goal,
+                    ],
+                    pending_transit: None,
+                    pending_regrasp: true,
+                    lift_top: None,
+                })
+            }),
         };
         tracing::debug!(
             ms = t0.elapsed().as_secs_f64() * 1e3,
@@ -681,14 +715,7 @@ impl<'a> PlanChecker<'a> {
             .placement
             .then(&self.grasps[to.grasp].tcp_in_wire(wire));
         let cell = self.clamped_cell(steps, j);
-        let Some((_, goal)) = self
-            .cell
-            .ik_tcp_labelled(&new_tcp)
-            .into_iter()
-            .find(|(label, _)| *label == to.branch)
-        else {
-            return Err(LegFailure::NoIk);
-        };
+        let goal = self.regrasp_goal(to, steps, j)?;
         let open = HandE::open_around(wire.diameter);
         let path = crate::motion::regrasp(
             &cell,
@@ -710,8 +737,29 @@ impl<'a> PlanChecker<'a> {
             kind: LegKind::Regrasp,
             path,
             pending_transit: None,
+            pending_regrasp: false,
             lift_top: None,
         }))
+    }
+
+    /// The arm's posture holding `to`'s grasp on the wire as the bend at placement `j`
+    /// leaves it, in `to`'s posture.
+    fn regrasp_goal(
+        &self,
+        to: Track,
+        steps: &[Arc<Placed>],
+        j: usize,
+    ) -> Result<Joints, LegFailure> {
+        let placed = &steps[j];
+        let new_tcp = placed
+            .placement
+            .then(&self.grasps[to.grasp].tcp_in_wire(&placed.after));
+        self.cell
+            .ik_tcp_labelled(&new_tcp)
+            .into_iter()
+            .find(|(label, _)| *label == to.branch)
+            .map(|(_, q)| q)
+            .ok_or(LegFailure::NoIk)
     }
 
     /// Whether the grasp can be taken at placement `j` at all: its pads lie on a

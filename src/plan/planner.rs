@@ -5,13 +5,15 @@ use super::document::*;
 use super::motion_level::{
     Blocked, LegCache, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs,
 };
-use super::{Step, pick_and_places, regrasp_then_travel};
+use super::{Step, TaskChecker, pick_and_places, regrasp_then_travel};
 use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
 use crate::machine::Tooling;
 use crate::motion::{CORNER, RrtConfig, time_parameterise_smooth};
 use crate::robot::{CellFile, HandE};
-use crate::search::{Answer, Checker, Limits, Mode, PrefixTrie, ProgressHook, run};
+use crate::search::{
+    Answer, Checker, DoneSet, Limits, Mode, PrefixTrie, ProgressHook, run, run_knowing_dead,
+};
 use crate::shape::Curve;
 use crate::sim::Simulator;
 use crate::wire::Segment;
@@ -52,6 +54,10 @@ pub struct Settings {
     pub max_lift: Option<f64>,
     /// Let the robot regrasp where no held grasp can make the next bend.
     pub regrasp: bool,
+    /// Where the fit at the tolerance has no plan (a proof, not a time limit), fit again
+    /// at half the tolerance, up to [`REFINE_LEVELS`] times: shorter straights and
+    /// gentler bends keep a coil clear of the machine where long ones hit it.
+    pub refine_fit: bool,
     /// Make every bend in this punch direction (calibration coupons); `None`: either.
     pub direction: Option<crate::sim::Direction>,
     /// How the robot program executes the motions.
@@ -94,6 +100,7 @@ impl Default for Settings {
             roll_step: defaults::ROLL_STEP_DEG.to_radians(),
             max_lift: None,
             regrasp: true,
+            refine_fit: true,
             direction: None,
             robot_motion: Default::default(),
             progress: None,
@@ -168,15 +175,22 @@ pub const DESIRED_POINTS: usize = 4000;
 /// Chord error of the wire shapes written into the plan (m).
 pub const SHAPE_CHORD: f64 = 0.5e-3;
 
+/// RRT-Connect iterations of the moves from and to home.
+pub const HOME_RRT_ITERATIONS: usize = 5_000;
+
 /// The planner's RRT-Connect settings. The iteration budget binds, so a plan depends on
 /// its seed and not on how busy the machine is; the time cap only guards a very slow one.
+/// A transit is planned only for a complete order, and one that fails sends the search
+/// to other orders and grasps: 1,500 iterations (about 0.3 s when they all fail) planned
+/// every part and random set that 5,000 did, and cut the slowest random plans by half
+/// (docs/planner.md).
 pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
     RrtConfig {
         seed,
         step: 0.3,
         resolution: 2e-3,
         reach: 0.8,
-        max_iterations: 5_000,
+        max_iterations: 1_500,
         time: Duration::from_secs(5),
         lower: cell.arm.limits.lower.map(|v| v.max(-PI)),
         upper: cell.arm.limits.upper.map(|v| v.min(PI)),
@@ -197,36 +211,105 @@ pub fn plan(
         HoldChoice::End => &[HeldEnd::End],
         HoldChoice::Auto => &[HeldEnd::Start, HeldEnd::End],
     };
-    // The time limit covers every end tried.
+    // The time limit covers every end and every fit tried.
     let deadline = Instant::now() + settings.time_limit;
-    let mut last = None;
-    for (k, &end) in ends.iter().enumerate() {
-        let left = deadline.saturating_duration_since(Instant::now());
-        if left.is_zero() && last.is_some() {
+    let mut first: Option<Plan> = None;
+    // What each finer fit tried said, for the report of the plan returned.
+    let mut tried: Vec<String> = Vec::new();
+    let levels = if settings.refine_fit {
+        REFINE_LEVELS
+    } else {
+        0
+    };
+    for level in 0..=levels {
+        let tolerance = settings.tolerance / f64::from(1u32 << level);
+        let mut proofs = 0;
+        let mut finer_limit: Option<Plan> = None;
+        for (k, &end) in ends.iter().enumerate() {
+            let left = deadline.saturating_duration_since(Instant::now());
+            if left.is_zero() && first.is_some() {
+                break;
+            }
+            // Each end gets its share of what is left: holding the start may never finish.
+            let share = left / (ends.len() - k) as u32;
+            progress(&format!(
+                "holding the curve's {} at a tolerance of {:.3} mm ({:.0} s of the time limit)",
+                match end {
+                    HeldEnd::Start => "start",
+                    HeldEnd::End => "end",
+                },
+                tolerance * 1e3,
+                share.as_secs_f64()
+            ));
+            let settings = Settings {
+                time_limit: share,
+                tolerance,
+                ..settings.clone()
+            };
+            let mut p = plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
+            if p.status == Status::Planned {
+                if level > 0 {
+                    p.input.notes.push(format!(
+                        "a finer fit than asked, because the coarser ones cannot be bent: {}; this plan bends the fit at {:.3} mm ({} bends), which is within the tolerance asked too",
+                        tried.join("; "),
+                        tolerance * 1e3,
+                        p.bend_set.bends.len()
+                    ));
+                }
+                progress("verifying the plan as `check` does");
+                return Ok(self_verified(p));
+            }
+            if p.status == Status::NoPlan {
+                proofs += 1;
+            }
+            tried.push(format!(
+                "at {:.3} mm, {} bends holding its {end}: {}",
+                tolerance * 1e3,
+                p.bend_set.bends.len(),
+                p.blocked.as_ref().map_or_else(
+                    || "no plan".to_string(),
+                    |b| format!("bend {} blocked ({})", b.bend + 1, first_clause(&b.reason))
+                )
+            ));
+            if level > 0 && p.status == Status::LimitReached && finer_limit.is_none() {
+                // The coarser fits have no plan, and this one was not decided: unless
+                // the other end plans, the answer is the time limit, about this fit.
+                let coarser = tried[..tried.len() - 1].join("; ");
+                p.input.notes.push(format!(
+                    "a finer fit than asked, because the coarser ones cannot be bent: {coarser}; the fit at {:.3} mm ({} bends) was still being searched at the time limit",
+                    tolerance * 1e3,
+                    p.bend_set.bends.len()
+                ));
+                finer_limit = Some(p);
+                continue;
+            }
+            first.get_or_insert(p);
+        }
+        if let Some(p) = finer_limit {
+            return Ok(p);
+        }
+        // Refine only past proofs: a time limit reached says nothing of the finer fit,
+        // and leaves it no time anyway.
+        if proofs < ends.len() {
             break;
         }
-        // Each end gets its share of what is left: holding the start may never finish.
-        let share = left / (ends.len() - k) as u32;
-        progress(&format!(
-            "holding the curve's {} ({:.0} s of the time limit)",
-            match end {
-                HeldEnd::Start => "start",
-                HeldEnd::End => "end",
-            },
-            share.as_secs_f64()
-        ));
-        let settings = Settings {
-            time_limit: share,
-            ..settings.clone()
-        };
-        let p = plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
-        if p.status == Status::Planned {
-            progress("verifying the plan as `check` does");
-            return Ok(self_verified(p));
-        }
-        last.get_or_insert(p);
     }
-    Ok(last.expect("at least one end is tried"))
+    let mut p = first.expect("at least one end is tried");
+    if tried.len() > ends.len() {
+        p.input.notes.push(format!(
+            "finer fits were tried too, with no plan: {}",
+            tried[ends.len()..].join("; ")
+        ));
+    }
+    Ok(p)
+}
+
+/// How many times a fit with no plan is refined (the tolerance halved each time).
+pub const REFINE_LEVELS: u32 = 2;
+
+/// A blocked report's reason up to its first explanation, for a one-line summary.
+fn first_clause(reason: &str) -> &str {
+    reason.split(';').next().unwrap_or(reason).trim()
 }
 
 /// A planned plan after the same verification `wirebend check` runs. A violation means
@@ -350,7 +433,15 @@ pub fn plan_bend_set(
     // a transit that fails is cached as a failure and the search runs again.
     let deadline = Instant::now() + settings.time_limit;
     let mut trie = PrefixTrie::default();
+    // The task level first: it is the motion level's relaxation, about fifty times
+    // cheaper a prefix, so its "no order" is the plan's too (and says the same as
+    // `search`), and every prefix it rules out and every set of bends it proves a dead
+    // end prunes the motion level's search.
+    let task_phase = Instant::now();
+    let task = task_level(&sim, &set, &checker.config.directions, settings, &mut trie);
+    phases.insert("task level".into(), task_phase.elapsed().as_secs_f64());
     let mut stats = crate::search::Stats::default();
+    let mut known_dead = Some(task.dead);
     let mut completed = None;
     let mut previous: Option<Vec<usize>> = None;
     // Per bend, what blocked it over every round (for a limit reached too).
@@ -370,7 +461,30 @@ pub fn plan_bend_set(
         };
         // One engine and one trie for both modes: a failure recorded in one round (a
         // transit that could not be planned) prunes every later round.
-        let round = run(&checker, &limits, mode, &mut trie);
+        let round = match &task.answer {
+            Answer::NoOrder { blocked, examples } => crate::search::Run {
+                answer: Answer::NoOrder {
+                    blocked: blocked.clone(),
+                    examples: examples
+                        .iter()
+                        .map(|e| e.clone().map(Blocked::Bend))
+                        .collect(),
+                },
+                solutions: Vec::new(),
+                complete: true,
+                stats: Default::default(),
+                counts: blocked.clone(),
+                dead: Default::default(),
+            },
+            _ => run_knowing_dead(
+                &checker,
+                &limits,
+                mode,
+                &mut trie,
+                known_dead.take().unwrap_or_default(),
+            ),
+        };
+        known_dead = Some(round.dead);
         for (sum, round_counts) in counts.iter_mut().zip(&round.counts) {
             for (k, v) in round_counts {
                 *sum.entry((*k).to_string()).or_default() += v;
@@ -474,7 +588,12 @@ pub fn plan_bend_set(
     }
     plan.robot_motion = settings.robot_motion;
     if plan.status == Status::Planned {
-        let rrt = default_rrt(checker.cell, settings.seed.wrapping_add(0x4f4d45));
+        // The moves from and to home cross the whole cell, once per plan: the full
+        // budget.
+        let rrt = RrtConfig {
+            max_iterations: HOME_RRT_ITERATIONS,
+            ..default_rrt(checker.cell, settings.seed.wrapping_add(0x4f4d45))
+        };
         match super::home::plan_home(&plan, checker.cell, &rrt) {
             Ok(home) => {
                 plan.stats.cycle_time += home.out.t.last().copied().unwrap_or(0.0)
@@ -499,6 +618,35 @@ pub fn plan_bend_set(
     phases.insert("assembly".into(), t.elapsed().as_secs_f64());
     plan.stats.phase_seconds = phases;
     Ok(plan)
+}
+
+/// What the task level alone (the simulator, with the plan's directions) says of the
+/// set, within half the time limit; its trie entries go into `trie`.
+struct TaskVerdict {
+    answer: Answer<crate::sim::Infeasible, Step>,
+    dead: std::collections::HashSet<DoneSet>,
+}
+
+fn task_level(
+    sim: &Simulator,
+    set: &BendSet,
+    directions: &[crate::sim::Direction],
+    settings: &Settings,
+    trie: &mut PrefixTrie,
+) -> TaskVerdict {
+    let mut task = TaskChecker::new(sim, set);
+    task.directions = directions.to_vec();
+    let limits = Limits {
+        time: Some(settings.time_limit / 2),
+        nodes: None,
+        cancel: None,
+        progress: settings.progress.clone(),
+    };
+    let r = run(&task, &limits, Mode::First, trie);
+    TaskVerdict {
+        answer: r.answer,
+        dead: r.dead,
+    }
 }
 
 /// Where path waypoint `i` landed in the timed waypoints (repeated points are dropped

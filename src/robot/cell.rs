@@ -433,17 +433,29 @@ impl Cell {
         held: Option<&HeldWire>,
     ) -> Option<Contact> {
         let frames = self.frames(q);
-        let placed: Vec<PlacedPart> = self
-            .robot_parts(gripper)
-            .iter()
-            .map(|p| PlacedPart {
-                name: p.name,
-                link: p.link,
-                body: Bounded::new(p.shape.placed(&frames[p.link])),
-            })
-            .collect();
-        let held = held.map(|h| (h, self.tcp(q).then(&h.to_tcp)));
-        self.first_contact(&placed, &self.self_pairs, held)
+        // The flange is the last link frame: the TCP without a second forward pass.
+        let tcp = frames[6].then(&HandE::tcp());
+        let held = held.map(|h| (h, tcp.then(&h.to_tcp)));
+        // Millions of queries per plan: the parts are placed into a reused buffer
+        // rather than a fresh vector each time.
+        PLACED.with_borrow_mut(|placed| {
+            placed.clear();
+            let arm = self
+                .arm
+                .capsules
+                .iter()
+                .map(|c| (c.name, c.link, c.shape()));
+            let hand = gripper
+                .shapes()
+                .into_iter()
+                .map(|(name, shape)| (name, 6, shape));
+            placed.extend(arm.chain(hand).map(|(name, link, shape)| PlacedPart {
+                name,
+                link,
+                body: Bounded::new(shape.placed(&frames[link])),
+            }));
+            self.first_contact(placed, &self.self_pairs, held)
+        })
     }
 
     /// The one collision query: robot parts placed in the world, the pairs of them
@@ -483,55 +495,78 @@ impl Cell {
             }
         }
         let (held, wire_to_world) = held?;
-        let wire: Vec<Bounded> = held
-            .segments
-            .iter()
-            .map(|g| {
-                Bounded::new(Shape::Capsule {
-                    a: wire_to_world.point(g.a),
-                    b: wire_to_world.point(g.b),
-                    radius: held.radius,
-                })
-            })
-            .collect();
-        let (lo, hi) = wire.iter().fold(
+        self.held_wire_contact(placed, held, &wire_to_world)
+    }
+
+    /// The held wire's first contact with the robot's parts and, when it asks, the
+    /// cell. The broad phase runs in the wire's frame, where its segments already are:
+    /// the few shapes near the wire are moved there instead of hundreds of segments
+    /// into the world. A segment whose box meets a shape's is then placed in the world
+    /// and tested exactly, as always.
+    fn held_wire_contact(
+        &self,
+        placed: &[PlacedPart],
+        held: &HeldWire,
+        wire_to_world: &Frame,
+    ) -> Option<Contact> {
+        let r = Vec3::splat(held.radius);
+        let (wlo, whi) = held.segments.iter().fold(
             (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), w| (lo.min(w.lo), hi.max(w.hi)),
+            |(lo, hi), g| (lo.min(g.a).min(g.b), hi.max(g.a).max(g.b)),
         );
+        let (lo, hi) = world_box(wire_to_world, wlo - r, whi + r);
+        let to_wire = wire_to_world.inverse();
         // The stretch between the pads is held, not hit.
         let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;
-        let mut others: Vec<(&Bounded, &str, bool, bool)> = placed
+        let near = |body: &Bounded| body.shape.placed(&to_wire).bounds();
+        let mut others: Vec<NearWire> = placed
             .iter()
             .filter(|p| p.body.boxes_meet(lo, hi))
-            .map(|p| (&p.body, p.name, p.link == 6, false))
+            .map(|p| (&p.body, near(&p.body), p.name, p.link == 6, false))
             .collect();
         if held.against_cell {
             others.extend(
                 self.solids
                     .iter()
                     .filter(|solid| solid.body.boxes_meet(lo, hi))
-                    .map(|solid| (&solid.body, solid.name.as_str(), false, true)),
+                    .map(|solid| {
+                        (
+                            &solid.body,
+                            near(&solid.body),
+                            solid.name.as_str(),
+                            false,
+                            true,
+                        )
+                    }),
             );
         }
-        for (g, w) in held.segments.iter().zip(&wire) {
+        for g in held.segments {
             let s = 0.5 * (g.s0 + g.s1);
-            if w.lo.z < 0.0 {
+            let (a, b) = (wire_to_world.point(g.a), wire_to_world.point(g.b));
+            if a.z.min(b.z) - held.radius < 0.0 {
                 return Some(Contact::Wire {
                     s,
                     with: "table".into(),
                 });
             }
+            let (slo, shi) = (g.a.min(g.b) - r, g.a.max(g.b) + r);
             let gripped = g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad;
-            let sliding = held.pass_line.as_ref().is_some_and(|line| {
-                let Shape::Capsule { a, b, .. } = w.shape else {
-                    return false;
-                };
-                on_line(line, a) && on_line(line, b)
-            });
-            for &(other, name, on_gripper, of_cell) in &others {
+            let sliding = held
+                .pass_line
+                .as_ref()
+                .is_some_and(|line| on_line(line, a) && on_line(line, b));
+            for &(other, (olo, ohi), name, on_gripper, of_cell) in &others {
                 if (gripped && on_gripper) || (sliding && of_cell) {
                     continue;
                 }
+                if slo.cmpgt(ohi).any() || olo.cmpgt(shi).any() {
+                    continue;
+                }
+                let w = Bounded::new(Shape::Capsule {
+                    a,
+                    b,
+                    radius: held.radius,
+                });
                 if w.intersects(other) {
                     return Some(Contact::Wire {
                         s,
@@ -542,6 +577,30 @@ impl Cell {
         }
         None
     }
+}
+
+/// A shape near the held wire: its body in the world, its box in the wire's frame, its
+/// name, whether it is on the gripper, whether it is the cell's.
+type NearWire<'a> = (&'a Bounded, (Vec3, Vec3), &'a str, bool, bool);
+
+/// The world box of the box `lo..hi` given in `frame`: the bounds of its corners.
+fn world_box(frame: &Frame, lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
+    let mut out = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
+    for k in 0..8 {
+        let c = Vec3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        let p = frame.point(c);
+        out = (out.0.min(p), out.1.max(p));
+    }
+    out
+}
+
+thread_local! {
+    /// The scratch buffer of `collides`: the placed robot parts.
+    static PLACED: std::cell::RefCell<Vec<PlacedPart>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
 /// A robot part placed in the world for one query (link 6 = on the flange).

@@ -22,6 +22,9 @@ pub struct Run<R, C> {
     /// Per bend: how often each reason blocked it, whatever the answer (for a limit
     /// reached too, so a report can say what was in the way so far).
     pub counts: Vec<BTreeMap<&'static str, u64>>,
+    /// Sets of done bends from which no order completes: those given to the run and
+    /// those it proved.
+    pub dead: HashSet<DoneSet>,
 }
 
 /// Runs the search in `mode`. Failures found are recorded in `trie` (which may hold
@@ -32,6 +35,19 @@ pub fn run<'a, K: Checker>(
     mode: Mode<'a, K::Choice>,
     trie: &'a mut PrefixTrie,
 ) -> Run<K::Reason, K::Choice> {
+    run_knowing_dead(checker, limits, mode, trie, HashSet::new())
+}
+
+/// As [`run`], starting from sets of done bends already known to be dead ends, for
+/// instance proved by a relaxation of `checker` (the task level is one of the plan
+/// level: every bend the motion level accepts, the simulator accepted first).
+pub fn run_knowing_dead<'a, K: Checker>(
+    checker: &'a K,
+    limits: &'a Limits,
+    mode: Mode<'a, K::Choice>,
+    trie: &'a mut PrefixTrie,
+    known_dead: HashSet<DoneSet>,
+) -> Run<K::Reason, K::Choice> {
     let n = checker.bend_count();
     let mut e = Engine {
         checker,
@@ -41,7 +57,7 @@ pub fn run<'a, K: Checker>(
         start: Instant::now(),
         last_report: Instant::now(),
         stats: Stats::default(),
-        dead: HashSet::new(),
+        dead: known_dead,
         blocked: vec![BTreeMap::new(); n],
         examples: vec![None; n],
         solutions: Vec::new(),
@@ -81,6 +97,7 @@ pub fn run<'a, K: Checker>(
         complete: !e.stopped,
         stats: e.stats,
         counts: e.blocked,
+        dead: e.dead,
     }
 }
 

@@ -10,7 +10,7 @@ mod many;
 mod trie;
 
 pub use done::DoneSet;
-pub use engine::{Run, run};
+pub use engine::{Run, run, run_knowing_dead};
 pub use many::{search_all, search_best};
 pub use trie::PrefixTrie;
 

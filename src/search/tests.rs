@@ -236,3 +236,46 @@ fn permutations_enumerate_free_end_first() {
     assert_eq!(all[1], vec![2, 0, 1]);
     assert_eq!(all[5], vec![0, 1, 2]);
 }
+
+/// Dead sets proved by a relaxation (the task level, for the plan level) prune a
+/// stricter search: it never enters them, and it finds what it would have found among
+/// the rest; the run hands back what it was given plus what it proved.
+#[test]
+fn known_dead_sets_are_never_entered() {
+    let free = Precedence {
+        after: vec![0; 4],
+        forbid_after: vec![None; 4],
+        set_only: false,
+    };
+    let known: std::collections::HashSet<DoneSet> =
+        [DoneSet::default().with(3)].into_iter().collect();
+    let r = run_knowing_dead(
+        &free,
+        &Limits::default(),
+        Mode::First,
+        &mut PrefixTrie::new(),
+        known,
+    );
+    let Answer::Found { order, .. } = r.answer else {
+        panic!("an order exists");
+    };
+    assert_eq!(
+        order,
+        vec![2, 3, 1, 0],
+        "free end first, without starting at bend 4"
+    );
+    assert_eq!(r.stats.dead_set_prunes, 1);
+    assert!(r.dead.contains(&DoneSet::default().with(3)));
+    // With every one-bend start dead, nothing is simulated at all.
+    let all: std::collections::HashSet<DoneSet> =
+        (0..4).map(|b| DoneSet::default().with(b)).collect();
+    let r = run_knowing_dead(
+        &free,
+        &Limits::default(),
+        Mode::First,
+        &mut PrefixTrie::new(),
+        all,
+    );
+    assert!(matches!(r.answer, Answer::NoOrder { .. }));
+    assert_eq!(r.stats.checks, 0);
+}
