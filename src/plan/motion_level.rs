@@ -581,51 +581,41 @@ impl<'a> PlanChecker<'a> {
             // Legs of a later segment start with its regrasp.
             let offset = usize::from(k > 0);
             for (i, leg) in legs.iter().enumerate() {
-                if leg.pending_regrasp {
+                let (j, role, result) = if leg.pending_regrasp {
                     let j = seg.start - 1;
                     let from = seg.from.expect("a regrasp has a grasp before it");
-                    let result = self.compute_regrasp(from, *track, &state.steps, j, &leg.path[0]);
-                    let failed = result.is_err();
-                    let key: LegKey = (
-                        *track,
-                        seg.start,
-                        seg.from,
-                        prefix_key(&state.steps, j),
-                        Role::Regrasp,
-                    );
-                    self.cache.legs.insert(key, result);
-                    if failed {
-                        return None;
-                    }
-                    continue;
-                }
-                let Some(at) = leg.pending_transit else {
+                    let path = self.compute_regrasp(from, *track, &state.steps, j, &leg.path[0]);
+                    (j, Role::Regrasp, path)
+                } else if let Some(at) = leg.pending_transit {
+                    let j = seg.start + i - offset;
+                    let cell = &state.steps[j].cell;
+                    let hold = self.hold(*track, &state.steps[j - 1].after);
+                    let rrt = self.leg_rrt(j);
+                    let lift = leg.path[..at].to_vec();
+                    let down = leg.path[at..].to_vec();
+                    let path = connect(cell, self.gripper, &hold, lift, vec![down], &rrt)
+                        .map(|path| {
+                            Arc::new(Leg {
+                                kind: LegKind::PickAndPlace,
+                                path,
+                                pending_transit: None,
+                                pending_regrasp: false,
+                                lift_top: Some(at - 1),
+                            })
+                        })
+                        .map_err(LegFailure::Motion);
+                    (j, Role::Into, path)
+                } else {
                     continue;
                 };
-                let j = seg.start + i - offset;
-                let cell = &state.steps[j].cell;
-                let hold = self.hold(*track, &state.steps[j - 1].after);
-                let rrt = self.leg_rrt(j);
-                let lift = leg.path[..at].to_vec();
-                let down = leg.path[at..].to_vec();
-                let result = connect(cell, self.gripper, &hold, lift, vec![down], &rrt)
-                    .map(|path| {
-                        Arc::new(Leg {
-                            kind: LegKind::PickAndPlace,
-                            path,
-                            pending_transit: None,
-                            pending_regrasp: false,
-                            lift_top: Some(at - 1),
-                        })
-                    })
-                    .map_err(LegFailure::Motion);
+                // The full leg (or its failure) replaces the pending one in the cache.
                 let failed = result.is_err();
                 let key: LegKey = (
                     *track,
                     seg.start,
                     seg.from,
                     prefix_key(&state.steps, j),
-                    Role::Into,
+                    role,
                 );
                 self.cache.legs.insert(key, result);
                 if failed {
