@@ -153,6 +153,13 @@ impl Shape {
         self.intersects_exact(other)
     }
 
+    /// The gap between the two shapes' enclosing capsules (0 when they meet).
+    pub fn capsule_gap(&self, other: &Shape) -> f64 {
+        let (a, b, r1) = self.enclosing_capsule();
+        let (c, d, r2) = other.enclosing_capsule();
+        (segment_segment_distance2(a, b, c, d).sqrt() - r1 - r2).max(0.0)
+    }
+
     /// A capsule containing the shape: a cylinder's own axis and radius; a box's longest
     /// axis with the half diagonal of its cross-section.
     fn enclosing_capsule(&self) -> (Vec3, Vec3, f64) {
@@ -299,6 +306,18 @@ pub struct Bounded {
 }
 
 impl Bounded {
+    /// A lower bound on the distance between two shapes (m): the larger of their
+    /// boxes' gap and their enclosing capsules' gap. Cheap, for conservative
+    /// advancement; `distance` is the exact one. The half-space gives its boxes' gap.
+    pub fn gap_bound(&self, other: &Bounded) -> f64 {
+        let (a, b) = (self, other);
+        let boxes = (b.lo - a.hi).max(a.lo - b.hi).max(Vec3::ZERO).length();
+        if matches!(a.shape, Shape::Below { .. }) || matches!(b.shape, Shape::Below { .. }) {
+            return boxes;
+        }
+        boxes.max(a.shape.capsule_gap(&b.shape))
+    }
+
     pub fn new(shape: Shape) -> Self {
         let (lo, hi) = shape.bounds();
         Bounded { shape, lo, hi }

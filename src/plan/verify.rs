@@ -652,17 +652,19 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             &label,
             &mut r.violations,
         );
+        let held = (!regrasping).then_some(held);
         dense.push(Dense {
             label,
             at: MotionRef::Motion(m),
             path,
+            reach: cell_now.reach_bound(held.as_ref()),
             cell: cell_now,
             hand: if regrasping {
                 open.clone()
             } else {
                 gripper.clone()
             },
-            held: (!regrasping).then_some(held),
+            held,
         });
         r.motions_checked += 1;
     }
@@ -706,6 +708,13 @@ struct Dense<'a> {
     cell: Cell,
     hand: HandE,
     held: Option<HeldWire<'a>>,
+    /// `Cell::reach_bound` of this motion's robot and wire.
+    reach: f64,
+}
+
+/// Σ|bᵢ − aᵢ| (rad): with a reach bound, how far any point can move from a to b.
+fn joint_travel(a: &Joints, b: &Joints) -> f64 {
+    (0..6).map(|i| (a[i] - b[i]).abs()).sum()
 }
 
 impl Dense<'_> {
@@ -719,16 +728,27 @@ impl Dense<'_> {
         let (a, b) = (self.path[w], self.path[w + 1]);
         let steps = edge_steps(&a, &b, fine);
         let label = &self.label;
-        for s in 0..=steps {
-            let q = lerp(&a, &b, s as f64 / steps as f64);
+        // The limits are a box in joint space: a straight edge is inside when its ends are.
+        for (s, q) in [(0, a), (steps, b)] {
             if !limits.contains(&q) {
                 let why = format!("{label}: outside the joint limits near waypoint {w}");
                 return (s + 1, Some((why, q)));
             }
+        }
+        // Every configuration at the resolution is free: checked, or within the free
+        // margin of one checked. A sample moves no point more than `per_sample`, so two
+        // moving parts close in by at most twice that.
+        let per_sample = self.reach * joint_travel(&a, &b) / steps as f64;
+        let mut s = 0;
+        while s <= steps {
+            let q = lerp(&a, &b, s as f64 / steps as f64);
             if let Some(c) = self.cell.collides(&q, &self.hand, self.held.as_ref()) {
                 let why = format!("{label}: collision near waypoint {w}: {c}");
                 return (s + 1, Some((why, q)));
             }
+            let margin = self.cell.free_margin(&q, &self.hand, self.held.as_ref());
+            let covered = (margin / (2.0 * per_sample)).floor();
+            s += 1 + covered.min(steps as f64) as usize;
         }
         (steps + 1, None)
     }
@@ -839,6 +859,7 @@ fn check_home<'a>(
             cell: cell.with_punch_at(punch),
             hand: open.clone(),
             held: None,
+            reach: cell.reach_bound(None),
         });
         r.motions_checked += 1;
     }

@@ -439,23 +439,147 @@ impl Cell {
         // Millions of queries per plan: the parts are placed into a reused buffer
         // rather than a fresh vector each time.
         PLACED.with_borrow_mut(|placed| {
-            placed.clear();
-            let arm = self
-                .arm
-                .capsules
-                .iter()
-                .map(|c| (c.name, c.link, c.shape()));
-            let hand = gripper
-                .shapes()
-                .into_iter()
-                .map(|(name, shape)| (name, 6, shape));
-            placed.extend(arm.chain(hand).map(|(name, link, shape)| PlacedPart {
-                name,
-                link,
-                body: Bounded::new(shape.placed(&frames[link])),
-            }));
+            self.place_parts(placed, &frames, gripper);
             self.first_contact(placed, &self.self_pairs, held)
         })
+    }
+
+    fn place_parts(&self, placed: &mut Vec<PlacedPart>, frames: &[Frame; 7], gripper: &HandE) {
+        placed.clear();
+        let arm = self
+            .arm
+            .capsules
+            .iter()
+            .map(|c| (c.name, c.link, c.shape()));
+        let hand = gripper
+            .shapes()
+            .into_iter()
+            .map(|(name, shape)| (name, 6, shape));
+        placed.extend(arm.chain(hand).map(|(name, link, shape)| PlacedPart {
+            name,
+            link,
+            body: Bounded::new(shape.placed(&frames[link])),
+        }));
+    }
+
+    /// A lower bound (m) on the gap between every pair that [`Self::collides`] tests
+    /// and whose gap can change along a motion, at a configuration where it found no
+    /// contact: the distance between their bounding boxes. Pairs that move as one body
+    /// (the held wire and the flange's parts) keep their gap and are left out; they are
+    /// tested wherever `collides` is called. While two moving parts each travel less
+    /// than half of this, nothing new can touch: a dense check may skip those
+    /// configurations (conservative advancement).
+    pub fn free_margin(&self, q: &Joints, gripper: &HandE, held: Option<&HeldWire>) -> f64 {
+        let frames = self.frames(q);
+        let tcp = frames[6].then(&HandE::tcp());
+        PLACED.with_borrow_mut(|placed| {
+            self.place_parts(placed, &frames, gripper);
+            let mut m = f64::INFINITY;
+            for &(i, j) in &self.self_pairs {
+                m = tighten(m, &placed[i].body, &placed[j].body);
+            }
+            for part in placed.iter() {
+                if part.link > 0 {
+                    m = m.min(part.body.lo.z.max(0.0));
+                }
+                for solid in &self.solids {
+                    m = tighten(m, &part.body, &solid.body);
+                }
+                if let Some(l) = &self.lying
+                    && box_gap_to(&part.body, l.lo, l.hi) < m
+                {
+                    for (_, c) in &l.capsules {
+                        m = tighten(m, &part.body, c);
+                    }
+                }
+            }
+            if let Some(h) = held {
+                m = m.min(self.held_wire_margin(placed, h, &tcp.then(&h.to_tcp), m));
+            }
+            m
+        })
+    }
+
+    /// How far (m) any point of the arm, the gripper or the held wire can be from any
+    /// joint axis: a joint step Δq moves no point more than this times Σ|Δqᵢ|. Crude
+    /// (the chain's lengths added up), so safe for skipping by [`Self::free_margin`].
+    pub fn reach_bound(&self, held: Option<&HeldWire>) -> f64 {
+        let chain: f64 = self.arm.dh.iter().map(|l| l.a.abs() + l.d.abs()).sum();
+        let links = self
+            .arm
+            .capsules
+            .iter()
+            .map(|c| c.a.length().max(c.b.length()) + c.radius)
+            .fold(0.0, f64::max);
+        let hand = super::gripper::TCP + super::gripper::BODY_RADIUS;
+        let wire = held.map_or(0.0, |h| {
+            h.segments
+                .iter()
+                .flat_map(|g| [g.a, g.b])
+                .map(|p| h.to_tcp.point(p).length())
+                .fold(0.0, f64::max)
+                + h.radius
+        });
+        chain + links + hand + wire
+    }
+
+    /// [`Self::free_margin`] for the held wire, no more than `m`.
+    fn held_wire_margin(
+        &self,
+        placed: &[PlacedPart],
+        held: &HeldWire,
+        wire_to_world: &Frame,
+        mut m: f64,
+    ) -> f64 {
+        let r = Vec3::splat(held.radius);
+        let (wlo, whi) = held.segments.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), g| (lo.min(g.a).min(g.b), hi.max(g.a).max(g.b)),
+        );
+        let (lo, hi) = world_box(wire_to_world, wlo - r, whi + r);
+        m = m.min(lo.z.max(0.0));
+        let to_wire = wire_to_world.inverse();
+        let moving = placed
+            .iter()
+            .filter(|p| p.link != 6)
+            .map(|p| (&p.body, false));
+        let cell = self
+            .solids
+            .iter()
+            .filter(|_| held.against_cell)
+            .map(|solid| (&solid.body, true));
+        for (body, of_cell) in moving.chain(cell) {
+            if box_gap_to(body, lo, hi) >= m {
+                continue;
+            }
+            let near = Bounded::new(body.shape.placed(&to_wire));
+            for g in held.segments {
+                let gap = boxes_gap(g.a.min(g.b) - r, g.a.max(g.b) + r, near.lo, near.hi);
+                if gap >= m {
+                    continue;
+                }
+                let segment = Shape::Capsule {
+                    a: g.a,
+                    b: g.b,
+                    radius: held.radius,
+                };
+                let gap = gap.max(segment.capsule_gap(&near.shape));
+                if gap >= m {
+                    continue;
+                }
+                // Untested in the roller gap during a pull, so no limit from there.
+                if of_cell
+                    && held.pass_line.as_ref().is_some_and(|line| {
+                        on_line(line, wire_to_world.point(g.a))
+                            && on_line(line, wire_to_world.point(g.b))
+                    })
+                {
+                    continue;
+                }
+                m = gap;
+            }
+        }
+        m
     }
 
     /// The one collision query: robot parts placed in the world, the pairs of them
@@ -583,6 +707,23 @@ impl Cell {
 /// name, whether it is on the gripper, whether it is the cell's.
 type NearWire<'a> = (&'a Bounded, (Vec3, Vec3), &'a str, bool, bool);
 
+/// The distance between two boxes (0 when they meet).
+fn boxes_gap(alo: Vec3, ahi: Vec3, blo: Vec3, bhi: Vec3) -> f64 {
+    (blo - ahi).max(alo - bhi).max(Vec3::ZERO).length()
+}
+
+/// `m`, or less when the bodies may be closer than that: the cheap test first.
+fn tighten(m: f64, a: &Bounded, b: &Bounded) -> f64 {
+    if boxes_gap(a.lo, a.hi, b.lo, b.hi) >= m {
+        return m;
+    }
+    m.min(a.gap_bound(b))
+}
+
+fn box_gap_to(a: &Bounded, lo: Vec3, hi: Vec3) -> f64 {
+    boxes_gap(a.lo, a.hi, lo, hi)
+}
+
 /// The world box of the box `lo..hi` given in `frame`: the bounds of its corners.
 fn world_box(frame: &Frame, lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
     let mut out = (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY));
@@ -618,6 +759,70 @@ mod tests {
 
     fn cell() -> Cell {
         Cell::default_with(&Machine::default())
+    }
+
+    /// Conservative advancement is only as good as its margin: wherever the cell finds a
+    /// configuration free, every configuration whose points move less than half the free
+    /// margin (by the reach bound) is free too, and the margin never exceeds the exact
+    /// distance to the cell's solids and the table (parry, `clearance`).
+    #[test]
+    fn the_free_margin_bounds_every_move_it_allows() {
+        use rand::{Rng, SeedableRng};
+        let c = cell();
+        let g = HandE::closed_on(1.6e-3);
+        // 300 mm of straight wire through the fingers (along the TCP's y), held mid-way.
+        let segments: Vec<crate::wire::Segment> = (0..30)
+            .map(|k| crate::wire::Segment {
+                a: Vec3::new(0.0, 0.01 * k as f64, 0.0),
+                b: Vec3::new(0.0, 0.01 * (k + 1) as f64, 0.0),
+                s0: 0.01 * k as f64,
+                s1: 0.01 * (k + 1) as f64,
+            })
+            .collect();
+        let held = HeldWire {
+            segments: &segments,
+            radius: 0.8e-3,
+            to_tcp: Frame::from_translation(Vec3::new(0.0, -0.15, 0.0)),
+            grip_s: 0.15,
+            against_cell: true,
+            pass_line: None,
+        };
+        let reach = c.reach_bound(Some(&held));
+        assert!(reach > 1.0, "the chain, the hand and the wire: {reach} m");
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
+        let (lo, hi) = (c.arm.limits.lower, c.arm.limits.upper);
+        let (mut free, mut roomy, mut moved) = (0, 0, 0);
+        for _ in 0..3000 {
+            let q: Joints = std::array::from_fn(|i| rng.random_range(lo[i]..hi[i]));
+            if c.collides(&q, &g, Some(&held)).is_some() {
+                continue;
+            }
+            free += 1;
+            let m = c.free_margin(&q, &g, Some(&held));
+            let (exact, _, _) = c.clearance(&q, &g);
+            assert!(
+                m <= exact + 1e-12,
+                "margin {m} above the exact clearance {exact}"
+            );
+            if m < 1e-3 {
+                continue;
+            }
+            roomy += 1;
+            for _ in 0..4 {
+                let dir: [f64; 6] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
+                let l1: f64 = dir.iter().map(|d| d.abs()).sum();
+                let scale = 0.999 * m / (2.0 * reach) / l1;
+                let q2: Joints = std::array::from_fn(|i| q[i] + dir[i] * scale);
+                if c.arm.limits.contains(&q2) {
+                    moved += 1;
+                    assert_eq!(c.collides(&q2, &g, Some(&held)), None, "{q:?} → {q2:?}");
+                }
+            }
+        }
+        assert!(
+            free > 300 && roomy > 100 && moved > 300,
+            "{free} {roomy} {moved}"
+        );
     }
 
     /// Every supported arm stands free in the default cell with its arm pointing up
