@@ -221,6 +221,7 @@ pub fn plan(
     } else {
         0
     };
+    let mut fit_seconds = 0.0;
     for level in 0..=levels {
         let tolerance = settings.tolerance / f64::from(1u32 << level);
         let mut proofs = 0;
@@ -228,6 +229,20 @@ pub fn plan(
         for (k, &end) in ends.iter().enumerate() {
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() && first.is_some() {
+                break;
+            }
+            // A finer fit takes at least as long as the coarser one did (about twice):
+            // one that cannot finish in what is left is not started, so the command
+            // keeps its time limit.
+            if level > 0 && left.as_secs_f64() < fit_seconds * if k == 0 { 2.0 } else { 1.0 } {
+                if k == 0
+                    && let Some(p) = first.as_mut()
+                {
+                    p.input.notes.push(format!(
+                        "a finer fit (at {:.3} mm) was not tried: too little of the time limit was left to fit it",
+                        tolerance * 1e3
+                    ));
+                }
                 break;
             }
             // Each end gets its share of what is left: holding the start may never finish.
@@ -247,6 +262,12 @@ pub fn plan(
                 ..settings.clone()
             };
             let mut p = plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
+            fit_seconds = p
+                .stats
+                .phase_seconds
+                .get("bend set")
+                .copied()
+                .unwrap_or(0.0);
             if p.status == Status::Planned {
                 if level > 0 {
                     p.input.notes.push(format!(
@@ -374,7 +395,12 @@ fn plan_holding(
         desired: desired.iter().map(|&p| arr(p)).collect(),
         notes: fc.notes(&oriented.lines),
     };
-    let mut plan = plan_bend_set(&set, input, tooling, cell_file, settings, progress)?;
+    // The fit's time counts against the limit: the whole command keeps its promise.
+    let settings = Settings {
+        time_limit: settings.time_limit.saturating_sub(t.elapsed()),
+        ..settings.clone()
+    };
+    let mut plan = plan_bend_set(&set, input, tooling, cell_file, &settings, progress)?;
     for (k, v) in phases {
         plan.stats.phase_seconds.insert(k, v);
     }
