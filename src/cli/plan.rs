@@ -166,9 +166,9 @@ fn search_progress(pb: Option<ProgressBar>, started: Instant) -> ProgressHook {
     } else {
         Duration::from_secs(5)
     };
-    ProgressHook {
+    ProgressHook::new(
         every,
-        report: std::sync::Arc::new(move |p: &Progress| {
+        std::sync::Arc::new(move |p: &Progress| {
             let line = format!(
                 "searching: {:.0} s, {} prefixes, deepest {} bends{}",
                 started.elapsed().as_secs_f64(),
@@ -182,7 +182,7 @@ fn search_progress(pb: Option<ProgressBar>, started: Instant) -> ProgressHook {
                 None => eprintln!("{line}"),
             }
         }),
-    }
+    )
 }
 
 /// The planner's settings from the command line: units converted and every number

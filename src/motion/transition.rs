@@ -425,17 +425,28 @@ pub fn regrasp(
     new_tcp: &Frame,
     rrt: &RrtConfig,
 ) -> Result<Vec<Joints>, TransitionFailure> {
+    let (away, come_in) = regrasp_moves(cell, open, grasp, start, old_tcp, goal, new_tcp)?;
+    regrasp_transit(cell, open, grasp, &away, &come_in, rrt)
+}
+
+/// The straight parts of a regrasp (cheap, so a planner can check them first): backing
+/// off the old grasp, and coming in to the new one (ending at `goal`).
+#[allow(clippy::too_many_arguments)]
+pub fn regrasp_moves(
+    cell: &Cell,
+    open: &HandE,
+    grasp: usize,
+    start: &Joints,
+    old_tcp: &Frame,
+    goal: &Joints,
+    new_tcp: &Frame,
+) -> Result<(Vec<Joints>, Vec<Joints>), TransitionFailure> {
     let flange = |tcp: &Frame| cell.flange_for(tcp);
     let free = |q: &Joints| match cell.collides(q, open, None) {
         None => Ok(()),
         Some(c) => Err(c),
     };
     let backed = |tcp: &Frame| Frame::new(tcp.rot, tcp.pos - tcp.rot.col(2) * REGRASP_CLEARANCE);
-    let failure = |why: Problem| TransitionFailure {
-        grasp,
-        phase: Phase::Regrasp,
-        why,
-    };
     // Straight out of (or, reversed, into) a grasp along its approach axis.
     let back_off = |q: &Joints, tcp: &Frame, doing: &'static str| {
         linear_move(
@@ -449,22 +460,46 @@ pub fn regrasp(
             0.1,
             free,
         )
-        .map_err(|f| failure(Problem::Straight { doing, failure: f }))
+        .map_err(|f| regrasp_failure(grasp, Problem::Straight { doing, failure: f }))
     };
     let away = back_off(start, old_tcp, "letting go")?;
     let mut come_in = back_off(goal, new_tcp, "taking the new grasp")?;
     come_in.reverse();
+    Ok((away, come_in))
+}
+
+/// The whole regrasp from its straight parts: RRT-Connect between the backed-off
+/// gripper and the top of the new grasp's approach, shortcut.
+pub fn regrasp_transit(
+    cell: &Cell,
+    open: &HandE,
+    grasp: usize,
+    away: &[Joints],
+    come_in: &[Joints],
+    rrt: &RrtConfig,
+) -> Result<Vec<Joints>, TransitionFailure> {
     let valid = |q: &Joints| cell.collides(q, open, None).is_none();
     let top = *away.last().expect("a move has samples");
     let transit = rrt_connect(&top, &[come_in[0]], rrt, valid).map_err(|f| {
-        failure(Problem::NoPath {
-            between: "from the backed-off gripper to above the new grasp",
-            failure: f,
-        })
+        regrasp_failure(
+            grasp,
+            Problem::NoPath {
+                between: "from the backed-off gripper to above the new grasp",
+                failure: f,
+            },
+        )
     })?;
     let transit = shortcut(&transit, rrt, 60, valid);
-    let mut path = away;
+    let mut path = away.to_vec();
     path.extend(transit.into_iter().skip(1));
-    path.extend(come_in.into_iter().skip(1));
+    path.extend(come_in.iter().skip(1).copied());
     Ok(path)
+}
+
+fn regrasp_failure(grasp: usize, why: Problem) -> TransitionFailure {
+    TransitionFailure {
+        grasp,
+        phase: Phase::Regrasp,
+        why,
+    }
 }

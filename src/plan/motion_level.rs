@@ -108,9 +108,10 @@ pub struct Leg {
     /// A pick-and-place whose transit is not planned yet: it goes between
     /// `path[i - 1]` (the lift's top) and `path[i]` (the chosen descent's top).
     pub pending_transit: Option<usize>,
-    /// A regrasp whose motion is not planned yet: `path` holds only its ends (the arm
-    /// holding the old grasp, and the new grasp's posture, both checked free).
-    pub pending_regrasp: bool,
+    /// A regrasp whose move between its straight parts is not planned yet: `path` holds
+    /// the backing off (checked) up to index `i - 1` and the coming in (checked) from
+    /// `i` on.
+    pub pending_regrasp: Option<usize>,
     /// A pick-and-place's lift top (index into `path`): from there the wire is out of
     /// the machine and the punch may move to the next bend's start.
     pub lift_top: Option<usize>,
@@ -421,7 +422,7 @@ impl<'a> PlanChecker<'a> {
                 kind: LegKind::Retreat,
                 path,
                 pending_transit: None,
-                pending_regrasp: false,
+                pending_regrasp: None,
                 lift_top: None,
             }));
         }
@@ -444,7 +445,7 @@ impl<'a> PlanChecker<'a> {
                 kind: LegKind::Approach,
                 path,
                 pending_transit: None,
-                pending_regrasp: false,
+                pending_regrasp: None,
                 lift_top: None,
             }));
         };
@@ -492,7 +493,7 @@ impl<'a> PlanChecker<'a> {
                         kind: LegKind::Pull,
                         path,
                         pending_transit: None,
-                        pending_regrasp: false,
+                        pending_regrasp: None,
                         lift_top: None,
                     }));
                 }
@@ -544,7 +545,7 @@ impl<'a> PlanChecker<'a> {
                     kind: LegKind::PickAndPlace,
                     path,
                     pending_transit: Some(at),
-                    pending_regrasp: false,
+                    pending_regrasp: None,
                     lift_top: Some(at - 1),
                 }))
             }
@@ -581,10 +582,9 @@ impl<'a> PlanChecker<'a> {
             // Legs of a later segment start with its regrasp.
             let offset = usize::from(k > 0);
             for (i, leg) in legs.iter().enumerate() {
-                let (j, role, result) = if leg.pending_regrasp {
+                let (j, role, result) = if leg.pending_regrasp.is_some() {
                     let j = seg.start - 1;
-                    let from = seg.from.expect("a regrasp has a grasp before it");
-                    let path = self.compute_regrasp(from, *track, &state.steps, j, &leg.path[0]);
+                    let path = self.compute_regrasp(*track, &state.steps, j, leg);
                     (j, Role::Regrasp, path)
                 } else if let Some(at) = leg.pending_transit {
                     let j = seg.start + i - offset;
@@ -599,7 +599,7 @@ impl<'a> PlanChecker<'a> {
                                 kind: LegKind::PickAndPlace,
                                 path,
                                 pending_transit: None,
-                                pending_regrasp: false,
+                                pending_regrasp: None,
                                 lift_top: Some(at - 1),
                             })
                         })
@@ -610,6 +610,15 @@ impl<'a> PlanChecker<'a> {
                 };
                 // The full leg (or its failure) replaces the pending one in the cache.
                 let failed = result.is_err();
+                if let Err(why) = &result {
+                    tracing::debug!(
+                        placement = j,
+                        ?role,
+                        grasp = track.grasp,
+                        ?why,
+                        "pending leg failed"
+                    );
+                }
                 let key: LegKey = (
                     *track,
                     seg.start,
@@ -647,21 +656,17 @@ impl<'a> PlanChecker<'a> {
                 .compute_leg(track, steps, j, start, false)
                 .and_then(|leg| self.bent_wire_clear(track, steps, j, &leg).map(|()| leg)),
             Role::Retreat => self.compute_leg(track, steps, j, start, true),
-            // Its motion waits for a complete order, as a pick-and-place's transit does:
-            // a regrasp's RRT costs as much as dozens of placements, and most prefixes
-            // that need one are dropped for other reasons.
-            Role::Regrasp => self.regrasp_goal(track, steps, j).map(|goal| {
-                Arc::new(Leg {
-                    kind: LegKind::Regrasp,
-                    path: vec![
-                        *start.expect("a regrasp starts where the arm holds the wire"),
-                        goal,
-                    ],
-                    pending_transit: None,
-                    pending_regrasp: true,
-                    lift_top: None,
-                })
-            }),
+            // Its straight parts now; the move between them waits for a complete order,
+            // as a pick-and-place's transit does: a regrasp's RRT costs as much as dozens
+            // of placements, and most prefixes that need one are dropped for other
+            // reasons.
+            Role::Regrasp => self.regrasp_ends(
+                seg.from.expect("a regrasp has a grasp before it"),
+                track,
+                steps,
+                j,
+                start.expect("a regrasp starts where the arm holds the wire"),
+            ),
         };
         tracing::debug!(
             ms = t0.elapsed().as_secs_f64() * 1e3,
@@ -686,9 +691,11 @@ impl<'a> PlanChecker<'a> {
             )
     }
 
-    /// The regrasp after the bend at placement `j`: from `start` (holding with `from`)
-    /// to `to`'s grasp in `to`'s posture.
-    fn compute_regrasp(
+    /// The straight parts of the regrasp after the bend at placement `j`, from `start`
+    /// (holding with `from`) to `to`'s grasp in `to`'s posture: backing off and coming
+    /// in, checked now; the move between them waits for a complete order (`path` holds
+    /// both, `pending_regrasp` where the second starts).
+    fn regrasp_ends(
         &self,
         from: Track,
         to: Track,
@@ -707,14 +714,39 @@ impl<'a> PlanChecker<'a> {
         let cell = self.clamped_cell(steps, j);
         let goal = self.regrasp_goal(to, steps, j)?;
         let open = HandE::open_around(wire.diameter);
-        let path = crate::motion::regrasp(
+        let (away, come_in) =
+            crate::motion::regrasp_moves(&cell, &open, to.grasp, start, &old_tcp, &goal, &new_tcp)
+                .map_err(LegFailure::Motion)?;
+        let at = away.len();
+        let mut path = away;
+        path.extend(come_in);
+        Ok(Arc::new(Leg {
+            kind: LegKind::Regrasp,
+            path,
+            pending_transit: None,
+            pending_regrasp: Some(at),
+            lift_top: None,
+        }))
+    }
+
+    /// The whole regrasp after the bend at placement `j` from its checked straight
+    /// parts (`pending`).
+    fn compute_regrasp(
+        &self,
+        to: Track,
+        steps: &[Arc<Placed>],
+        j: usize,
+        pending: &Leg,
+    ) -> LegResult {
+        let at = pending.pending_regrasp.expect("a pending regrasp");
+        let cell = self.clamped_cell(steps, j);
+        let open = HandE::open_around(steps[j].after.diameter);
+        let path = crate::motion::regrasp_transit(
             &cell,
             &open,
             to.grasp,
-            start,
-            &old_tcp,
-            &goal,
-            &new_tcp,
+            &pending.path[..at],
+            &pending.path[at..],
             &RrtConfig {
                 // The open gripper moves a few centimetres round a wire lying still:
                 // an easy query when it exists, so a failing one is cut short.
@@ -727,7 +759,7 @@ impl<'a> PlanChecker<'a> {
             kind: LegKind::Regrasp,
             path,
             pending_transit: None,
-            pending_regrasp: false,
+            pending_regrasp: None,
             lift_top: None,
         }))
     }

@@ -537,7 +537,15 @@ pub fn plan_bend_set(
                 .0;
         }
         progress("planning the transits of the order found");
-        if let Some(legs) = checker.complete_transits(&state) {
+        let transits = Instant::now();
+        let legs = checker.complete_transits(&state);
+        tracing::debug!(
+            ?order,
+            planned = legs.is_some(),
+            ms = transits.elapsed().as_secs_f64() * 1e3,
+            "transits of a complete order"
+        );
+        if let Some(legs) = legs {
             completed = Some((state, legs));
             break answer;
         }

@@ -55,7 +55,6 @@ pub fn run_knowing_dead<'a, K: Checker>(
         mode,
         trie,
         start: Instant::now(),
-        last_report: Instant::now(),
         stats: Stats::default(),
         dead: known_dead,
         blocked: vec![BTreeMap::new(); n],
@@ -107,7 +106,6 @@ struct Engine<'a, K: Checker> {
     mode: Mode<'a, K::Choice>,
     trie: &'a mut PrefixTrie,
     start: Instant,
-    last_report: Instant,
     stats: Stats,
     /// Sets of done bends from which no order completes (feasibility only, so valid
     /// for any cost).
@@ -150,9 +148,8 @@ impl<K: Checker> Engine<'_, K> {
             .is_some_and(|c| c.load(Ordering::Relaxed));
         self.stopped = over_nodes || over_time || cancelled;
         if let Some(hook) = &self.limits.progress
-            && self.last_report.elapsed() >= hook.every
+            && hook.due()
         {
-            self.last_report = Instant::now();
             (hook.report)(&Progress {
                 elapsed: self.start.elapsed(),
                 nodes: self.stats.nodes,

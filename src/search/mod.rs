@@ -62,11 +62,37 @@ pub struct Progress {
     pub best_cost: Option<f64>,
 }
 
-/// Called with a snapshot every `every` while the search runs.
+/// Called with a snapshot every `every` while the search runs. The clock is shared by
+/// every search the hook (or a clone) is given to, so a command that runs several
+/// searches (the task level, rounds, both ends) still reports every `every`.
 #[derive(Clone)]
 pub struct ProgressHook {
     pub every: Duration,
     pub report: Arc<dyn Fn(&Progress) + Send + Sync>,
+    clock: Arc<(std::time::Instant, std::sync::atomic::AtomicU64)>,
+}
+
+impl ProgressHook {
+    pub fn new(every: Duration, report: Arc<dyn Fn(&Progress) + Send + Sync>) -> Self {
+        ProgressHook {
+            every,
+            report,
+            clock: Arc::new((std::time::Instant::now(), Default::default())),
+        }
+    }
+
+    /// Whether a report is due (and, if so, it is counted as made).
+    fn due(&self) -> bool {
+        use std::sync::atomic::Ordering;
+        let now = self.clock.0.elapsed().as_millis() as u64;
+        let last = self.clock.1.load(Ordering::Relaxed);
+        now.saturating_sub(last) >= self.every.as_millis() as u64
+            && self
+                .clock
+                .1
+                .compare_exchange(last, now, Ordering::Relaxed, Ordering::Relaxed)
+                .is_ok()
+    }
 }
 
 impl std::fmt::Debug for ProgressHook {
