@@ -613,6 +613,8 @@ pub fn plan_bend_set(
     let mut plan = assemble(
         &checker, &state, legs, tooling, cell_file, &set, input, status, blocked,
     );
+    phases.insert("assembly".into(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
     if let (Some(m), Some(_)) = (&tooling.material, plan.final_shape.vs_bend_set) {
         plan.final_shape.envelope = Some(super::envelope::envelope(
             &set,
@@ -620,6 +622,8 @@ pub fn plan_bend_set(
             settings.seed,
         ));
     }
+    phases.insert("envelope".into(), t.elapsed().as_secs_f64());
+    let t = Instant::now();
     plan.robot_motion = settings.robot_motion;
     if plan.status == Status::Planned {
         // The moves from and to home cross the whole cell, once per plan: the full
@@ -649,7 +653,7 @@ pub fn plan_bend_set(
     plan.stats.prefixes = stats.nodes;
     plan.stats.checks = stats.checks;
     plan.stats.trie_prunes = stats.trie_prunes;
-    phases.insert("assembly".into(), t.elapsed().as_secs_f64());
+    phases.insert("home moves".into(), t.elapsed().as_secs_f64());
     plan.stats.phase_seconds = phases;
     Ok(plan)
 }

@@ -742,11 +742,16 @@ impl Dense<'_> {
         let mut s = 0;
         while s <= steps {
             let q = lerp(&a, &b, s as f64 / steps as f64);
-            if let Some(c) = self.cell.collides(&q, &self.hand, self.held.as_ref()) {
-                let why = format!("{label}: collision near waypoint {w}: {c}");
-                return (s + 1, Some((why, q)));
-            }
-            let margin = self.cell.free_margin(&q, &self.hand, self.held.as_ref());
+            let margin = match self
+                .cell
+                .contact_or_margin(&q, &self.hand, self.held.as_ref())
+            {
+                Ok(m) => m,
+                Err(c) => {
+                    let why = format!("{label}: collision near waypoint {w}: {c}");
+                    return (s + 1, Some((why, q)));
+                }
+            };
             let covered = (margin / (2.0 * per_sample)).floor();
             s += 1 + covered.min(steps as f64) as usize;
         }

@@ -474,30 +474,53 @@ impl Cell {
         let tcp = frames[6].then(&HandE::tcp());
         PLACED.with_borrow_mut(|placed| {
             self.place_parts(placed, &frames, gripper);
-            let mut m = f64::INFINITY;
-            for &(i, j) in &self.self_pairs {
-                m = tighten(m, &placed[i].body, &placed[j].body);
-            }
-            for part in placed.iter() {
-                if part.link > 0 {
-                    m = m.min(part.body.lo.z.max(0.0));
-                }
-                for solid in &self.solids {
-                    m = tighten(m, &part.body, &solid.body);
-                }
-                if let Some(l) = &self.lying
-                    && box_gap_to(&part.body, l.lo, l.hi) < m
-                {
-                    for (_, c) in &l.capsules {
-                        m = tighten(m, &part.body, c);
-                    }
-                }
-            }
-            if let Some(h) = held {
-                m = m.min(self.held_wire_margin(placed, h, &tcp.then(&h.to_tcp), m));
-            }
-            m
+            self.margin_of(placed, held.map(|h| (h, tcp.then(&h.to_tcp))))
         })
+    }
+
+    /// [`Self::collides`] and, when free, [`Self::free_margin`], placing the robot once.
+    pub fn contact_or_margin(
+        &self,
+        q: &Joints,
+        gripper: &HandE,
+        held: Option<&HeldWire>,
+    ) -> Result<f64, Contact> {
+        let frames = self.frames(q);
+        let tcp = frames[6].then(&HandE::tcp());
+        let held = held.map(|h| (h, tcp.then(&h.to_tcp)));
+        PLACED.with_borrow_mut(|placed| {
+            self.place_parts(placed, &frames, gripper);
+            match self.first_contact(placed, &self.self_pairs, held) {
+                Some(c) => Err(c),
+                None => Ok(self.margin_of(placed, held)),
+            }
+        })
+    }
+
+    fn margin_of(&self, placed: &[PlacedPart], held: Option<(&HeldWire, Frame)>) -> f64 {
+        let mut m = f64::INFINITY;
+        for &(i, j) in &self.self_pairs {
+            m = tighten(m, &placed[i].body, &placed[j].body);
+        }
+        for part in placed {
+            if part.link > 0 {
+                m = m.min(part.body.lo.z.max(0.0));
+            }
+            for solid in &self.solids {
+                m = tighten(m, &part.body, &solid.body);
+            }
+            if let Some(l) = &self.lying
+                && box_gap_to(&part.body, l.lo, l.hi) < m
+            {
+                for (_, c) in &l.capsules {
+                    m = tighten(m, &part.body, c);
+                }
+            }
+        }
+        if let Some((h, wire_to_world)) = held {
+            m = m.min(self.held_wire_margin(placed, h, &wire_to_world, m));
+        }
+        m
     }
 
     /// How far (m) any point of the arm, the gripper or the held wire can be from any
@@ -794,11 +817,14 @@ mod tests {
         let (mut free, mut roomy, mut moved) = (0, 0, 0);
         for _ in 0..3000 {
             let q: Joints = std::array::from_fn(|i| rng.random_range(lo[i]..hi[i]));
-            if c.collides(&q, &g, Some(&held)).is_some() {
+            let one_pass = c.contact_or_margin(&q, &g, Some(&held));
+            if let Some(contact) = c.collides(&q, &g, Some(&held)) {
+                assert_eq!(one_pass, Err(contact));
                 continue;
             }
             free += 1;
             let m = c.free_margin(&q, &g, Some(&held));
+            assert_eq!(one_pass, Ok(m), "one pass and two agree");
             let (exact, _, _) = c.clearance(&q, &g);
             assert!(
                 m <= exact + 1e-12,
