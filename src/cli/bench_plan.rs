@@ -43,14 +43,16 @@ pub struct PlanArgs {
     pub material: Option<String>,
 }
 
-/// Parts people bend, 3 to 12 bends (examples/parts).
-const PARTS: [&str; 11] = [
+/// Parts people bend, 3 to 21 bends (examples/parts).
+const PARTS: [&str; 13] = [
     "bracket3d.csv",
     "chair3d.csv",
     "frame3d.csv",
     "j_hook.csv",
     "s_hook.csv",
     "zigzag10.csv",
+    "zigzag14.csv",
+    "zigzag20.csv",
     "meander3d.csv",
     "helix_r25_1turn.csv",
     "helix_r25_1_5turn.csv",
