@@ -337,6 +337,13 @@ fn an_impossible_shape_exits_2_with_reasons_per_bend() {
     assert!(text.contains("  bend 1: "), "{text}");
     let plan = read_plan(&dir);
     assert_eq!(plan.status, Status::NoPlan);
+    // Its bends are the polyline's sharp corners: a finer fit would bend the same, so
+    // none is tried.
+    assert!(
+        !plan.input.notes.iter().any(|n| n.contains("finer fit")),
+        "{:?}",
+        plan.input.notes
+    );
     let blocked = plan.blocked.unwrap();
     assert_eq!(blocked.counts.len(), plan.bend_set.bends.len());
     assert!(

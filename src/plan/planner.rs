@@ -222,6 +222,7 @@ pub fn plan(
         0
     };
     let mut fit_seconds = 0.0;
+    let mut refinable = true;
     for level in 0..=levels {
         let tolerance = settings.tolerance / f64::from(1u32 << level);
         let mut proofs = 0;
@@ -261,7 +262,10 @@ pub fn plan(
                 tolerance,
                 ..settings.clone()
             };
-            let mut p = plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
+            let (mut p, corners_only) =
+                plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
+            // Every bend a sharp corner of the input: a finer fit bends the same.
+            refinable &= !corners_only;
             fit_seconds = p
                 .stats
                 .phase_seconds
@@ -311,7 +315,7 @@ pub fn plan(
         }
         // Refine only past proofs: a time limit reached says nothing of the finer fit,
         // and leaves it no time anyway.
-        if proofs < ends.len() {
+        if proofs < ends.len() || !refinable {
             break;
         }
     }
@@ -352,6 +356,8 @@ pub fn self_verified(mut plan: Plan) -> Plan {
     plan
 }
 
+/// Fits and plans the curve holding `end`; also says whether every bend is one of the
+/// input's sharp corners (a finer fit would make the same bends).
 fn plan_holding(
     curve: &Curve,
     tooling: &Tooling,
@@ -359,7 +365,7 @@ fn plan_holding(
     settings: &Settings,
     end: HeldEnd,
     progress: &dyn Fn(&str),
-) -> crate::Result<Plan> {
+) -> crate::Result<(Plan, bool)> {
     let mut phases = BTreeMap::new();
     let t = Instant::now();
     let mut oriented = curve.clone();
@@ -375,6 +381,7 @@ fn plan_holding(
         "simplifying and building the bend set (holding the {end} end)"
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params, &settings.fit)?;
+    let corners_only = fc.fit.corners.len() >= fc.built.bend_set.bends.len();
     let set = match settings.max_lift {
         Some(max) => {
             crate::bend::lift_where_possible(fc.built.bend_set.clone(), max, &tooling.springback).0
@@ -404,7 +411,7 @@ fn plan_holding(
     for (k, v) in phases {
         plan.stats.phase_seconds.insert(k, v);
     }
-    Ok(plan)
+    Ok((plan, corners_only))
 }
 
 /// Plans a bend set directly; `input` describes the curve it came from.
