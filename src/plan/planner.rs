@@ -288,12 +288,16 @@ pub fn plan(
                 proofs += 1;
             }
             tried.push(format!(
-                "at {:.3} mm, {} bends holding its {end}: {}",
+                "at {:.3} mm, {} bends, holding its {end}: {}",
                 tolerance * 1e3,
                 p.bend_set.bends.len(),
                 p.blocked.as_ref().map_or_else(
                     || "no plan".to_string(),
-                    |b| format!("bend {} blocked ({})", b.bend + 1, first_clause(&b.reason))
+                    |b| format!(
+                        "bend {} is blocked — {}",
+                        b.bend + 1,
+                        first_clause(&b.reason)
+                    )
                 )
             ));
             if level > 0 && p.status == Status::LimitReached && finer_limit.is_none() {
