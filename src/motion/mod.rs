@@ -12,7 +12,7 @@ pub use rrt::{MotionFailure, RrtConfig, edge_steps, rrt_connect, shortcut};
 pub use timing::{CORNER, Trajectory, sample_smooth, time_parameterise, time_parameterise_smooth};
 pub use transition::{
     Hold, LIFT, Phase, Problem, REGRASP_CLEARANCE, TransitionFailure, connect, descend,
-    lift_and_descents, regrasp, regrasp_moves, regrasp_transit, retreat, transition,
+    lift_and_descents, regrasp_moves, regrasp_transit, retreat, transition,
 };
 
 use crate::robot::Joints;

@@ -409,28 +409,11 @@ fn vertical(
 /// grasp, and comes in along the new one (m).
 pub const REGRASP_CLEARANCE: f64 = 0.04;
 
-/// A regrasp while the machine clamps the wire: from `start` (holding the wire at
-/// `old_tcp`, world) the gripper opens, backs off along its approach axis, moves clear
-/// of the wire (which now lies still in `cell`, see [`Cell::with_lying_wire`]) to above
-/// `new_tcp`, comes in and closes there, ending at `goal`. The open gripper is checked
-/// throughout.
-#[allow(clippy::too_many_arguments)]
-pub fn regrasp(
-    cell: &Cell,
-    open: &HandE,
-    grasp: usize,
-    start: &Joints,
-    old_tcp: &Frame,
-    goal: &Joints,
-    new_tcp: &Frame,
-    rrt: &RrtConfig,
-) -> Result<Vec<Joints>, TransitionFailure> {
-    let (away, come_in) = regrasp_moves(cell, open, grasp, start, old_tcp, goal, new_tcp)?;
-    regrasp_transit(cell, open, grasp, &away, &come_in, rrt)
-}
-
-/// The straight parts of a regrasp (cheap, so a planner can check them first): backing
-/// off the old grasp, and coming in to the new one (ending at `goal`).
+/// The straight parts of a regrasp while the machine clamps the wire (cheap, so a
+/// planner checks them first): from `start` (holding the wire at `old_tcp`, world) the
+/// open gripper backs off along its approach axis; it comes in along `new_tcp`'s, ending
+/// at `goal`. [`regrasp_transit`] joins them clear of the wire, which lies still in
+/// `cell` (see [`Cell::with_lying_wire`]).
 #[allow(clippy::too_many_arguments)]
 pub fn regrasp_moves(
     cell: &Cell,
