@@ -277,6 +277,17 @@ fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     assert!(stdout(&s).contains("no order exists"), "{}", stdout(&s));
 }
 
+/// The bundled 2-turn helix (r 25 mm, pitch 15 mm): its 1 mm fit has no order; the
+/// 0.5 mm fit's pick-and-places put coils where the punch waited before it turned away,
+/// so they plan only because each leg meets the punch where the program has it.
+#[test]
+fn the_bundled_two_turn_helix_plans_and_checks() {
+    let plan = plan_and_check_with("examples/helix.xyz", "bundled-helix", &[]);
+    assert_eq!(plan.input.tolerance, Some(0.5e-3), "refined once");
+    assert!(plan.sequence.len() >= 16, "{} bends", plan.sequence.len());
+    assert!(plan.stats.pick_and_places > 0);
+}
+
 #[test]
 fn demo_writes_every_file_and_checks() {
     let dir = out_dir("demo");

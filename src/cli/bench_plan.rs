@@ -44,20 +44,21 @@ pub struct PlanArgs {
 }
 
 /// Parts people bend, 3 to 21 bends (examples/parts).
-const PARTS: [&str; 13] = [
-    "bracket3d.csv",
-    "chair3d.csv",
-    "frame3d.csv",
-    "j_hook.csv",
-    "s_hook.csv",
-    "zigzag10.csv",
-    "zigzag14.csv",
-    "zigzag20.csv",
-    "meander3d.csv",
-    "helix_r25_1turn.csv",
-    "helix_r25_1_5turn.csv",
-    "helix_r30_1turn.csv",
-    "letter_s.csv",
+const PARTS: [&str; 14] = [
+    "parts/bracket3d.csv",
+    "parts/chair3d.csv",
+    "parts/frame3d.csv",
+    "parts/j_hook.csv",
+    "parts/s_hook.csv",
+    "parts/zigzag10.csv",
+    "parts/zigzag14.csv",
+    "parts/zigzag20.csv",
+    "parts/meander3d.csv",
+    "parts/helix_r25_1turn.csv",
+    "parts/helix_r25_1_5turn.csv",
+    "parts/helix_r30_1turn.csv",
+    "parts/letter_s.csv",
+    "helix.xyz",
 ];
 
 fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()> {
@@ -67,7 +68,7 @@ fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()
         ..Settings::default()
     };
     println!(
-        "\nparts (examples/parts, every default of `plan`, limit {:.0} s each)\n",
+        "\nparts (examples/parts and the bundled helix, every default of `plan`, limit {:.0} s each)\n",
         args.part_time_limit
     );
     println!(
@@ -78,7 +79,7 @@ fn parts_table(args: &PlanArgs, tooling: &Tooling, cell: &CellFile) -> Result<()
     let mut planned = 0;
     for name in PARTS {
         let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("examples/parts")
+            .join("examples")
             .join(name);
         let curve = read_curve(&path, None)?;
         let t = Instant::now();

@@ -112,6 +112,18 @@ impl Hold<'_> {
         self.held(true, None)
     }
 
+    /// The held wire placed by `placement` (wire → world) after a pull: tested against
+    /// the whole cell but for the stretch on its held straight's line, in the roller gap.
+    pub fn on_pass_line(&self, placement: &Frame) -> HeldWire<'_> {
+        let line = self.segments.first().map(|g| {
+            (
+                placement.point(g.a),
+                placement.rot * (g.b - g.a).normalize(),
+            )
+        });
+        self.held(true, line)
+    }
+
     fn held(&self, against_cell: bool, pass_line: Option<(Vec3, Vec3)>) -> HeldWire<'_> {
         HeldWire {
             segments: self.segments,
@@ -209,17 +221,20 @@ pub fn transition(
         path.extend(twist.into_iter().skip(1));
         return Ok(path);
     }
-    let (lift, descents) = lift_and_descents(cell, gripper, hold, start, from, to, false)?;
+    let (lift, descents) = lift_and_descents(cell, cell, gripper, hold, start, from, to, false)?;
     connect(cell, gripper, hold, lift, descents, rrt)
 }
 
-/// The straight parts of a pick-and-place: the lift out of the rollers from `start`,
-/// and every clean straight descent into the next placement (each from `LIFT` above,
-/// one per IK branch). The transit between them is [`connect`]'s. With `nearest_only`
-/// the postures are tried nearest the lift's top first (in joint space) and only the
-/// first clean descent is returned.
+/// The straight parts of a pick-and-place: the lift out of the rollers from `start`
+/// (in `cell`), and every clean straight descent into the next placement (each from
+/// `LIFT` above, one per IK branch, in `place_cell`: the machine may change while the
+/// wire is out, as the punch turns to the next start). The transit between them is
+/// [`connect`]'s. With `nearest_only` the postures are tried nearest the lift's top
+/// first (in joint space) and only the first clean descent is returned.
+#[allow(clippy::too_many_arguments)]
 pub fn lift_and_descents(
     cell: &Cell,
+    place_cell: &Cell,
     gripper: &HandE,
     hold: &Hold,
     start: &Joints,
@@ -266,6 +281,7 @@ pub fn lift_and_descents(
             },
         });
     }
+    let place_check = free_of(place_cell, gripper, &in_rollers);
     let mut descents = Vec::new();
     let mut last_failure = None;
     // One posture per IK branch: 2π twins place every link alike, and the transit
@@ -289,13 +305,14 @@ pub fn lift_and_descents(
             step,
             reach,
             max_joint,
-            check,
+            place_check,
         ) {
             Ok(mut down) => {
                 down.reverse();
-                match cell.collides(&down[0], gripper, Some(&free)) {
+                match place_cell.collides(&down[0], gripper, Some(&free)) {
                     None => descents.push(down),
                     Some(c) => {
+                        tracing::debug!(grasp = hold.grasp, contact = ?c, "descent top blocked");
                         last_failure = Some(Problem::Pose {
                             at: "above the placement",
                             contact: c,
@@ -303,7 +320,10 @@ pub fn lift_and_descents(
                     }
                 }
             }
-            Err(f) => last_failure = Some(straight(f)),
+            Err(f) => {
+                tracing::debug!(grasp = hold.grasp, why = ?f, "descent blocked");
+                last_failure = Some(straight(f))
+            }
         }
     }
     if descents.is_empty() {

@@ -74,6 +74,11 @@ pub struct Placed {
     pub machine: MachineStep,
     /// The cell as the robot meets it moving into this placement (`PlanChecker::cell_for`).
     pub cell: Arc<Cell>,
+    /// The punch only where it parked after the previous bend (where the robot meets
+    /// it before the punch turns: in a pull, in a lift), and only where this bend
+    /// starts from (after it turns: a transit, a descent). The same cell for the first.
+    pub cell_parked: Arc<Cell>,
+    pub cell_ready: Arc<Cell>,
 }
 
 /// The placements one grasp holds the wire for.
@@ -348,10 +353,11 @@ impl<'a> PlanChecker<'a> {
         }
     }
 
-    /// The cell as the robot meets it moving into a placement whose bend starts from
-    /// `ready`. Before the first placement the punch has moved from its zero to there
-    /// while the wire was out; later, it moves there from `parked` (where it waited
-    /// after the previous bend) during the leg, so both positions are obstacles.
+    /// The cell with the punch both where it starts the bend at a placement (`ready`)
+    /// and where it waited after the previous one (`parked`): the poses' check, which
+    /// holds however the robot arrives. Before the first placement the punch has moved
+    /// from its zero to `ready` while the wire was out. The legs meet one at a time
+    /// (`Placed::cell_parked`, `Placed::cell_ready`).
     fn cell_for(&self, parked: Option<f64>, ready: f64) -> Cell {
         match parked {
             None => self.cell.with_punch_at(ready),
@@ -477,9 +483,14 @@ impl<'a> PlanChecker<'a> {
                 },
             });
         }
+        // The robot program turns the punch only where the robot waits for it (at the
+        // end of a pull, at the top of a lift), so before that the punch is where it
+        // parked and after it where the next bend starts from; each leg meets only the
+        // one that is there (`PlanChecker::cell_for` holds both, for the poses).
+        let ready = placed.machine.park_angle();
         if punch_clear {
             match transition(
-                cell,
+                &placed.cell_parked,
                 self.gripper,
                 &hold_prev,
                 start,
@@ -488,15 +499,27 @@ impl<'a> PlanChecker<'a> {
                 true,
                 &rrt,
             ) {
-                Ok(path) => {
-                    return Ok(Arc::new(Leg {
-                        kind: LegKind::Pull,
-                        path,
-                        pending_transit: None,
-                        pending_regrasp: None,
-                        lift_top: None,
-                    }));
-                }
+                Ok(path) => match self.pull_end_contact(placed, &hold_prev, parked, &path) {
+                    Some(c) => {
+                        failure = Some(TransitionFailure {
+                            grasp: track.grasp,
+                            phase: Phase::Pull,
+                            why: Problem::Pose {
+                                at: "at the pull's end while the punch turns to the next start",
+                                contact: c,
+                            },
+                        })
+                    }
+                    None => {
+                        return Ok(Arc::new(Leg {
+                            kind: LegKind::Pull,
+                            path,
+                            pending_transit: None,
+                            pending_regrasp: None,
+                            lift_top: None,
+                        }));
+                    }
+                },
                 Err(f) => failure = Some(f),
             }
         }
@@ -504,7 +527,8 @@ impl<'a> PlanChecker<'a> {
         // fix where the arm ends up); the transit between them only once a whole order
         // is found (`complete_transits`), as in lazy collision checking.
         match lift_and_descents(
-            cell,
+            &placed.cell_parked,
+            &placed.cell_ready,
             self.gripper,
             &hold_prev,
             start,
@@ -516,7 +540,6 @@ impl<'a> PlanChecker<'a> {
                 let top = *lift.last().expect("a move has samples");
                 // The robot waits at the lift's top while the punch turns to the next
                 // start: that pose must be clear of the punch all the way.
-                let ready = placed.machine.park_angle();
                 let lifted = hold_prev.held_free();
                 if let Some(c) = self.cell.with_punch_sweep(parked, ready).collides(
                     &top,
@@ -551,6 +574,28 @@ impl<'a> PlanChecker<'a> {
             }
             Err(f) => Err(LegFailure::Motion(failure.unwrap_or(f))),
         }
+    }
+
+    /// At a pull's end the robot waits while the punch turns from `parked` to where the
+    /// next bend starts from: the arm and gripper must be clear of its whole way (its
+    /// way past the wire is the simulator's), and the wire of the punch where it ends.
+    fn pull_end_contact(
+        &self,
+        placed: &Placed,
+        hold: &Hold,
+        parked: f64,
+        path: &[Joints],
+    ) -> Option<crate::robot::Contact> {
+        let end = path.last().expect("a move has samples");
+        let wire = hold.on_pass_line(&placed.placement);
+        placed
+            .cell_ready
+            .collides(end, self.gripper, Some(&wire))
+            .or_else(|| {
+                self.cell
+                    .with_punch_sweep(parked, placed.machine.park_angle())
+                    .collides(end, self.gripper, None)
+            })
     }
 
     /// The tracks holding each segment of `state` with their legs (the retreat last
@@ -588,7 +633,7 @@ impl<'a> PlanChecker<'a> {
                     (j, Role::Regrasp, path)
                 } else if let Some(at) = leg.pending_transit {
                     let j = seg.start + i - offset;
-                    let cell = &state.steps[j].cell;
+                    let cell = &state.steps[j].cell_ready;
                     let hold = self.hold(*track, &state.steps[j - 1].after);
                     let rrt = self.leg_rrt(j);
                     let lift = leg.path[..at].to_vec();
@@ -1117,7 +1162,13 @@ impl Checker for PlanChecker<'_> {
             };
             let mut steps = state.steps.clone();
             let parked = state.steps.last().map(|p| p.machine.park_angle());
-            let cell = Arc::new(self.cell_for(parked, o.machine.park_angle()));
+            let ready = o.machine.park_angle();
+            let cell = Arc::new(self.cell_for(parked, ready));
+            let cell_ready = Arc::new(self.cell.with_punch_at(ready));
+            let cell_parked = match parked {
+                Some(a) => Arc::new(self.cell.with_punch_at(a)),
+                None => cell_ready.clone(),
+            };
             let punch_travel = (o.machine.punch_end - o.machine.punch_start).abs();
             steps.push(Arc::new(Placed {
                 bend,
@@ -1127,6 +1178,8 @@ impl Checker for PlanChecker<'_> {
                 placement: self.cell.machine_pose.then(&o.placement),
                 machine: o.machine,
                 cell,
+                cell_parked,
+                cell_ready,
             }));
             match self.motion_level(state, steps) {
                 Ok((next, regrasp)) => {

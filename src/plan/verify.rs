@@ -577,27 +577,27 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 }
             }
         }
-        // Limits and collisions, densely. While the robot carries the wire the punch
-        // waits where it parked after the previous bend and moves to where the next
-        // starts from, so both are obstacles throughout. In a regrasp the punch clamps
+        // Limits and collisions, densely. The program turns the punch only where the
+        // robot waits for it (`punch_ready_at`: before an approach, at a lift's top, at
+        // a pull's end): before that waypoint it is where it parked after the previous
+        // bend, after it where the next bend starts from. In a regrasp the punch clamps
         // the wire at the bend's end and the wire lies still.
         let regrasping = motion.kind == LegKind::Regrasp;
-        let cell_now = if regrasping {
+        let parked = (done > 0).then(|| plan.sequence[done - 1].punch_park);
+        let next = into
+            .and_then(|i| plan.sequence.get(i))
+            .map(|s| s.punch_park);
+        let (cell_before, cell_after) = if regrasping {
             let step = &plan.sequence[done - 1];
-            cell.with_punch_at(step.punch_end).with_lying_wire(
+            let c = cell.with_punch_at(step.punch_end).with_lying_wire(
                 &wire.segments,
                 wire.diameter / 2.0,
                 &step.placement,
-            )
+            );
+            (c.clone(), c)
         } else {
-            let mut punches = Vec::new();
-            if done > 0 {
-                punches.push(plan.sequence[done - 1].punch_park);
-            }
-            if let Some(next) = into.and_then(|i| plan.sequence.get(i)) {
-                punches.push(next.punch_park);
-            }
-            cell.with_punches_at(&punches)
+            let with = |a: Option<f64>| cell.with_punches_at(&Vec::from_iter(a));
+            (with(parked.or(next)), with(next.or(parked)))
         };
         let anchor = match into {
             Some(i) => plan.sequence[i].placement,
@@ -622,29 +622,33 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             against_cell: true,
             pass_line,
         };
-        // The robot program waits where the punch is told to turn until it is there
-        // (`READY` answers when done), so in a pick-and-place that pose must be clear of
-        // the punch anywhere on its way between the two park angles.
-        if motion.kind == LegKind::PickAndPlace
-            && let (Some(at), Some(next)) = (motion.punch_ready_at, into)
+        // The robot waits where the punch is told to turn until it is there (`READY`
+        // answers when done), so that pose must be clear of the punch anywhere on its
+        // way between the two park angles: with the wire, when it is out of the
+        // rollers (a lift's top); the arm and gripper alone at a pull's end, since the
+        // punch's way past the wire in the rollers is the bend's (checked with it), and
+        // there the wire meets the punch where it ends.
+        if matches!(motion.kind, LegKind::PickAndPlace | LegKind::Pull)
+            && let (Some(at), Some(from), Some(to)) = (motion.punch_ready_at, parked, next)
             && let Some(q) = motion.q.get(at)
-            && done > 0
         {
-            let (from, to) = (
-                plan.sequence[done - 1].punch_park,
-                plan.sequence[next].punch_park,
-            );
-            if let Some(c) = cell
+            let wire_out = (motion.kind == LegKind::PickAndPlace).then_some(&held);
+            let contact = cell
                 .with_punch_sweep(from, to)
-                .collides(q, gripper, Some(&held))
-            {
+                .collides(q, gripper, wire_out)
+                .or_else(|| {
+                    (motion.kind == LegKind::Pull)
+                        .then(|| cell_after.collides(q, gripper, Some(&held)))
+                        .flatten()
+                });
+            if let Some(c) = contact {
                 r.violations.push(format!(
                     "{label}: while the punch turns to the next start (waypoint {at}), {c}"
                 ));
             }
         }
         let stops: Vec<usize> = motion.punch_ready_at.into_iter().collect();
-        let path = executed_path(
+        let (path, split) = executed_path(
             &cell.arm,
             &motion.q,
             plan.robot_motion,
@@ -653,19 +657,29 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             &mut r.violations,
         );
         let held = (!regrasping).then_some(held);
-        dense.push(Dense {
-            label,
-            at: MotionRef::Motion(m),
-            path,
-            reach: cell_now.reach_bound(held.as_ref()),
-            cell: cell_now,
-            hand: if regrasping {
-                open.clone()
-            } else {
-                gripper.clone()
-            },
-            held,
-        });
+        let hand = if regrasping {
+            open.clone()
+        } else {
+            gripper.clone()
+        };
+        let mut push = |path: Vec<Joints>, cell: Cell| {
+            dense.push(Dense {
+                label: label.clone(),
+                at: MotionRef::Motion(m),
+                path,
+                reach: cell.reach_bound(held.as_ref()),
+                cell,
+                hand: hand.clone(),
+                held,
+            })
+        };
+        match split {
+            Some(k) if !regrasping => {
+                push(path[..=k].to_vec(), cell_before);
+                push(path[k..].to_vec(), cell_after);
+            }
+            _ => push(path, cell_before),
+        }
         r.motions_checked += 1;
     }
     check_home(plan, cell, &open, &expected_end(plan), &mut dense, r);
@@ -680,12 +694,13 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         .par_iter()
         .map(|&(m, w)| dense[m].edge(w, &fine, limits))
         .collect();
-    // The first violation of each motion, in order.
-    let mut reported = vec![false; dense.len()];
+    // The first violation of each motion (which may be checked in two parts, before
+    // and after the punch turns), in order.
+    let mut reported = std::collections::HashSet::new();
     for (&(m, _), (count, violation)) in edges.iter().zip(results) {
         r.configurations_checked += count;
         if let Some((v, q)) = violation
-            && !std::mem::replace(&mut reported[m], true)
+            && reported.insert(dense[m].label.as_str())
         {
             r.marks.push(Mark {
                 violation: v.clone(),
@@ -845,7 +860,7 @@ fn check_home<'a>(
                 "{name}: its times are not the joint limits' timing of its waypoints"
             ));
         }
-        let path = executed_path(
+        let (path, _) = executed_path(
             &cell.arm,
             &leg.q,
             plan.robot_motion,
@@ -880,11 +895,12 @@ fn executed_path(
     stops: &[usize],
     label: &str,
     violations: &mut Vec<String>,
-) -> Vec<Joints> {
+) -> (Vec<Joints>, Option<usize>) {
     // What the program makes of waypoints outside the joint limits, or of a stream
     // hours long, is not worth deriving: the waypoints themselves fail the dense check.
+    let waypoints = || (q.to_vec(), stops.first().copied().filter(|&k| k < q.len()));
     if !q.iter().all(|j| arm.limits.contains(j)) {
-        return q.to_vec();
+        return waypoints();
     }
     if mode == super::program::RobotMotion::Servoj {
         let duration =
@@ -894,11 +910,16 @@ fn executed_path(
             violations.push(format!(
                 "{label}: {duration:.0} s long, more than the {MAX_STREAM_SECONDS:.0} s a servoj stream may take"
             ));
-            return q.to_vec();
+            return waypoints();
         }
     }
+    let stop = stops.first().copied();
+    let mut split = None;
     let mut out: Vec<Joints> = Vec::new();
     for part in super::program::executed(arm, q, mode, stops) {
+        if Some(part.first) == stop {
+            split = Some(out.len().saturating_sub(1));
+        }
         if let Some(p) = program_problem(arm, &part) {
             violations.push(format!("{label}: {p}"));
         }
@@ -909,7 +930,11 @@ fn executed_path(
             out.extend(path);
         }
     }
-    out
+    // A stop at the last waypoint starts no part.
+    if split.is_none() && stop.is_some_and(|k| k + 1 == q.len()) {
+        split = Some(out.len().saturating_sub(1));
+    }
+    (out, split)
 }
 
 /// The first joint whose speed or acceleration the program would exceed.

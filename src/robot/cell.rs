@@ -198,27 +198,35 @@ impl Cell {
     /// instead of its zero: where it waits between two bends.
     pub fn with_punch_at(&self, angle: f64) -> Cell {
         let mut cell = self.clone();
-        let (c, pose) = (cell.punch_orbit, cell.machine_pose);
         for solid in cell.solids.iter_mut() {
-            if solid.id != PartId::Punch {
-                continue;
-            }
-            if let Shape::Cylinder {
-                radius,
-                half_height,
-                ..
-            } = *solid.shape()
-            {
-                let moved = Shape::Cylinder {
-                    pose: Frame::from_translation(Vec3::new(c * angle.cos(), c * angle.sin(), 0.0)),
-                    radius,
-                    half_height,
-                }
-                .placed(&pose);
-                solid.body = Bounded::new(moved);
+            if let Some(body) = self.punch_body_at(solid, angle) {
+                solid.body = body;
             }
         }
         cell
+    }
+
+    /// `solid` (when it is the punch roller) moved to `angle` (rad, bender frame).
+    fn punch_body_at(&self, solid: &CellSolid, angle: f64) -> Option<Bounded> {
+        if solid.id != PartId::Punch {
+            return None;
+        }
+        let Shape::Cylinder {
+            radius,
+            half_height,
+            ..
+        } = *solid.shape()
+        else {
+            return None;
+        };
+        let c = self.punch_orbit;
+        let moved = Shape::Cylinder {
+            pose: Frame::from_translation(Vec3::new(c * angle.cos(), c * angle.sin(), 0.0)),
+            radius,
+            half_height,
+        }
+        .placed(&self.machine_pose);
+        Some(Bounded::new(moved))
     }
 
     /// The cell with the punch at each of `angles` at once: a conservative stand-in for a
@@ -232,8 +240,11 @@ impl Cell {
             return cell;
         };
         for &a in rest {
-            let moved = self.with_punch_at(a);
-            cell.solids.push(moved.solids[punch].clone());
+            let mut moved = cell.solids[punch].clone();
+            if let Some(body) = self.punch_body_at(&moved, a) {
+                moved.body = body;
+            }
+            cell.solids.push(moved);
         }
         cell
     }
