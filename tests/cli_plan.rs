@@ -288,6 +288,30 @@ fn the_bundled_two_turn_helix_plans_and_checks() {
     assert!(plan.stats.pick_and_places > 0);
 }
 
+/// `--best` minimises (regrasps, pick-and-places, cycle time) in that order: on the
+/// window frame the first plan found regrasps twice; the best one does not, and the
+/// machine's cycle is shorter for it.
+#[test]
+fn best_plans_fewer_regrasps_then_a_shorter_cycle() {
+    let curve = "examples/parts/frame3d.csv";
+    let first = plan_and_check_with(curve, "frame-first", &[]);
+    let best = plan_and_check_with(curve, "frame-best", &["--best"]);
+    let key = |p: &Plan| (p.grasps.len() - 1, p.stats.pick_and_places);
+    assert!(
+        key(&best) <= key(&first),
+        "{:?} {:?}",
+        key(&best),
+        key(&first)
+    );
+    assert!(best.grasps.len() < first.grasps.len(), "fewer regrasps");
+    assert!(
+        best.stats.cycle_time < first.stats.cycle_time,
+        "{} s vs {} s",
+        best.stats.cycle_time,
+        first.stats.cycle_time
+    );
+}
+
 #[test]
 fn demo_writes_every_file_and_checks() {
     let dir = out_dir("demo");

@@ -38,7 +38,7 @@ pub struct PlanOptions {
     /// Wall-time limit of the search (s).
     #[arg(long, default_value_t = defaults::TIME_LIMIT_S)]
     pub time_limit: f64,
-    /// Search for the fewest pick-and-places (anytime, within the time limit).
+    /// Search for the fewest regrasps, then pick-and-places, then the shortest cycle (anytime, within the time limit)
     #[arg(long)]
     pub best: bool,
     /// Grasps tried with motion planning per prefix before it counts as blocked.
@@ -396,8 +396,22 @@ fn print_summary(plan: &Plan, dir: &Path, written: &[&str], verbose: bool) {
                 .map(|(k, g)| {
                     let until = plan.grasps.get(k + 1).map_or(n, |next| next.from_step);
                     let steps = &plan.sequence[g.from_step.min(n)..until.min(n)];
+                    // A regrasp at the same place changes how the hand sits round the wire.
+                    let turned = match k.checked_sub(1).map(|p| &plan.grasps[p]) {
+                        Some(p) if (p.s - g.s).abs() < 0.05e-3 => {
+                            let d = (g.roll - p.roll).to_degrees().rem_euclid(360.0);
+                            let d = if d > 180.0 { d - 360.0 } else { d };
+                            let over = if p.flipped != g.flipped {
+                                ", the gripper turned over"
+                            } else {
+                                ""
+                            };
+                            format!(" (approached {d:+.0}° about the wire from before{over})")
+                        }
+                        _ => String::new(),
+                    };
                     format!(
-                        "{:.1} mm from the held end for {}",
+                        "{:.1} mm from the held end{turned} for {}",
                         g.s * 1e3,
                         bends_of(steps)
                     )

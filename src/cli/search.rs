@@ -3,7 +3,7 @@ use super::simulate::load_bends;
 use anyhow::Result;
 use std::process::ExitCode;
 use std::time::Duration;
-use wirebend::plan::{Step, TaskChecker, pick_and_places, regrasp_then_travel};
+use wirebend::plan::{Step, TaskChecker, pick_and_places, regrasp_then_time};
 use wirebend::search::{Answer, Limits, Mode, PrefixTrie, Stats};
 use wirebend::sim::Simulator;
 
@@ -84,7 +84,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         "{} bends; orders are bend numbers with their direction (+/−), free end first tried first",
         set.bends.len()
     );
-    let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
+    let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_time(done, next, step);
     let mode = match (args.all, args.best) {
         (Some(_), true) => anyhow::bail!("--all and --best exclude each other"),
         (Some(k), false) => Mode::All(k.max(1)),

@@ -21,7 +21,6 @@ pub fn home_punches(plan: &Plan) -> (f64, f64) {
 /// Plans both moves for a planned `plan` (motions present). The error says which move
 /// found no path and why.
 pub fn plan_home(plan: &Plan, cell: &Cell, rrt: &RrtConfig) -> Result<HomeMoves, String> {
-    let home = plan.cell.home();
     let first = plan
         .motions
         .first()
@@ -34,9 +33,32 @@ pub fn plan_home(plan: &Plan, cell: &Cell, rrt: &RrtConfig) -> Result<HomeMoves,
         .ok_or("the plan has no motions")?;
     let open = HandE::open_around(plan.bend_set.wire_diameter);
     let (zero, park) = home_punches(plan);
+    plan_home_between(
+        cell,
+        &open,
+        &plan.cell.home(),
+        first,
+        last,
+        (zero, park),
+        rrt,
+    )
+}
+
+/// Both moves between `home` and the motions' `first` and `last` postures, with the
+/// punch at `punches` (out, back: rad) and the `open` gripper.
+pub fn plan_home_between(
+    cell: &Cell,
+    open: &HandE,
+    home: &Joints,
+    first: &Joints,
+    last: &Joints,
+    (zero, park): (f64, f64),
+    rrt: &RrtConfig,
+) -> Result<HomeMoves, String> {
+    let home = *home;
     let out = free_path(
         &cell.with_punch_at(zero),
-        &open,
+        open,
         &home,
         first,
         rrt,
@@ -44,7 +66,7 @@ pub fn plan_home(plan: &Plan, cell: &Cell, rrt: &RrtConfig) -> Result<HomeMoves,
     )?;
     let back = free_path(
         &cell.with_punch_at(park),
-        &open,
+        open,
         last,
         &home,
         &RrtConfig {

@@ -47,18 +47,30 @@ pub struct Step {
     pub punch_travel: f64,
     /// The robot regrasped before the motion into this bend.
     pub regrasp: bool,
+    /// The robot lifts the wire out and places it again before this bend (the leg the
+    /// motion level planned; `None` at the task level, which plans no legs).
+    pub pick_and_place: Option<bool>,
+    /// What this step takes (s), estimated: the bend's machine time (from where the
+    /// punch waits, through the bend, back to there) and, at the motion level, the
+    /// robot's legs into it as planned so far (a transit or regrasp move not planned
+    /// yet counts as one straight joint move, its least).
+    pub seconds: f64,
 }
 
-/// The default cost of making `next` after `done`: 100 for a regrasp, 1 when the robot must lift the wire
-/// out and place it again (the next bend is not closer to the gripper than every bend
-/// made so far, so it cannot just pull the wire through the rollers), plus the punch's
-/// travel scaled so it only breaks ties.
-pub fn regrasp_then_travel(done: &[usize], next: usize, step: &Step) -> f64 {
-    let pick_and_place = !done.is_empty() && done.iter().any(|&d| next > d);
+/// The default cost of making `next` after `done`: 100 for a regrasp, 1 when the robot
+/// lifts the wire out and places it again (the leg planned, or at the task level when
+/// the bend is not closer to the gripper than every bend made, so it cannot be pulled
+/// there), plus the step's
+/// estimated time scaled so it only breaks ties (below 1 for any plan under 10⁴ s):
+/// the fewest regrasps, then the fewest pick-and-places, then the shortest cycle.
+pub fn regrasp_then_time(done: &[usize], next: usize, step: &Step) -> f64 {
+    let pick_and_place = step
+        .pick_and_place
+        .unwrap_or_else(|| done.iter().any(|&d| next > d));
     // A regrasp costs more than any number of pick-and-places in a part people bend.
     100.0 * f64::from(u8::from(step.regrasp))
         + f64::from(u8::from(pick_and_place))
-        + 1e-4 * step.punch_travel
+        + 1e-4 * step.seconds
 }
 
 /// Number of pick-and-place transitions an order needs (the rest are pulls).
@@ -89,10 +101,16 @@ impl Checker for TaskChecker<'_> {
                 .apply(state, self.set, bend, self.cumulative[bend], d)
             {
                 Ok(o) => {
+                    let m = &o.machine;
                     let step = Step {
                         direction: d,
-                        punch_travel: (o.machine.punch_end - o.machine.punch_start).abs(),
+                        punch_travel: (m.punch_end - m.punch_start).abs(),
                         regrasp: false,
+                        pick_and_place: None,
+                        seconds: self
+                            .sim
+                            .tooling
+                            .bend_time(m.park, m.punch_start, m.punch_end),
                     };
                     return Ok((o.state, step));
                 }

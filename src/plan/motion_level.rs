@@ -120,6 +120,27 @@ pub struct Leg {
     /// A pick-and-place's lift top (index into `path`): from there the wire is out of
     /// the machine and the punch may move to the next bend's start.
     pub lift_top: Option<usize>,
+    /// How long the robot takes (s), timed at the joint limits when first asked; a
+    /// pending transit or regrasp move counts as one straight joint move (its least).
+    pub seconds: std::sync::OnceLock<f64>,
+}
+
+impl Leg {
+    fn seconds(&self, limits: &crate::robot::JointLimits) -> f64 {
+        *self.seconds.get_or_init(|| {
+            crate::motion::time_parameterise_smooth(&self.path, limits, crate::motion::CORNER)
+                .duration()
+        })
+    }
+}
+
+/// What the robot does to reach a placement, for the search's cost.
+#[derive(Clone, Copy, Debug, Default)]
+struct LegsInto {
+    /// The legs' time (s, `Leg::seconds`): a regrasp before it, the leg, the retreat
+    /// after the last bend.
+    seconds: f64,
+    pick_and_place: bool,
 }
 
 /// Why a track cannot make a leg.
@@ -430,6 +451,7 @@ impl<'a> PlanChecker<'a> {
                 pending_transit: None,
                 pending_regrasp: None,
                 lift_top: None,
+                seconds: Default::default(),
             }));
         }
         // `pose` has already checked the gripper, IK and the arm at this placement.
@@ -453,6 +475,7 @@ impl<'a> PlanChecker<'a> {
                 pending_transit: None,
                 pending_regrasp: None,
                 lift_top: None,
+                seconds: Default::default(),
             }));
         };
         let from = &steps[j - 1].placement;
@@ -517,6 +540,7 @@ impl<'a> PlanChecker<'a> {
                             pending_transit: None,
                             pending_regrasp: None,
                             lift_top: None,
+                            seconds: Default::default(),
                         }));
                     }
                 },
@@ -570,6 +594,7 @@ impl<'a> PlanChecker<'a> {
                     pending_transit: Some(at),
                     pending_regrasp: None,
                     lift_top: Some(at - 1),
+                    seconds: Default::default(),
                 }))
             }
             Err(f) => Err(LegFailure::Motion(failure.unwrap_or(f))),
@@ -596,6 +621,29 @@ impl<'a> PlanChecker<'a> {
                     .with_punch_sweep(parked, placed.machine.park_angle())
                     .collides(end, self.gripper, None)
             })
+    }
+
+    /// The robot's and the machine's time for `state`'s bends with `legs` (s): every
+    /// leg timed at the joint limits and every bend from where its punch waits; the
+    /// plan's cycle time but for the moves from and to home.
+    pub fn cycle_seconds(&self, state: &PlanState, legs: &SegmentLegs) -> f64 {
+        let limits = &self.cell.arm.limits;
+        let robot: f64 = legs
+            .iter()
+            .flat_map(|(_, l)| l.iter())
+            .map(|l| l.seconds(limits))
+            .sum();
+        let machine: f64 = state
+            .steps
+            .iter()
+            .map(|p| {
+                let m = &p.machine;
+                self.sim
+                    .tooling
+                    .bend_time(m.park, m.punch_start, m.punch_end)
+            })
+            .sum();
+        robot + machine
     }
 
     /// The tracks holding each segment of `state` with their legs (the retreat last
@@ -646,6 +694,7 @@ impl<'a> PlanChecker<'a> {
                                 pending_transit: None,
                                 pending_regrasp: None,
                                 lift_top: Some(at - 1),
+                                seconds: Default::default(),
                             })
                         })
                         .map_err(LegFailure::Motion);
@@ -771,6 +820,7 @@ impl<'a> PlanChecker<'a> {
             pending_transit: None,
             pending_regrasp: Some(at),
             lift_top: None,
+            seconds: Default::default(),
         }))
     }
 
@@ -806,6 +856,7 @@ impl<'a> PlanChecker<'a> {
             pending_transit: None,
             pending_regrasp: None,
             lift_top: None,
+            seconds: Default::default(),
         }))
     }
 
@@ -987,11 +1038,12 @@ impl<'a> PlanChecker<'a> {
         steps: &[Arc<Placed>],
         max_attempts: usize,
         best: &mut Option<(usize, Track, TransitionFailure)>,
-    ) -> Option<Vec<Track>> {
+    ) -> Option<(Vec<Track>, LegsInto)> {
         let j = steps.len() - 1;
         let mut alive = Vec::with_capacity(tracks.len());
         let mut attempts = 0;
         let mut found = false;
+        let mut into = LegsInto::default();
         for &t in tracks {
             if found || attempts >= max_attempts {
                 // Not shown to fail: kept for other orders through this prefix.
@@ -999,9 +1051,19 @@ impl<'a> PlanChecker<'a> {
                 continue;
             }
             match self.segment_legs(segs, k, t, steps, j) {
-                Ok(_) => {
+                Ok(legs) => {
                     found = true;
                     alive.push(t);
+                    // The legs into placement j: its regrasp when the segment starts
+                    // there, the leg into it, and the retreat after the last bend.
+                    let seg = &segs[k];
+                    let at = usize::from(k > 0) + j - seg.start;
+                    let from = if k > 0 && seg.start == j { 0 } else { at };
+                    let limits = &self.cell.arm.limits;
+                    into = LegsInto {
+                        seconds: legs[from..].iter().map(|l| l.seconds(limits)).sum(),
+                        pick_and_place: legs[at].kind == LegKind::PickAndPlace,
+                    };
                 }
                 Err((leg, f)) => {
                     // Counted whether planned now or found in the cache, so the
@@ -1017,20 +1079,21 @@ impl<'a> PlanChecker<'a> {
                 }
             }
         }
-        found.then_some(alive)
+        found.then_some((alive, into))
     }
 
     fn motion_level(
         &self,
         state: &PlanState,
         steps: Vec<Arc<Placed>>,
-    ) -> Result<(PlanState, bool), Blocked> {
+    ) -> Result<(PlanState, bool, LegsInto), Blocked> {
         let j = steps.len() - 1;
         let segs = &state.segments;
         let k = segs.len() - 1;
         let mut best = None;
         let attempts = self.config.motion_attempts;
-        if let Some(alive) = self.try_tracks(segs, k, &segs[k].tracks, &steps, attempts, &mut best)
+        if let Some((alive, into)) =
+            self.try_tracks(segs, k, &segs[k].tracks, &steps, attempts, &mut best)
         {
             let mut next: Vec<Segment> = segs.as_ref().clone();
             next[k].tracks = Arc::new(alive);
@@ -1040,6 +1103,7 @@ impl<'a> PlanChecker<'a> {
                     segments: Arc::new(next),
                 },
                 false,
+                into,
             ));
         }
         // No held grasp makes this placement: let go after the previous bend and take
@@ -1068,7 +1132,7 @@ impl<'a> PlanChecker<'a> {
                 tracks: candidates.clone(),
             });
             let attempts = attempts.min(REGRASP_ATTEMPTS);
-            if let Some(alive) =
+            if let Some((alive, into)) =
                 self.try_tracks(&next, k + 1, &candidates, &steps, attempts, &mut best)
             {
                 next[k + 1].tracks = Arc::new(alive);
@@ -1078,6 +1142,7 @@ impl<'a> PlanChecker<'a> {
                         segments: Arc::new(next),
                     },
                     true,
+                    into,
                 ));
             }
         }
@@ -1170,6 +1235,11 @@ impl Checker for PlanChecker<'_> {
                 None => cell_ready.clone(),
             };
             let punch_travel = (o.machine.punch_end - o.machine.punch_start).abs();
+            let m = &o.machine;
+            let bend_seconds = self
+                .sim
+                .tooling
+                .bend_time(m.park, m.punch_start, m.punch_end);
             steps.push(Arc::new(Placed {
                 bend,
                 direction: d,
@@ -1182,11 +1252,13 @@ impl Checker for PlanChecker<'_> {
                 cell_ready,
             }));
             match self.motion_level(state, steps) {
-                Ok((next, regrasp)) => {
+                Ok((next, regrasp, into)) => {
                     let step = Step {
                         direction: d,
                         punch_travel,
                         regrasp,
+                        pick_and_place: Some(into.pick_and_place),
+                        seconds: bend_seconds + into.seconds,
                     };
                     return Ok((next, step));
                 }

@@ -5,7 +5,7 @@ use super::document::*;
 use super::motion_level::{
     Blocked, LegCache, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs,
 };
-use super::{Step, TaskChecker, pick_and_places, regrasp_then_travel};
+use super::{Step, TaskChecker, pick_and_places, regrasp_then_time};
 use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
 use crate::machine::Tooling;
@@ -43,7 +43,7 @@ pub struct Settings {
     pub hold: HoldChoice,
     pub seed: u64,
     pub time_limit: Duration,
-    /// Search for the fewest pick-and-places (anytime, within the time limit).
+    /// Search for the fewest regrasps, then pick-and-places, then the shortest cycle (anytime, within the time limit)
     pub best: bool,
     pub motion_attempts: usize,
     /// Grasp positions' spacing along the grip allowance (m) and approach step (rad).
@@ -336,6 +336,10 @@ pub fn plan(
 /// How many times a fit with no plan is refined (the tolerance halved each time).
 pub const REFINE_LEVELS: u32 = 2;
 
+/// With `--best`: how many of the search's last improvements (of the fewest regrasps
+/// and pick-and-places) get their transits planned, to keep the shortest cycle.
+pub const BEST_FINALISTS: usize = 4;
+
 /// A blocked report's reason up to its first explanation, for a one-line summary.
 fn first_clause(reason: &str) -> &str {
     reason.split(';').next().unwrap_or(reason).trim()
@@ -490,7 +494,7 @@ pub fn plan_bend_set(
             cancel: None,
             progress: settings.progress.clone(),
         };
-        let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_travel(done, next, step);
+        let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_time(done, next, step);
         let mode = if settings.best {
             Mode::Best(&cost)
         } else {
@@ -535,37 +539,87 @@ pub fn plan_bend_set(
         let Answer::Found { order, .. } = &answer else {
             break answer;
         };
-        let mut state = checker.initial();
-        for &b in order {
-            state = checker
-                .check(&state, b)
-                .map_err(|r| {
-                    crate::Error::Internal(format!(
-                        "the found order does not re-check at bend {}: {r}",
-                        b + 1
-                    ))
-                })?
-                .0;
+        let order = order.clone();
+        // With `--best` the search ranks orders of as many regrasps and pick-and-places
+        // by an estimate of their time (a transit as one straight joint move); the last
+        // few improvements are planned in full and the shortest cycle is kept.
+        let finalists: Vec<crate::search::Solution<Step>> = if settings.best {
+            let cost = |s: &crate::search::Solution<Step>| s.cost.floor();
+            let floor = round.solutions.last().map(cost);
+            round
+                .solutions
+                .into_iter()
+                .rev()
+                .filter(|s| Some(cost(s)) == floor)
+                .take(BEST_FINALISTS)
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let mut kept: Option<(f64, Answer<Blocked, Step>, PlanState, SegmentLegs)> = None;
+        let tried: Vec<(Vec<usize>, Answer<Blocked, Step>)> = if finalists.is_empty() {
+            vec![(order.clone(), answer)]
+        } else {
+            finalists
+                .into_iter()
+                .map(|s| {
+                    let found = Answer::Found {
+                        order: s.order.clone(),
+                        choices: s.choices,
+                    };
+                    (s.order, found)
+                })
+                .collect()
+        };
+        let several = tried.len();
+        for (candidate, found) in tried {
+            let mut state = checker.initial();
+            for &b in &candidate {
+                state = checker
+                    .check(&state, b)
+                    .map_err(|r| {
+                        crate::Error::Internal(format!(
+                            "the found order does not re-check at bend {}: {r}",
+                            b + 1
+                        ))
+                    })?
+                    .0;
+            }
+            progress("planning the transits of the order found");
+            let transits = Instant::now();
+            let legs = checker.complete_transits(&state);
+            // Among finalists the moves from and to home count too (a finalist whose
+            // home moves cannot be planned comes last).
+            let cycle = legs.as_ref().map(|l| {
+                let home = (several > 1).then(|| {
+                    home_seconds(cell_file, &checker, tooling, &state, l, settings.seed)
+                        .unwrap_or(f64::INFINITY)
+                });
+                checker.cycle_seconds(&state, l) + home.unwrap_or(0.0)
+            });
+            tracing::debug!(
+                order = ?candidate,
+                planned = legs.is_some(),
+                ?cycle,
+                ms = transits.elapsed().as_secs_f64() * 1e3,
+                "transits of a complete order"
+            );
+            if let (Some(legs), Some(cycle)) = (legs, cycle)
+                && kept.as_ref().is_none_or(|k| cycle < k.0)
+            {
+                kept = Some((cycle, found, state, legs));
+            }
         }
-        progress("planning the transits of the order found");
-        let transits = Instant::now();
-        let legs = checker.complete_transits(&state);
-        tracing::debug!(
-            ?order,
-            planned = legs.is_some(),
-            ms = transits.elapsed().as_secs_f64() * 1e3,
-            "transits of a complete order"
-        );
-        if let Some(legs) = legs {
+        if let Some((_, found, state, legs)) = kept {
             completed = Some((state, legs));
-            break answer;
+            break found;
         }
         // A failed transit is cached, so the next round sees it; should the same order
         // come back regardless, it is recorded invalid rather than tried forever.
-        if previous.as_ref() == Some(order) {
-            trie.insert(order);
+        if previous.as_ref() == Some(&order) {
+            trie.insert(&order);
         }
-        previous = Some(order.clone());
+        previous = Some(order);
         if Instant::now() >= deadline {
             break Answer::LimitReached;
         }
@@ -637,13 +691,7 @@ pub fn plan_bend_set(
     let t = Instant::now();
     plan.robot_motion = settings.robot_motion;
     if plan.status == Status::Planned {
-        // The moves from and to home cross the whole cell, once per plan: the full
-        // budget.
-        let rrt = RrtConfig {
-            max_iterations: HOME_RRT_ITERATIONS,
-            ..default_rrt(checker.cell, settings.seed.wrapping_add(0x4f4d45))
-        };
-        match super::home::plan_home(&plan, checker.cell, &rrt) {
+        match super::home::plan_home(&plan, checker.cell, &home_rrt(checker.cell, settings.seed)) {
             Ok(home) => {
                 plan.stats.cycle_time += home.out.t.last().copied().unwrap_or(0.0)
                     + home.back.t.last().copied().unwrap_or(0.0);
@@ -667,6 +715,46 @@ pub fn plan_bend_set(
     phases.insert("home moves".into(), t.elapsed().as_secs_f64());
     plan.stats.phase_seconds = phases;
     Ok(plan)
+}
+
+/// The moves from home to the first leg's start and from the last leg's end back home
+/// (s), planned as `plan` will plan them (same seed, same budget), or `None` when one
+/// has no path: they differ from plan to plan by seconds, so finalists are ranked
+/// with them.
+fn home_seconds(
+    cell_file: &CellFile,
+    checker: &PlanChecker,
+    tooling: &Tooling,
+    state: &PlanState,
+    legs: &SegmentLegs,
+    seed: u64,
+) -> Option<f64> {
+    let all = || legs.iter().flat_map(|(_, l)| l.iter());
+    let first = all().next().and_then(|l| l.path.first())?;
+    let last = all().last().and_then(|l| l.path.last())?;
+    let park = state
+        .steps
+        .last()
+        .map_or(tooling.punch_zero, |p| p.machine.park);
+    let home = super::home::plan_home_between(
+        checker.cell,
+        &crate::robot::HandE::open_around(checker.set.wire_diameter),
+        &cell_file.home(),
+        first,
+        last,
+        (tooling.punch_zero, park),
+        &home_rrt(checker.cell, seed),
+    )
+    .ok()?;
+    Some(home.out.t.last().copied().unwrap_or(0.0) + home.back.t.last().copied().unwrap_or(0.0))
+}
+
+/// The moves from and to home cross the whole cell, once per plan: the full budget.
+fn home_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
+    RrtConfig {
+        max_iterations: HOME_RRT_ITERATIONS,
+        ..default_rrt(cell, seed.wrapping_add(0x4f4d45))
+    }
 }
 
 /// What the task level alone (the simulator, with the plan's directions) says of the
