@@ -288,6 +288,14 @@ fn the_bundled_two_turn_helix_plans_and_checks() {
     assert!(plan.stats.pick_and_places > 0);
 }
 
+/// A compression spring (2 coils of r 20 mm, pitch 50 mm, a 40 mm lead): coils stack
+/// along the rollers' axis, so their pitch must clear the rollers' height.
+#[test]
+fn a_spring_with_a_lead_plans_and_checks() {
+    let plan = plan_and_check_with("examples/parts/spring_r20_2coil.csv", "spring", &[]);
+    assert!(plan.sequence.len() >= 10, "{} bends", plan.sequence.len());
+}
+
 /// `--best` minimises (regrasps, pick-and-places, cycle time) in that order: on the
 /// window frame the first plan found regrasps twice; the best one does not, and the
 /// machine's cycle is shorter for it.

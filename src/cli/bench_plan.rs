@@ -44,7 +44,7 @@ pub struct PlanArgs {
 }
 
 /// Parts people bend, 3 to 21 bends (examples/parts).
-const PARTS: [&str; 14] = [
+const PARTS: [&str; 16] = [
     "parts/bracket3d.csv",
     "parts/chair3d.csv",
     "parts/frame3d.csv",
@@ -58,6 +58,8 @@ const PARTS: [&str; 14] = [
     "parts/helix_r25_1_5turn.csv",
     "parts/helix_r30_1turn.csv",
     "parts/letter_s.csv",
+    "parts/spring_r20_2coil.csv",
+    "parts/spring_r25_3coil.csv",
     "helix.xyz",
 ];
 
