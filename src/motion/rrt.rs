@@ -181,6 +181,11 @@ pub fn rrt_connect(
                         if !a_is_start {
                             path.reverse();
                         }
+                        tracing::debug!(
+                            iterations = it + 1,
+                            budget = cfg.max_iterations,
+                            "rrt connected"
+                        );
                         return Ok(path);
                     }
                 }

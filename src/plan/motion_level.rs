@@ -241,7 +241,7 @@ type PoseKey = (usize, Vec<(usize, Direction)>, bool);
 type CandidateKey = Vec<(usize, Direction)>;
 
 /// RRT-Connect iterations for a regrasp's transit.
-const REGRASP_ITERATIONS: usize = 300;
+const REGRASP_ITERATIONS: usize = 60;
 /// Regrasp candidates tried with motion planning per placement.
 const REGRASP_ATTEMPTS: usize = 3;
 
