@@ -253,3 +253,45 @@ fn embedded_inputs_are_checked_against_the_cells_files() {
     let own = wirebend(&["check", f.to_str().unwrap()]);
     assert_eq!(own.status.code(), Some(2), "{}", stdout(&own));
 }
+
+/// `punch_ready_at` is a verified choice: the punch turns there while the robot waits, so
+/// `check` holds the waypoints before it against the punch where it parked and those
+/// after it against where the next bend starts. On the S-hook the punch's way crosses
+/// the wire at the start of its pick-and-place (the wire still in the rollers) and meets
+/// the placed wire at its end: both ready points are reported, the planned one is not.
+#[test]
+fn a_punch_turning_where_it_meets_the_wire_is_reported() {
+    let dir = std::env::temp_dir().join(format!("wirebend-ready-{}", std::process::id()));
+    let o = wirebend(&[
+        "plan",
+        "examples/parts/s_hook.csv",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+    let pristine: Value = serde_json::from_str(&text).unwrap();
+    let motions = pristine["motions"].as_array().unwrap();
+    let (m, motion) = motions
+        .iter()
+        .enumerate()
+        .find(|(_, m)| m["kind"] == "pick_and_place" && m["bends_done"].as_u64() > Some(0))
+        .expect("the S-hook has a pick-and-place after a bend");
+    let planned = motion["punch_ready_at"].as_u64().unwrap();
+    let last = motion["q"].as_array().unwrap().len() as u64 - 1;
+    assert!(0 < planned && planned < last, "at the lift's top");
+    for at in [0, last] {
+        let mut v = pristine.clone();
+        v["motions"][m]["punch_ready_at"] = Value::from(at);
+        let plan = wirebend::plan::verify::parse(&v.to_string(), "edited.json").unwrap();
+        let r = wirebend::plan::verify::verify(&plan);
+        let label = format!("motion {} (pick-and-place)", m + 1);
+        assert!(
+            r.violations
+                .iter()
+                .any(|x| x.starts_with(&label) && x.contains("punch")),
+            "ready at {at}: {:?}",
+            r.violations
+        );
+    }
+}
