@@ -33,6 +33,7 @@ use crate::robot::{Cell, Contact, HandE, Joints};
 use crate::search::Checker;
 use crate::sim::{Direction, Infeasible, MachineStep, Simulator};
 use crate::wire::WireState;
+use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
 
@@ -670,40 +671,32 @@ impl<'a> PlanChecker<'a> {
     pub fn complete_transits(&self, state: &PlanState) -> Option<SegmentLegs> {
         let planned = self.plan_legs(state).ok()?;
         let segs = &state.segments;
+        // Every pending move of the order: (segment, track, placement, role, leg).
+        let mut pending: Vec<(usize, Track, usize, Role, &Arc<Leg>)> = Vec::new();
         for (k, (track, legs)) in planned.iter().enumerate() {
             let seg = &segs[k];
             // Legs of a later segment start with its regrasp.
             let offset = usize::from(k > 0);
             for (i, leg) in legs.iter().enumerate() {
-                let (j, role, result) = if leg.pending_regrasp.is_some() {
-                    let j = seg.start - 1;
-                    let path = self.compute_regrasp(*track, &state.steps, j, leg);
-                    (j, Role::Regrasp, path)
-                } else if let Some(at) = leg.pending_transit {
-                    let j = seg.start + i - offset;
-                    let cell = &state.steps[j].cell_ready;
-                    let hold = self.hold(*track, &state.steps[j - 1].after);
-                    let rrt = self.leg_rrt(j);
-                    let lift = leg.path[..at].to_vec();
-                    let down = leg.path[at..].to_vec();
-                    let path = connect(cell, self.gripper, &hold, lift, vec![down], &rrt)
-                        .map(|path| {
-                            Arc::new(Leg {
-                                kind: LegKind::PickAndPlace,
-                                path,
-                                pending_transit: None,
-                                pending_regrasp: None,
-                                lift_top: Some(at - 1),
-                                seconds: Default::default(),
-                            })
-                        })
-                        .map_err(LegFailure::Motion);
-                    (j, Role::Into, path)
-                } else {
-                    continue;
-                };
-                // The full leg (or its failure) replaces the pending one in the cache.
-                let failed = result.is_err();
+                if leg.pending_regrasp.is_some() {
+                    pending.push((k, *track, seg.start - 1, Role::Regrasp, leg));
+                } else if leg.pending_transit.is_some() {
+                    pending.push((k, *track, seg.start + i - offset, Role::Into, leg));
+                }
+            }
+        }
+        // Their ends are fixed, so they are independent problems (each RRT seeded by its
+        // leg): planned a core's worth at a time, regrasps first since they fail most
+        // often, and no further once one fails (the search then looks elsewhere).
+        pending.sort_by_key(|p| p.3 != Role::Regrasp);
+        let batch = rayon::current_num_threads().max(1);
+        for chunk in pending.chunks(batch) {
+            let results: Vec<LegResult> = chunk
+                .par_iter()
+                .map(|&(_, track, j, role, leg)| self.plan_pending(state, track, j, role, leg))
+                .collect();
+            let mut failed = false;
+            for (&(k, track, j, role, _), result) in chunk.iter().zip(results) {
                 if let Err(why) = &result {
                     tracing::debug!(
                         placement = j,
@@ -712,21 +705,56 @@ impl<'a> PlanChecker<'a> {
                         ?why,
                         "pending leg failed"
                     );
+                    failed = true;
                 }
+                // The full leg (or its failure) replaces the pending one in the cache.
+                let seg = &segs[k];
                 let key: LegKey = (
-                    *track,
+                    track,
                     seg.start,
                     seg.from,
                     prefix_key(&state.steps, j),
                     role,
                 );
                 self.cache.legs.insert(key, result);
-                if failed {
-                    return None;
-                }
+            }
+            if failed {
+                return None;
             }
         }
         self.plan_legs(state).ok()
+    }
+
+    /// A pending regrasp's or pick-and-place's move, planned.
+    fn plan_pending(
+        &self,
+        state: &PlanState,
+        track: Track,
+        j: usize,
+        role: Role,
+        leg: &Leg,
+    ) -> LegResult {
+        if role == Role::Regrasp {
+            return self.compute_regrasp(track, &state.steps, j, leg);
+        }
+        let at = leg.pending_transit.expect("a pending transit");
+        let cell = &state.steps[j].cell_ready;
+        let hold = self.hold(track, &state.steps[j - 1].after);
+        let rrt = self.leg_rrt(j);
+        let lift = leg.path[..at].to_vec();
+        let down = leg.path[at..].to_vec();
+        connect(cell, self.gripper, &hold, lift, vec![down], &rrt)
+            .map(|path| {
+                Arc::new(Leg {
+                    kind: LegKind::PickAndPlace,
+                    path,
+                    pending_transit: None,
+                    pending_regrasp: None,
+                    lift_top: Some(at - 1),
+                    seconds: Default::default(),
+                })
+            })
+            .map_err(LegFailure::Motion)
     }
 
     fn leg(
@@ -996,31 +1024,33 @@ impl<'a> PlanChecker<'a> {
             &placed.placement,
             &grasps,
         );
-        let mut tracks = Vec::new();
-        for (k, v) in verdicts.into_iter().enumerate() {
-            let Verdict::Feasible(branches) = v else {
-                continue;
-            };
-            let g = fitting[k];
-            // It must also take the next placement (any posture).
-            if self
-                .pose(
-                    Track {
-                        grasp: g,
-                        branch: 0,
-                    },
-                    steps,
-                    j,
-                )
-                .is_err_and(|f| f != LegFailure::PostureUnavailable)
-            {
-                continue;
-            }
-            for (label, _) in branches {
-                tracks.push(Track {
+        let feasible: Vec<(usize, Vec<u8>)> = verdicts
+            .into_iter()
+            .enumerate()
+            .filter_map(|(k, v)| match v {
+                Verdict::Feasible(branches) => {
+                    Some((fitting[k], branches.into_iter().map(|(l, _)| l).collect()))
+                }
+                _ => None,
+            })
+            .collect();
+        // It must also take the next placement (any posture): independent per grasp.
+        let takes_next: Vec<bool> = feasible
+            .par_iter()
+            .map(|&(g, _)| {
+                let track = Track {
                     grasp: g,
-                    branch: label,
-                });
+                    branch: 0,
+                };
+                !self
+                    .pose(track, steps, j)
+                    .is_err_and(|f| f != LegFailure::PostureUnavailable)
+            })
+            .collect();
+        let mut tracks = Vec::new();
+        for ((g, labels), ok) in feasible.into_iter().zip(takes_next) {
+            if ok {
+                tracks.extend(labels.into_iter().map(|branch| Track { grasp: g, branch }));
             }
         }
         let tracks = Arc::new(tracks);
