@@ -1260,10 +1260,12 @@ impl Checker for PlanChecker<'_> {
             let ready = o.machine.park_angle();
             let cell = Arc::new(self.cell_for(parked, ready));
             let cell_ready = Arc::new(self.cell.with_punch_at(ready));
-            let cell_parked = match parked {
-                Some(a) => Arc::new(self.cell.with_punch_at(a)),
-                None => cell_ready.clone(),
-            };
+            // Where the punch parked after the previous bend is where that bend started
+            // from: the previous placement's `cell_ready`, shared.
+            let cell_parked = state
+                .steps
+                .last()
+                .map_or_else(|| cell_ready.clone(), |p| p.cell_ready.clone());
             let punch_travel = (o.machine.punch_end - o.machine.punch_start).abs();
             let m = &o.machine;
             let bend_seconds = self
