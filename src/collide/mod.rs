@@ -16,7 +16,7 @@ use crate::geom::{Frame, Vec3};
 #[derive(Clone, Debug, PartialEq)]
 pub struct Part {
     pub id: PartId,
-    pub name: String,
+    pub name: std::sync::Arc<str>,
     pub body: Bounded,
 }
 
@@ -24,7 +24,7 @@ impl Part {
     pub fn new(id: PartId, name: impl Into<String>, shape: Shape) -> Self {
         Part {
             id,
-            name: name.into(),
+            name: name.into().into(),
             body: Bounded::new(shape),
         }
     }

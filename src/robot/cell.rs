@@ -428,7 +428,7 @@ impl Cell {
             for solid in &self.solids {
                 let d = shape.distance(solid.shape());
                 if d < best.0 {
-                    best = (d, p.name, solid.name.clone());
+                    best = (d, p.name, solid.name.to_string());
                 }
             }
         }
@@ -644,7 +644,7 @@ impl Cell {
                     return Some(Contact::Obstacle {
                         robot: part.name,
                         part: solid.id,
-                        solid: solid.name.clone(),
+                        solid: solid.name.to_string(),
                     });
                 }
             }
@@ -691,7 +691,7 @@ impl Cell {
                         (
                             &solid.body,
                             near(&solid.body),
-                            solid.name.as_str(),
+                            solid.name.as_ref(),
                             false,
                             true,
                         )

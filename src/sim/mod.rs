@@ -507,7 +507,7 @@ impl Simulator {
             if let Some(o) = hit {
                 return Err(Infeasible::Collision {
                     phase,
-                    part: o.name.clone(),
+                    part: o.name.to_string(),
                     s: 0.5 * (g.s0 + g.s1),
                 });
             }
@@ -527,7 +527,7 @@ impl Simulator {
                 if o.hits_capsule(g.a, g.b, radius) {
                     return Err(Infeasible::Collision {
                         phase,
-                        part: o.name.clone(),
+                        part: o.name.to_string(),
                         s: 0.5 * (g.s0 + g.s1),
                     });
                 }
@@ -650,7 +650,7 @@ impl Simulator {
                     .find(|o| o.hits_capsule(now.a, now.b, radius + grow))
                     .map(|o| Infeasible::Collision {
                         phase: Phase::During,
-                        part: o.name.clone(),
+                        part: o.name.to_string(),
                         s: 0.5 * (g.s0 + g.s1),
                     })
                     .or_else(|| {
