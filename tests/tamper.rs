@@ -130,9 +130,10 @@ fn edited(value: &Value, class: &str) -> Option<Value> {
     })
 }
 
-#[test]
-fn every_edit_of_what_a_cell_executes_is_reported() {
-    let dir = std::env::temp_dir().join(format!("wirebend-tamper-{}", std::process::id()));
+/// The S-hook planned into a fresh directory named for `name`: the directory, plan.json
+/// parsed as JSON, already checked to verify untouched.
+fn planned_s_hook(name: &str) -> (std::path::PathBuf, Value) {
+    let dir = std::env::temp_dir().join(format!("wirebend-{name}-{}", std::process::id()));
     let o = wirebend(&[
         "plan",
         "examples/parts/s_hook.csv",
@@ -141,9 +142,14 @@ fn every_edit_of_what_a_cell_executes_is_reported() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
     let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
-    let pristine: Value = serde_json::from_str(&text).unwrap();
     let plan = wirebend::plan::verify::parse(&text, "plan.json").unwrap();
     assert!(wirebend::plan::verify::verify(&plan).violations.is_empty());
+    (dir, serde_json::from_str(&text).unwrap())
+}
+
+#[test]
+fn every_edit_of_what_a_cell_executes_is_reported() {
+    let (dir, pristine) = planned_s_hook("tamper");
 
     let mut all = Vec::new();
     leaves(&pristine, &mut Vec::new(), &mut all);
@@ -214,16 +220,7 @@ fn every_edit_of_what_a_cell_executes_is_reported() {
 /// an edited one is named, and what it changed is caught.
 #[test]
 fn embedded_inputs_are_checked_against_the_cells_files() {
-    let dir = std::env::temp_dir().join(format!("wirebend-embedded-{}", std::process::id()));
-    let o = wirebend(&[
-        "plan",
-        "examples/parts/s_hook.csv",
-        "-o",
-        dir.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0));
-    let mut v: Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();
+    let (dir, mut v) = planned_s_hook("embedded");
     // The plan claims the machine stands 5 mm further on, and a looser tolerance.
     let x = v["cell"]["machine"]["position_mm"][0].as_f64().unwrap();
     v["cell"]["machine"]["position_mm"][0] = Value::from(x + 5.0);
@@ -261,16 +258,7 @@ fn embedded_inputs_are_checked_against_the_cells_files() {
 /// the placed wire at its end: both ready points are reported, the planned one is not.
 #[test]
 fn a_punch_turning_where_it_meets_the_wire_is_reported() {
-    let dir = std::env::temp_dir().join(format!("wirebend-ready-{}", std::process::id()));
-    let o = wirebend(&[
-        "plan",
-        "examples/parts/s_hook.csv",
-        "-o",
-        dir.to_str().unwrap(),
-    ]);
-    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
-    let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
-    let pristine: Value = serde_json::from_str(&text).unwrap();
+    let (_, pristine) = planned_s_hook("ready");
     let motions = pristine["motions"].as_array().unwrap();
     let (m, motion) = motions
         .iter()

@@ -107,10 +107,7 @@ impl Checker for TaskChecker<'_> {
                         punch_travel: (m.punch_end - m.punch_start).abs(),
                         regrasp: false,
                         pick_and_place: None,
-                        seconds: self
-                            .sim
-                            .tooling
-                            .bend_time(m.park, m.punch_start, m.punch_end),
+                        seconds: m.seconds(&self.sim.tooling),
                     };
                     return Ok((o.state, step));
                 }

@@ -512,6 +512,10 @@ impl<'a> PlanChecker<'a> {
         // parked and after it where the next bend starts from; each leg meets only the
         // one that is there (`PlanChecker::cell_for` holds both, for the poses).
         let ready = placed.machine.park_angle();
+        // Where the robot waits for the punch, it meets the punch's whole way: built
+        // once for the pull's end and the lift's top.
+        let sweep = std::cell::OnceCell::new();
+        let sweep = || sweep.get_or_init(|| self.cell.with_punch_sweep(parked, ready));
         if punch_clear {
             match transition(
                 &placed.cell_parked,
@@ -523,7 +527,7 @@ impl<'a> PlanChecker<'a> {
                 true,
                 &rrt,
             ) {
-                Ok(path) => match self.pull_end_contact(placed, &hold_prev, parked, &path) {
+                Ok(path) => match self.pull_end_contact(placed, &hold_prev, sweep(), &path) {
                     Some(c) => {
                         failure = Some(TransitionFailure {
                             grasp: track.grasp,
@@ -566,11 +570,7 @@ impl<'a> PlanChecker<'a> {
                 // The robot waits at the lift's top while the punch turns to the next
                 // start: that pose must be clear of the punch all the way.
                 let lifted = hold_prev.held_free();
-                if let Some(c) = self.cell.with_punch_sweep(parked, ready).collides(
-                    &top,
-                    self.gripper,
-                    Some(&lifted),
-                ) {
+                if let Some(c) = sweep().collides(&top, self.gripper, Some(&lifted)) {
                     return Err(LegFailure::Motion(failure.unwrap_or(TransitionFailure {
                         grasp: track.grasp,
                         phase: Phase::Lift,
@@ -602,14 +602,15 @@ impl<'a> PlanChecker<'a> {
         }
     }
 
-    /// At a pull's end the robot waits while the punch turns from `parked` to where the
-    /// next bend starts from: the arm and gripper must be clear of its whole way (its
-    /// way past the wire is the simulator's), and the wire of the punch where it ends.
+    /// At a pull's end the robot waits while the punch turns (`sweep`: the cell with
+    /// the punch all along its way) to where the next bend starts from: the arm and
+    /// gripper must be clear of its whole way (its way past the wire is the
+    /// simulator's), and the wire of the punch where it ends.
     fn pull_end_contact(
         &self,
         placed: &Placed,
         hold: &Hold,
-        parked: f64,
+        sweep: &Cell,
         path: &[Joints],
     ) -> Option<crate::robot::Contact> {
         let end = path.last().expect("a move has samples");
@@ -617,11 +618,7 @@ impl<'a> PlanChecker<'a> {
         placed
             .cell_ready
             .collides(end, self.gripper, Some(&wire))
-            .or_else(|| {
-                self.cell
-                    .with_punch_sweep(parked, placed.machine.park_angle())
-                    .collides(end, self.gripper, None)
-            })
+            .or_else(|| sweep.collides(end, self.gripper, None))
     }
 
     /// The robot's and the machine's time for `state`'s bends with `legs` (s): every
@@ -637,12 +634,7 @@ impl<'a> PlanChecker<'a> {
         let machine: f64 = state
             .steps
             .iter()
-            .map(|p| {
-                let m = &p.machine;
-                self.sim
-                    .tooling
-                    .bend_time(m.park, m.punch_start, m.punch_end)
-            })
+            .map(|p| p.machine.seconds(&self.sim.tooling))
             .sum();
         robot + machine
     }
@@ -1267,11 +1259,7 @@ impl Checker for PlanChecker<'_> {
                 .last()
                 .map_or_else(|| cell_ready.clone(), |p| p.cell_ready.clone());
             let punch_travel = (o.machine.punch_end - o.machine.punch_start).abs();
-            let m = &o.machine;
-            let bend_seconds = self
-                .sim
-                .tooling
-                .bend_time(m.park, m.punch_start, m.punch_end);
+            let bend_seconds = o.machine.seconds(&self.sim.tooling);
             steps.push(Arc::new(Placed {
                 bend,
                 direction: d,

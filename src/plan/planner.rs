@@ -892,7 +892,7 @@ fn assemble(
             motor_start_steps: p.machine.motor_start_steps,
             motor_end_steps: p.machine.motor_end_steps,
             // The punch reaches `park` (where this bend starts from) while the robot moves.
-            duration: tooling.bend_time(park, p.machine.punch_start, p.machine.punch_end),
+            duration: p.machine.seconds(tooling),
         });
     }
     let limits = &checker.cell.arm.limits;

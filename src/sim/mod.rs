@@ -63,6 +63,12 @@ impl MachineStep {
     pub fn park_angle(&self) -> f64 {
         self.park
     }
+
+    /// The machine's time for this bend (s): from where the punch waits, through the
+    /// bend, back there.
+    pub fn seconds(&self, tooling: &crate::machine::Tooling) -> f64 {
+        tooling.bend_time(self.park, self.punch_start, self.punch_end)
+    }
 }
 
 /// The sweep is refined until no wire point moves more than this between checks (m).
