@@ -123,6 +123,30 @@ pub fn verdict(
     placement: &Frame,
     g: &Grasp,
 ) -> Verdict {
+    verdict_of(cell, gripper, wire, placement, g, false)
+}
+
+/// [`verdict`] for a caller that needs only whether some posture takes the grasp: it
+/// stops at the first collision-free IK branch (feasible with that one alone), saving
+/// the collision checks of the others.
+pub fn verdict_any_posture(
+    cell: &Cell,
+    gripper: &HandE,
+    wire: &WireState,
+    placement: &Frame,
+    g: &Grasp,
+) -> Verdict {
+    verdict_of(cell, gripper, wire, placement, g, true)
+}
+
+fn verdict_of(
+    cell: &Cell,
+    gripper: &HandE,
+    wire: &WireState,
+    placement: &Frame,
+    g: &Grasp,
+    first_only: bool,
+) -> Verdict {
     let tcp_wire = g.tcp_in_wire(wire);
     let tcp = placement.then(&tcp_wire);
     let held = HeldWire {
@@ -142,16 +166,20 @@ pub fn verdict(
         return Verdict::NoIk;
     }
     let mut first = None;
-    let free: Vec<(u8, Joints)> = branches
-        .into_iter()
-        .filter(|(_, q)| match cell.collides(q, gripper, Some(&held)) {
-            None => true,
+    let mut free: Vec<(u8, Joints)> = Vec::new();
+    for (label, q) in branches {
+        match cell.collides(&q, gripper, Some(&held)) {
+            None => {
+                free.push((label, q));
+                if first_only {
+                    break;
+                }
+            }
             Some(c) => {
                 first.get_or_insert(c);
-                false
             }
-        })
-        .collect();
+        }
+    }
     if free.is_empty() {
         Verdict::ArmCollides(first.expect("some branch collided"))
     } else {

@@ -98,3 +98,25 @@ fn grasps_on_the_grip_allowance_are_feasible_and_common_across_poses() {
     assert_eq!(both.len(), t.feasible);
     assert!(both.iter().all(|c| c.same_branch.is_some()));
 }
+
+#[test]
+fn the_any_posture_verdict_agrees_with_the_full_one() {
+    let (cell, wire, placement, set) = placed_square_bend();
+    let g = HandE::closed_on(1.6e-3);
+    let grasps = GraspSpec::for_grip_allowance(set.grip_allowance).grasps();
+    let mut several = 0;
+    for grasp in &grasps {
+        let full = verdict(&cell, &g, &wire, &placement, grasp);
+        let any = verdict_any_posture(&cell, &g, &wire, &placement, grasp);
+        match (&full, &any) {
+            (Verdict::Feasible(all), Verdict::Feasible(one)) => {
+                // The first free posture, which the full verdict lists first too.
+                assert_eq!(one.len(), 1);
+                assert_eq!(one[0], all[0]);
+                several += usize::from(all.len() > 1);
+            }
+            _ => assert_eq!(full, any, "{grasp:?}"),
+        }
+    }
+    assert!(several > 0, "some grasp has several free postures");
+}

@@ -24,7 +24,7 @@ pub use super::document::LegKind;
 use super::leg_cache::Memo;
 use crate::bend::BendSet;
 use crate::geom::Frame;
-use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict};
+use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict, verdict_any_posture};
 use crate::motion::{
     Hold, Phase, Problem, RrtConfig, TransitionFailure, connect, descend, joint_distance,
     lift_and_descents, retreat, transition,
@@ -163,7 +163,7 @@ pub enum Blocked {
     /// The simulator cannot make the bend (in either direction).
     Bend(Infeasible),
     /// No grasp can take the wire at the placement: counts over all grasps.
-    NoGrasp(Tally),
+    NoGrasp(LazyTally),
     /// Grasps exist at the placement but the robot cannot move the wire there (the
     /// most promising track's failure, at the leg where it failed).
     Motion {
@@ -177,11 +177,14 @@ impl std::fmt::Display for Blocked {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Blocked::Bend(r) => write!(f, "{r}"),
-            Blocked::NoGrasp(t) => write!(
-                f,
-                "no grasp holds the wire at this placement ({} gripper collisions, {} without IK, {} with every arm posture colliding)",
-                t.gripper_collides, t.no_ik, t.arm_collides
-            ),
+            Blocked::NoGrasp(t) => {
+                let t = t.get();
+                write!(
+                    f,
+                    "no grasp holds the wire at this placement ({} gripper collisions, {} without IK, {} with every arm posture colliding)",
+                    t.gripper_collides, t.no_ik, t.arm_collides
+                )
+            }
             Blocked::Motion {
                 track,
                 leg,
@@ -206,6 +209,52 @@ pub fn phase_name(p: Phase) -> &'static str {
         Phase::Transit => "transit",
         Phase::Place => "place",
         Phase::Regrasp => "regrasp",
+    }
+}
+
+/// A placement's grasp counts for a failure report, counted when first asked for: the
+/// search needs only the fact that no grasp takes the placement, and keeps one reason
+/// per bend, so counting every grasp at every such prefix was work thrown away.
+#[derive(Clone)]
+pub struct LazyTally(Arc<(std::sync::OnceLock<Tally>, TallyInputs)>);
+
+/// What a placement's grasp counts are computed from.
+struct TallyInputs {
+    cell: Arc<Cell>,
+    gripper: HandE,
+    wire: Arc<WireState>,
+    placement: Frame,
+    grasps: Vec<Grasp>,
+}
+
+impl LazyTally {
+    fn new(inputs: TallyInputs) -> Self {
+        LazyTally(Arc::new((std::sync::OnceLock::new(), inputs)))
+    }
+
+    pub fn get(&self) -> Tally {
+        *self.0.0.get_or_init(|| {
+            let i = &self.0.1;
+            tally(&reason(
+                &i.cell,
+                &i.gripper,
+                &i.wire,
+                &i.placement,
+                &i.grasps,
+            ))
+        })
+    }
+}
+
+impl std::fmt::Debug for LazyTally {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.get().fmt(f)
+    }
+}
+
+impl PartialEq for LazyTally {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0) || self.get() == other.get()
     }
 }
 
@@ -235,8 +284,8 @@ fn prefix_key(steps: &[Arc<Placed>], j: usize) -> Vec<(usize, Direction)> {
 type LegResult = Result<Arc<Leg>, LegFailure>;
 /// A track's legs, or the failing leg's index and why.
 type Verified = Result<Vec<Arc<Leg>>, (usize, LegFailure)>;
-/// (grasp, bends placed, after the last one's bend): pose verdicts before a bend, and
-/// (for regrasps) after it with the punch clamping the wire.
+/// (grasp, bends placed, whether any one posture suffices): pose verdicts before a
+/// bend, complete (every posture) or stopped at the first free posture.
 type PoseKey = (usize, Vec<(usize, Direction)>, bool);
 /// Regrasp candidates after the bends of a prefix.
 type CandidateKey = Vec<(usize, Direction)>;
@@ -910,10 +959,18 @@ impl<'a> PlanChecker<'a> {
         if !on_held_straight(self.set, &done, steps[j].bend, self.grasps[track.grasp].s) {
             return Err(LegFailure::OffHeldStraight);
         }
-        let key: PoseKey = (track.grasp, prefix_key(steps, j), false);
+        // After the first placement the leg's own moves fix the posture: any one
+        // collision-free posture is enough, and the rest are not checked.
+        let any_posture = j > 0;
+        let key: PoseKey = (track.grasp, prefix_key(steps, j), any_posture);
         let v = self.cached_verdict(key, || {
             let placed = &steps[j];
-            verdict(
+            let judge = if any_posture {
+                verdict_any_posture
+            } else {
+                verdict
+            };
+            judge(
                 &placed.cell,
                 self.gripper,
                 &placed.before,
@@ -1184,8 +1241,13 @@ impl<'a> PlanChecker<'a> {
             .filter(|g| on_held_straight(self.set, &done, placed.bend, g.s))
             .copied()
             .collect();
-        let verdicts = reason(cell, self.gripper, &placed.before, &placed.placement, &held);
-        Err(Blocked::NoGrasp(tally(&verdicts)))
+        Err(Blocked::NoGrasp(LazyTally::new(TallyInputs {
+            cell: cell.clone(),
+            gripper: self.gripper.clone(),
+            wire: placed.before.clone(),
+            placement: placed.placement,
+            grasps: held,
+        })))
     }
 }
 
@@ -1356,5 +1418,43 @@ mod tests {
         assert!(!on_held_straight(&set, &[0], 1, arc_end + half - 1e-4));
         assert!(on_held_straight(&set, &[0], 1, arc_end + half + 1e-4));
         assert!(on_held_straight(&set, &[0], 1, 0.15 - half));
+    }
+
+    #[test]
+    fn a_no_grasp_report_counts_every_grasp_when_shown() {
+        let tooling = crate::machine::Tooling::default();
+        let set = BendSet::new(
+            &tooling.bend_params(0.1, false),
+            0.25,
+            vec![Bend::planar(0.14, std::f64::consts::FRAC_PI_2, 0.0)],
+        );
+        let cell = Cell::default_with(&tooling.machine);
+        let sim = Simulator::new(tooling);
+        let wire = WireState::straight(&set);
+        let o = sim.apply(&wire, &set, 0, 0.0, Direction::Positive).unwrap();
+        let placement = cell.machine_pose.then(&o.placement);
+        let gripper = HandE::closed_on(wire.diameter);
+        let grasps = GraspSpec::for_grip_allowance(set.grip_allowance).grasps();
+        let eager = tally(&reason(&cell, &gripper, &wire, &placement, &grasps));
+        let blocked = Blocked::NoGrasp(LazyTally::new(TallyInputs {
+            cell: Arc::new(cell),
+            gripper,
+            wire: Arc::new(wire),
+            placement,
+            grasps,
+        }));
+        let Blocked::NoGrasp(lazy) = &blocked else {
+            unreachable!()
+        };
+        assert_eq!(lazy.get(), eager);
+        assert!(eager.gripper_collides + eager.no_ik + eager.arm_collides > 0);
+        assert_eq!(
+            blocked.to_string(),
+            format!(
+                "no grasp holds the wire at this placement ({} gripper collisions, {} without IK, {} with every arm posture colliding)",
+                eager.gripper_collides, eager.no_ik, eager.arm_collides
+            )
+        );
+        assert_eq!(blocked.clone(), blocked);
     }
 }
