@@ -72,3 +72,81 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
     }
     assert!(compared >= 4, "only {compared} sets compared");
 }
+
+/// The planner's first pass gives transits few iterations; a transit that ran out of
+/// them is recorded as failed until the cache forgets it, and then the full budget
+/// plans it as a fresh planner would.
+#[test]
+fn transits_out_of_iterations_are_forgotten_and_planned_at_the_full_budget() {
+    let machine = Machine::default();
+    let sim = Simulator::new(Tooling::new(machine.clone(), 1.6e-3).unwrap());
+    let cell = CellFile::default().build(&machine);
+    let gripper = HandE::closed_on(1.6e-3);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
+    let config = MotionConfig {
+        rrt: default_rrt(&cell, 1),
+        motion_attempts: 8,
+        grasp_spacing: 0.02,
+        roll_step: 15f64.to_radians(),
+        regrasp: true,
+        deadline: None,
+        directions: wirebend::sim::Direction::BOTH.to_vec(),
+    };
+    let mut shown = 0;
+    for _ in 0..20 {
+        let Some(set) = experiment_set(&mut rng, 6, 90f64.to_radians(), &sim, 50) else {
+            continue;
+        };
+        let placed = |checker: &PlanChecker, order: &[usize]| {
+            let mut state = checker.initial();
+            for &b in order {
+                state = checker.check(&state, b).unwrap().0;
+            }
+            state
+        };
+        let paths = |legs: &wirebend::plan::motion_level::SegmentLegs| {
+            legs.iter()
+                .map(|(t, l)| (*t, l.iter().map(|l| l.path.clone()).collect::<Vec<_>>()))
+                .collect::<Vec<_>>()
+        };
+        // A planner with the full budget throughout.
+        let full_cache = LegCache::default();
+        let full = PlanChecker::new(&sim, &set, &cell, &gripper, config.clone(), &full_cache);
+        let Answer::Found { order, .. } =
+            search(&full, &Limits::default(), &mut PrefixTrie::new()).answer
+        else {
+            continue;
+        };
+        let Some(full_legs) = full.complete_transits(&placed(&full, &order)) else {
+            continue;
+        };
+        // One whose transits get no iterations: only a transit that is one straight
+        // joint move is planned (a regrasp's move keeps its own budget).
+        let cache = LegCache::default();
+        let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config.clone(), &cache);
+        let state = placed(&checker, &order);
+        checker.set_transit_iterations(0);
+        if checker.complete_transits(&state).is_some() {
+            continue;
+        }
+        checker.set_transit_iterations(usize::MAX);
+        assert!(
+            checker.complete_transits(&state).is_none(),
+            "a recorded failure stays until it is forgotten"
+        );
+        assert!(cache.forget_transits_out_of_budget() > 0);
+        assert_eq!(cache.forget_transits_out_of_budget(), 0);
+        let legs = checker
+            .complete_transits(&state)
+            .expect("planned at the full budget once forgotten");
+        assert_eq!(paths(&legs), paths(&full_legs));
+        shown += 1;
+        if shown == 1 {
+            break;
+        }
+    }
+    assert!(
+        shown >= 1,
+        "no order needed a transit of more than a straight move"
+    );
+}

@@ -223,6 +223,7 @@ pub fn settings(
             MotionMode::Servoj => RobotMotion::Servoj,
         },
         progress: None,
+        ..Settings::default()
     };
     settings.validate().map_err(|(setting, why)| {
         let flag = match setting {

@@ -53,6 +53,14 @@ impl<K: Eq + Hash, V: Clone> Memo<K, V> {
         v
     }
 
+    /// Removes the entries for which `doomed` holds; how many.
+    pub fn remove_where(&self, doomed: impl Fn(&K, &V) -> bool) -> usize {
+        let mut map = self.map.lock().expect("memo lock");
+        let before = map.len();
+        map.retain(|k, v| !doomed(k, v));
+        before - map.len()
+    }
+
     pub fn len(&self) -> usize {
         self.map.lock().expect("memo lock").len()
     }

@@ -26,8 +26,8 @@ use crate::bend::BendSet;
 use crate::geom::Frame;
 use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict, verdict_any_posture};
 use crate::motion::{
-    Hold, Phase, Problem, RrtConfig, TransitionFailure, connect, descend, joint_distance,
-    lift_and_descents, retreat, transition,
+    Hold, MotionFailure, Phase, Problem, RrtConfig, TransitionFailure, connect, descend,
+    joint_distance, lift_and_descents, retreat, transition,
 };
 use crate::robot::{Cell, Contact, HandE, Joints};
 use crate::search::Checker;
@@ -36,6 +36,7 @@ use crate::wire::WireState;
 use rayon::prelude::*;
 use std::collections::HashMap;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// Motion-level settings.
 #[derive(Clone, Debug)]
@@ -317,6 +318,26 @@ impl LegCache {
     }
 }
 
+impl LegCache {
+    /// Forgets the pick-and-place transits that failed only by running out of
+    /// iterations, so a pass with a bigger budget plans them again; how many.
+    pub fn forget_transits_out_of_budget(&self) -> usize {
+        self.legs.remove_where(|_, result| {
+            matches!(
+                result,
+                Err(LegFailure::Motion(TransitionFailure {
+                    phase: Phase::Transit,
+                    why: Problem::NoPath {
+                        failure: MotionFailure::Budget { .. },
+                        ..
+                    },
+                    ..
+                }))
+            )
+        })
+    }
+}
+
 impl Default for LegCache {
     fn default() -> Self {
         LegCache::new(super::leg_cache::DEFAULT_LIMIT)
@@ -333,6 +354,9 @@ pub struct PlanChecker<'a> {
     cumulative: Vec<f64>,
     tracks: Arc<Vec<Track>>,
     cache: &'a LegCache,
+    /// RRT-Connect iterations a pick-and-place transit gets now: at most
+    /// `config.rrt.max_iterations`, fewer in the planner's first pass.
+    transit_iterations: AtomicUsize,
 }
 
 impl<'a> PlanChecker<'a> {
@@ -402,11 +426,22 @@ impl<'a> PlanChecker<'a> {
             cell,
             gripper,
             grasps,
-            config,
             cumulative,
             tracks: Arc::new(tracks.into_iter().map(|(t, _)| t).collect()),
+            transit_iterations: AtomicUsize::new(config.rrt.max_iterations),
+            config,
             cache,
         }
+    }
+
+    /// Gives every pick-and-place transit planned from now on `iterations` of
+    /// RRT-Connect (at most the configured budget). Transits already recorded as failed
+    /// stay failed until [`LegCache::forget_transits_out_of_budget`].
+    pub fn set_transit_iterations(&self, iterations: usize) {
+        self.transit_iterations.store(
+            iterations.min(self.config.rrt.max_iterations),
+            Ordering::Relaxed,
+        );
     }
 
     pub fn track_count(&self) -> usize {
@@ -449,6 +484,7 @@ impl<'a> PlanChecker<'a> {
         RrtConfig {
             seed: self.config.rrt.seed.wrapping_add(j as u64),
             time,
+            max_iterations: self.transit_iterations.load(Ordering::Relaxed),
             ..self.config.rrt.clone()
         }
     }
@@ -1061,6 +1097,25 @@ impl<'a> PlanChecker<'a> {
         let fitting: Vec<usize> = (0..self.grasps.len())
             .filter(|&g| on_held_straight(self.set, &done, steps[j].bend, self.grasps[g].s))
             .collect();
+        // It must take the next placement (any posture): checked first, as it is the
+        // cheaper test and the commoner failure, and cached for the legs that follow.
+        let takes_next: Vec<bool> = fitting
+            .par_iter()
+            .map(|&g| {
+                let track = Track {
+                    grasp: g,
+                    branch: 0,
+                };
+                !self
+                    .pose(track, steps, j)
+                    .is_err_and(|f| f != LegFailure::PostureUnavailable)
+            })
+            .collect();
+        let fitting: Vec<usize> = fitting
+            .into_iter()
+            .zip(takes_next)
+            .filter_map(|(g, ok)| ok.then_some(g))
+            .collect();
         let placed = &steps[j - 1];
         // The verdict tests the gripper and the arm against the wire itself (the held
         // stretch excepted) and the cell with the punch clamping it.
@@ -1073,33 +1128,14 @@ impl<'a> PlanChecker<'a> {
             &placed.placement,
             &grasps,
         );
-        let feasible: Vec<(usize, Vec<u8>)> = verdicts
-            .into_iter()
-            .enumerate()
-            .filter_map(|(k, v)| match v {
-                Verdict::Feasible(branches) => {
-                    Some((fitting[k], branches.into_iter().map(|(l, _)| l).collect()))
-                }
-                _ => None,
-            })
-            .collect();
-        // It must also take the next placement (any posture): independent per grasp.
-        let takes_next: Vec<bool> = feasible
-            .par_iter()
-            .map(|&(g, _)| {
-                let track = Track {
-                    grasp: g,
-                    branch: 0,
-                };
-                !self
-                    .pose(track, steps, j)
-                    .is_err_and(|f| f != LegFailure::PostureUnavailable)
-            })
-            .collect();
         let mut tracks = Vec::new();
-        for ((g, labels), ok) in feasible.into_iter().zip(takes_next) {
-            if ok {
-                tracks.extend(labels.into_iter().map(|branch| Track { grasp: g, branch }));
+        for (&g, v) in fitting.iter().zip(verdicts) {
+            if let Verdict::Feasible(branches) = v {
+                tracks.extend(
+                    branches
+                        .into_iter()
+                        .map(|(branch, _)| Track { grasp: g, branch }),
+                );
             }
         }
         let tracks = Arc::new(tracks);

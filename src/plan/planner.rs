@@ -64,6 +64,10 @@ pub struct Settings {
     pub robot_motion: super::program::RobotMotion,
     /// Progress lines while the search runs (none by default).
     pub progress: Option<ProgressHook>,
+    /// RRT-Connect iterations of a pick-and-place transit in the search's first pass;
+    /// a second pass at the full budget runs only if the first finds no plan and some
+    /// transit ran out of iterations.
+    pub first_pass_transit_iterations: usize,
 }
 
 /// Every default of the planner, once, in the units people type (the command line's
@@ -104,6 +108,7 @@ impl Default for Settings {
             direction: None,
             robot_motion: Default::default(),
             progress: None,
+            first_pass_transit_iterations: FIRST_PASS_TRANSIT_ITERATIONS,
         }
     }
 }
@@ -175,6 +180,10 @@ pub const DESIRED_POINTS: usize = 4000;
 /// Chord error of the wire shapes written into the plan (m).
 pub const SHAPE_CHORD: f64 = 0.5e-3;
 
+/// RRT-Connect iterations of a pick-and-place transit in the planner's first pass
+/// (the full budget is [`default_rrt`]'s).
+pub const FIRST_PASS_TRANSIT_ITERATIONS: usize = 400;
+
 /// RRT-Connect iterations of the moves from and to home.
 pub const HOME_RRT_ITERATIONS: usize = 5_000;
 
@@ -182,7 +191,8 @@ pub const HOME_RRT_ITERATIONS: usize = 5_000;
 /// its seed and not on how busy the machine is; the time cap only guards a very slow one.
 /// A transit is planned only for a complete order, and one that fails sends the search
 /// to other orders and grasps: 1,500 iterations (about 0.3 s when they all fail) planned
-/// every part and random set that 5,000 did, and cut the slowest random plans by half
+/// every part and random set that 5,000 did, and cut the slowest random plans by half.
+/// The search's first pass gives a transit [`FIRST_PASS_TRANSIT_ITERATIONS`] of them
 /// (docs/planner.md).
 pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
     RrtConfig {
@@ -482,147 +492,180 @@ pub fn plan_bend_set(
     let task = task_level(&sim, &set, &checker.config.directions, settings, &mut trie);
     phases.insert("task level".into(), task_phase.elapsed().as_secs_f64());
     let mut stats = crate::search::Stats::default();
+    // What the task level knows, kept for a second pass (below).
+    let task_trie = trie.clone();
+    let task_dead = task.dead.clone();
     let mut known_dead = Some(task.dead);
     let mut completed = None;
     let mut previous: Option<Vec<usize>> = None;
     // Per bend, what blocked it over every round (for a limit reached too).
     let mut counts: Vec<BTreeMap<String, u64>> = vec![BTreeMap::new(); set.bends.len()];
+    // Two passes. Transits that exist take few iterations (at most 68 on the random
+    // sets, 734 on the parts), but one that does not exist spends the whole budget,
+    // about every other complete order: the first pass gives each transit
+    // `first_pass_transit_iterations`. Only if it ends with no plan and some transit ran
+    // out of iterations are those transits forgotten, with every prefix the pass ruled
+    // out, and the search runs again at the full budget.
+    checker.set_transit_iterations(settings.first_pass_transit_iterations);
+    let mut full_budget = false;
     let answer = loop {
-        let limits = Limits {
-            time: Some(deadline.saturating_duration_since(Instant::now())),
-            nodes: None,
-            cancel: None,
-            progress: settings.progress.clone(),
-        };
-        let cost = |done: &[usize], next: usize, step: &Step| regrasp_then_time(done, next, step);
-        let mode = if settings.best {
-            Mode::Best(&cost)
-        } else {
-            Mode::First
-        };
-        // One engine and one trie for both modes: a failure recorded in one round (a
-        // transit that could not be planned) prunes every later round.
-        let round = match &task.answer {
-            Answer::NoOrder { blocked, examples } => crate::search::Run {
-                answer: Answer::NoOrder {
-                    blocked: blocked.clone(),
-                    examples: examples
-                        .iter()
-                        .map(|e| e.clone().map(Blocked::Bend))
-                        .collect(),
+        let answer = loop {
+            let limits = Limits {
+                time: Some(deadline.saturating_duration_since(Instant::now())),
+                nodes: None,
+                cancel: None,
+                progress: settings.progress.clone(),
+            };
+            let cost =
+                |done: &[usize], next: usize, step: &Step| regrasp_then_time(done, next, step);
+            let mode = if settings.best {
+                Mode::Best(&cost)
+            } else {
+                Mode::First
+            };
+            // One engine and one trie for both modes: a failure recorded in one round (a
+            // transit that could not be planned) prunes every later round.
+            let round = match &task.answer {
+                Answer::NoOrder { blocked, examples } => crate::search::Run {
+                    answer: Answer::NoOrder {
+                        blocked: blocked.clone(),
+                        examples: examples
+                            .iter()
+                            .map(|e| e.clone().map(Blocked::Bend))
+                            .collect(),
+                    },
+                    solutions: Vec::new(),
+                    complete: true,
+                    stats: Default::default(),
+                    counts: blocked.clone(),
+                    dead: Default::default(),
                 },
-                solutions: Vec::new(),
-                complete: true,
-                stats: Default::default(),
-                counts: blocked.clone(),
-                dead: Default::default(),
-            },
-            _ => run_knowing_dead(
-                &checker,
-                &limits,
-                mode,
-                &mut trie,
-                known_dead.take().unwrap_or_default(),
-            ),
-        };
-        known_dead = Some(round.dead);
-        for (sum, round_counts) in counts.iter_mut().zip(&round.counts) {
-            for (k, v) in round_counts {
-                *sum.entry((*k).to_string()).or_default() += v;
+                _ => run_knowing_dead(
+                    &checker,
+                    &limits,
+                    mode,
+                    &mut trie,
+                    known_dead.take().unwrap_or_default(),
+                ),
+            };
+            known_dead = Some(round.dead);
+            for (sum, round_counts) in counts.iter_mut().zip(&round.counts) {
+                for (k, v) in round_counts {
+                    *sum.entry((*k).to_string()).or_default() += v;
+                }
             }
-        }
-        let answer = round.answer;
-        stats.nodes += round.stats.nodes;
-        stats.checks += round.stats.checks;
-        stats.trie_prunes += round.stats.trie_prunes;
-        stats.deepest = stats.deepest.max(round.stats.deepest);
-        let Answer::Found { order, .. } = &answer else {
-            break answer;
-        };
-        let order = order.clone();
-        // With `--best` the search ranks orders of as many regrasps and pick-and-places
-        // by an estimate of their time (a transit as one straight joint move); the last
-        // few improvements are planned in full and the shortest cycle is kept.
-        let finalists: Vec<crate::search::Solution<Step>> = if settings.best {
-            let cost = |s: &crate::search::Solution<Step>| s.cost.floor();
-            let floor = round.solutions.last().map(cost);
-            round
-                .solutions
-                .into_iter()
-                .rev()
-                .filter(|s| Some(cost(s)) == floor)
-                .take(BEST_FINALISTS)
-                .collect()
-        } else {
-            Vec::new()
-        };
-        let mut kept: Option<(f64, Answer<Blocked, Step>, PlanState, SegmentLegs)> = None;
-        let tried: Vec<(Vec<usize>, Answer<Blocked, Step>)> = if finalists.is_empty() {
-            vec![(order.clone(), answer)]
-        } else {
-            finalists
-                .into_iter()
-                .map(|s| {
-                    let found = Answer::Found {
-                        order: s.order.clone(),
-                        choices: s.choices,
-                    };
-                    (s.order, found)
-                })
-                .collect()
-        };
-        let several = tried.len();
-        for (candidate, found) in tried {
-            let mut state = checker.initial();
-            for &b in &candidate {
-                state = checker
-                    .check(&state, b)
-                    .map_err(|r| {
-                        crate::Error::Internal(format!(
-                            "the found order does not re-check at bend {}: {r}",
-                            b + 1
-                        ))
-                    })?
-                    .0;
-            }
-            progress("planning the transits of the order found");
-            let transits = Instant::now();
-            let legs = checker.complete_transits(&state);
-            // Among finalists the moves from and to home count too (a finalist whose
-            // home moves cannot be planned comes last).
-            let cycle = legs.as_ref().map(|l| {
-                let home = (several > 1).then(|| {
-                    home_seconds(cell_file, &checker, tooling, &state, l, settings.seed)
-                        .unwrap_or(f64::INFINITY)
+            let answer = round.answer;
+            stats.nodes += round.stats.nodes;
+            stats.checks += round.stats.checks;
+            stats.trie_prunes += round.stats.trie_prunes;
+            stats.deepest = stats.deepest.max(round.stats.deepest);
+            let Answer::Found { order, .. } = &answer else {
+                break answer;
+            };
+            let order = order.clone();
+            // With `--best` the search ranks orders of as many regrasps and pick-and-places
+            // by an estimate of their time (a transit as one straight joint move); the last
+            // few improvements are planned in full and the shortest cycle is kept.
+            let finalists: Vec<crate::search::Solution<Step>> = if settings.best {
+                let cost = |s: &crate::search::Solution<Step>| s.cost.floor();
+                let floor = round.solutions.last().map(cost);
+                round
+                    .solutions
+                    .into_iter()
+                    .rev()
+                    .filter(|s| Some(cost(s)) == floor)
+                    .take(BEST_FINALISTS)
+                    .collect()
+            } else {
+                Vec::new()
+            };
+            let mut kept: Option<(f64, Answer<Blocked, Step>, PlanState, SegmentLegs)> = None;
+            let tried: Vec<(Vec<usize>, Answer<Blocked, Step>)> = if finalists.is_empty() {
+                vec![(order.clone(), answer)]
+            } else {
+                finalists
+                    .into_iter()
+                    .map(|s| {
+                        let found = Answer::Found {
+                            order: s.order.clone(),
+                            choices: s.choices,
+                        };
+                        (s.order, found)
+                    })
+                    .collect()
+            };
+            let several = tried.len();
+            for (candidate, found) in tried {
+                let mut state = checker.initial();
+                for &b in &candidate {
+                    state = checker
+                        .check(&state, b)
+                        .map_err(|r| {
+                            crate::Error::Internal(format!(
+                                "the found order does not re-check at bend {}: {r}",
+                                b + 1
+                            ))
+                        })?
+                        .0;
+                }
+                progress("planning the transits of the order found");
+                let transits = Instant::now();
+                let legs = checker.complete_transits(&state);
+                // Among finalists the moves from and to home count too (a finalist whose
+                // home moves cannot be planned comes last).
+                let cycle = legs.as_ref().map(|l| {
+                    let home = (several > 1).then(|| {
+                        home_seconds(cell_file, &checker, tooling, &state, l, settings.seed)
+                            .unwrap_or(f64::INFINITY)
+                    });
+                    checker.cycle_seconds(&state, l) + home.unwrap_or(0.0)
                 });
-                checker.cycle_seconds(&state, l) + home.unwrap_or(0.0)
-            });
-            tracing::debug!(
-                order = ?candidate,
-                planned = legs.is_some(),
-                ?cycle,
-                ms = transits.elapsed().as_secs_f64() * 1e3,
-                "transits of a complete order"
-            );
-            if let (Some(legs), Some(cycle)) = (legs, cycle)
-                && kept.as_ref().is_none_or(|k| cycle < k.0)
-            {
-                kept = Some((cycle, found, state, legs));
+                tracing::debug!(
+                    order = ?candidate,
+                    planned = legs.is_some(),
+                    ?cycle,
+                    ms = transits.elapsed().as_secs_f64() * 1e3,
+                    "transits of a complete order"
+                );
+                if let (Some(legs), Some(cycle)) = (legs, cycle)
+                    && kept.as_ref().is_none_or(|k| cycle < k.0)
+                {
+                    kept = Some((cycle, found, state, legs));
+                }
+            }
+            if let Some((_, found, state, legs)) = kept {
+                completed = Some((state, legs));
+                break found;
+            }
+            // A failed transit is cached, so the next round sees it; should the same order
+            // come back regardless, it is recorded invalid rather than tried forever.
+            if previous.as_ref() == Some(&order) {
+                trie.insert(&order);
+            }
+            previous = Some(order);
+            if Instant::now() >= deadline {
+                break Answer::LimitReached;
+            }
+        };
+        let motion_level_said_no = matches!(answer, Answer::NoOrder { .. })
+            && !matches!(task.answer, Answer::NoOrder { .. });
+        if !full_budget && motion_level_said_no && Instant::now() < deadline {
+            let forgotten = cache.forget_transits_out_of_budget();
+            if forgotten > 0 {
+                tracing::debug!(
+                    forgotten,
+                    "no plan with the first pass's transit budget: searching again with the full budget"
+                );
+                full_budget = true;
+                phases.insert("search, first pass".into(), t.elapsed().as_secs_f64());
+                checker.set_transit_iterations(usize::MAX);
+                trie = task_trie.clone();
+                known_dead = Some(task_dead.clone());
+                previous = None;
+                continue;
             }
         }
-        if let Some((_, found, state, legs)) = kept {
-            completed = Some((state, legs));
-            break found;
-        }
-        // A failed transit is cached, so the next round sees it; should the same order
-        // come back regardless, it is recorded invalid rather than tried forever.
-        if previous.as_ref() == Some(&order) {
-            trie.insert(&order);
-        }
-        previous = Some(order);
-        if Instant::now() >= deadline {
-            break Answer::LimitReached;
-        }
+        break answer;
     };
     phases.insert("search".into(), t.elapsed().as_secs_f64());
 
