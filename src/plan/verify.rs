@@ -667,7 +667,7 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 label: label.clone(),
                 at: MotionRef::Motion(m),
                 path,
-                reach: cell.reach_bound(held.as_ref()),
+                reach: cell.joint_reach(held.as_ref()),
                 cell,
                 hand: hand.clone(),
                 held,
@@ -723,13 +723,14 @@ struct Dense<'a> {
     cell: Cell,
     hand: HandE,
     held: Option<HeldWire<'a>>,
-    /// `Cell::reach_bound` of this motion's robot and wire.
-    reach: f64,
+    /// `Cell::joint_reach` of this motion's robot and wire (m per rad, per joint).
+    reach: Joints,
 }
 
-/// Σ|bᵢ − aᵢ| (rad): with a reach bound, how far any point can move from a to b.
-fn joint_travel(a: &Joints, b: &Joints) -> f64 {
-    (0..6).map(|i| (a[i] - b[i]).abs()).sum()
+/// Σ rᵢ|bᵢ − aᵢ| (m): with the joints' reach bounds `reach`, how far any point can
+/// move from a to b.
+fn point_travel(reach: &Joints, a: &Joints, b: &Joints) -> f64 {
+    (0..6).map(|i| reach[i] * (a[i] - b[i]).abs()).sum()
 }
 
 impl Dense<'_> {
@@ -753,7 +754,7 @@ impl Dense<'_> {
         // Every configuration at the resolution is free: checked, or within the free
         // margin of one checked. A sample moves no point more than `per_sample`, so two
         // moving parts close in by at most twice that.
-        let per_sample = self.reach * joint_travel(&a, &b) / steps as f64;
+        let per_sample = point_travel(&self.reach, &a, &b) / steps as f64;
         let mut s = 0;
         while s <= steps {
             let q = lerp(&a, &b, s as f64 / steps as f64);
@@ -879,7 +880,7 @@ fn check_home<'a>(
             cell: cell.with_punch_at(punch),
             hand: open.clone(),
             held: None,
-            reach: cell.reach_bound(None),
+            reach: cell.joint_reach(None),
         });
         r.motions_checked += 1;
     }

@@ -534,11 +534,12 @@ impl Cell {
         m
     }
 
-    /// How far (m) any point of the arm, the gripper or the held wire can be from any
-    /// joint axis: a joint step Δq moves no point more than this times Σ|Δqᵢ|. Crude
-    /// (the chain's lengths added up), so safe for skipping by [`Self::free_margin`].
-    pub fn reach_bound(&self, held: Option<&HeldWire>) -> f64 {
-        let chain: f64 = self.arm.dh.iter().map(|l| l.a.abs() + l.d.abs()).sum();
+    /// Per joint, how far (m) any point that the joint moves (the links after it, the
+    /// gripper, the held wire) can be from its axis: a joint step Δq moves no point more
+    /// than Σ rᵢ|Δqᵢ|. Crude (the chain's lengths from that joint on, the largest link
+    /// shape, the hand and the wire added up), so safe for skipping by
+    /// [`Self::free_margin`]; the wrist's bounds are about half the base's.
+    pub fn joint_reach(&self, held: Option<&HeldWire>) -> Joints {
         let links = self
             .arm
             .capsules
@@ -554,7 +555,11 @@ impl Cell {
                 .fold(0.0, f64::max)
                 + h.radius
         });
-        chain + links + hand + wire
+        // Joint i turns about the axis through frame i − 1: every link from i on moves.
+        std::array::from_fn(|i| {
+            let chain: f64 = self.arm.dh[i..].iter().map(|l| l.a.abs() + l.d.abs()).sum();
+            chain + links + hand + wire
+        })
     }
 
     /// [`Self::free_margin`] for the held wire, no more than `m`.
@@ -797,7 +802,7 @@ mod tests {
 
     /// Conservative advancement is only as good as its margin: wherever the cell finds a
     /// configuration free, every configuration whose points move less than half the free
-    /// margin (by the reach bound) is free too, and the margin never exceeds the exact
+    /// margin (by the per-joint reach bounds) is free too, and the margin never exceeds the exact
     /// distance to the cell's solids and the table (parry, `clearance`).
     #[test]
     fn the_free_margin_bounds_every_move_it_allows() {
@@ -821,8 +826,16 @@ mod tests {
             against_cell: true,
             pass_line: None,
         };
-        let reach = c.reach_bound(Some(&held));
-        assert!(reach > 1.0, "the chain, the hand and the wire: {reach} m");
+        let reach = c.joint_reach(Some(&held));
+        assert!(
+            reach[0] > 1.0,
+            "the chain, the hand and the wire: {reach:?} m"
+        );
+        assert!(
+            reach[5] < 0.7 * reach[0],
+            "the wrist moves less: {reach:?} m"
+        );
+        assert!(reach.windows(2).all(|w| w[1] <= w[0]), "{reach:?}");
         let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
         let (lo, hi) = (c.arm.limits.lower, c.arm.limits.upper);
         let (mut free, mut roomy, mut moved) = (0, 0, 0);
@@ -847,8 +860,9 @@ mod tests {
             roomy += 1;
             for _ in 0..4 {
                 let dir: [f64; 6] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-                let l1: f64 = dir.iter().map(|d| d.abs()).sum();
-                let scale = 0.999 * m / (2.0 * reach) / l1;
+                // Each point moves at most Σ rᵢ|Δqᵢ|: half the margin, per joint's reach.
+                let travel: f64 = (0..6).map(|i| reach[i] * dir[i].abs()).sum();
+                let scale = 0.999 * m / (2.0 * travel);
                 let q2: Joints = std::array::from_fn(|i| q[i] + dir[i] * scale);
                 if c.arm.limits.contains(&q2) {
                     moved += 1;
