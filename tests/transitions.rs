@@ -65,7 +65,7 @@ fn pull_and_pick_and_place_between_two_bends() {
         seed: 5,
         step: 0.3,
         resolution: 2e-3,
-        reach: 0.8,
+        reach: [0.8; 6],
         max_iterations: 20_000,
         time: Duration::from_secs(20),
         lower: cell.arm.limits.lower.map(|v| v.max(-std::f64::consts::PI)),

@@ -91,7 +91,7 @@ pub fn run(args: MotionArgs) -> Result<ExitCode> {
         seed: args.seed,
         step: 0.3,
         resolution: 2e-3,
-        reach: 0.8,
+        reach: wirebend::plan::planner::planner_reach(&cell),
         max_iterations: 20_000,
         time: Duration::from_secs(5),
         lower: cell.arm.limits.lower.map(|v| v.max(-std::f64::consts::PI)),

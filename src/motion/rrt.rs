@@ -14,7 +14,9 @@ pub struct RrtConfig {
     /// the joint step between checks by `resolution / reach` (a point at distance ρ
     /// from an axis moves at most ρ·Δq).
     pub resolution: f64,
-    pub reach: f64,
+    /// Per joint, how far (m) a radian of it moves the farthest point it is taken to
+    /// move: an edge is checked every `resolution` of Σ reachᵢ|Δqᵢ|.
+    pub reach: Joints,
     pub max_iterations: usize,
     pub time: Duration,
     pub lower: Joints,
@@ -35,8 +37,8 @@ pub enum MotionFailure {
 /// configured resolution.
 pub fn edge_steps(a: &Joints, b: &Joints, cfg: &RrtConfig) -> usize {
     // Summing the joints' contributions bounds the motion of a point moved by all of them.
-    let total: f64 = (0..6).map(|i| (a[i] - b[i]).abs()).sum();
-    ((total * cfg.reach / cfg.resolution).ceil() as usize).max(1)
+    let travel: f64 = (0..6).map(|i| cfg.reach[i] * (a[i] - b[i]).abs()).sum();
+    ((travel / cfg.resolution).ceil() as usize).max(1)
 }
 
 /// Every check point of the edge, the end first and then halving the gaps (1, ½, ¼, ¾,
@@ -233,7 +235,7 @@ mod tests {
             seed: 0,
             step: 1.0,
             resolution: 1e-3,
-            reach: 1.0,
+            reach: [1.0; 6],
             max_iterations: 1,
             time: Duration::from_secs(1),
             lower: [-1.0; 6],

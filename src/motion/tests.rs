@@ -12,7 +12,7 @@ fn cfg(seed: u64) -> RrtConfig {
         step: 0.3,
         resolution: 2e-3,
         // Shoulder to fingertips of a stretched UR3e, plus a held wire.
-        reach: 0.7,
+        reach: [0.7; 6],
         max_iterations: 20_000,
         time: Duration::from_secs(20),
         lower: arm.limits.lower.map(|v| v.max(-PI)),

@@ -199,12 +199,24 @@ pub fn default_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
         seed,
         step: 0.3,
         resolution: 2e-3,
-        reach: 0.8,
+        reach: planner_reach(cell),
         max_iterations: 1_500,
         time: Duration::from_secs(5),
         lower: cell.arm.limits.lower.map(|v| v.max(-PI)),
         upper: cell.arm.limits.upper.map(|v| v.min(PI)),
     }
+}
+
+/// The planner's edge weights (m per rad): a radian of the base joint counts 0.8 m, as
+/// ever; a radian of a later joint counts for as much less as its reach bound is
+/// smaller (the links after it, the hand and a nominal 0.3 m of held wire), so an edge
+/// is sampled about equally densely in the world whichever joints move. A wrist turn
+/// swings the wire and hand, not the arm: it needs about half the base's checks.
+pub fn planner_reach(cell: &crate::robot::Cell) -> crate::robot::Joints {
+    const NOMINAL_WIRE: f64 = 0.3;
+    const BASE: f64 = 0.8;
+    let r = cell.joint_reach(None);
+    r.map(|ri| BASE * (ri + NOMINAL_WIRE) / (r[0] + NOMINAL_WIRE))
 }
 
 /// Plans `curve`. Errors are problems with the input (the curve cannot be made into a
@@ -1055,6 +1067,25 @@ fn assemble(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_planners_edges_weigh_a_wrist_turn_by_its_reach() {
+        let cell = CellFile::default().build(&crate::machine::Machine::default());
+        let w = planner_reach(&cell);
+        assert_eq!(w[0], 0.8);
+        assert!(w.windows(2).all(|p| p[1] <= p[0]), "{w:?}");
+        // A UR3e's last joint turns the flange, the hand and the wire: about half the
+        // base's reach with 0.3 m of wire.
+        assert!(w[5] > 0.35 && w[5] < 0.55, "{w:?}");
+        let rrt = default_rrt(&cell, 1);
+        let turn = |j: usize| {
+            let mut b = [0.0; 6];
+            b[j] = 1.0;
+            crate::motion::edge_steps(&[0.0; 6], &b, &rrt)
+        };
+        assert_eq!(turn(0), 400, "a radian of the base: every 2 mm at 0.8 m");
+        assert!(turn(5) < 280, "{}", turn(5));
+    }
 
     #[test]
     fn validation_names_the_setting() {

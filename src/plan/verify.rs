@@ -430,7 +430,9 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         seed: 0,
         step: 0.0,
         resolution: CHECK_RESOLUTION,
-        reach: 0.8,
+        // The same weight for every joint: the grid `check` reports is a plan's own,
+        // whatever the robot; its skipping is by the true per-joint bounds.
+        reach: [0.8; 6],
         max_iterations: 0,
         time: Duration::ZERO,
         lower: limits.lower,
