@@ -72,6 +72,9 @@ pub struct Cell {
     pub machine_pose: Frame,
     /// Machine parts, rollers and extra obstacles in world coordinates.
     pub solids: Vec<CellSolid>,
+    /// The box around every solid: most of the arm is far from all of them, and one
+    /// test against it spares a test per solid. Kept by every method that moves a solid.
+    solids_box: (Vec3, Vec3),
     pub table: Part,
     /// Centre axis to punch axis (m), to move the punch.
     punch_orbit: f64,
@@ -185,12 +188,14 @@ impl Cell {
             base,
             machine_pose,
             solids,
+            solids_box: (Vec3::ZERO, Vec3::ZERO),
             table: Part::new(PartId::Table, "table", Shape::Below { z: 0.0 }),
             punch_orbit: c,
             self_pairs: Vec::new(),
             lying: None,
         };
         cell.self_pairs = cell.find_self_pairs();
+        cell.bound_solids();
         cell
     }
 
@@ -203,7 +208,15 @@ impl Cell {
                 solid.body = body;
             }
         }
+        cell.bound_solids();
         cell
+    }
+
+    fn bound_solids(&mut self) {
+        self.solids_box = self.solids.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), s| (lo.min(s.body.lo), hi.max(s.body.hi)),
+        );
     }
 
     /// `solid` (when it is the punch roller) moved to `angle` (rad, bender frame).
@@ -246,6 +259,7 @@ impl Cell {
             }
             cell.solids.push(moved);
         }
+        cell.bound_solids();
         cell
     }
 
@@ -517,8 +531,11 @@ impl Cell {
             if part.link > 0 {
                 m = m.min(part.body.lo.z.max(0.0));
             }
-            for solid in &self.solids {
-                m = tighten(m, &part.body, &solid.body);
+            // No solid is nearer than the box around them all.
+            if box_gap_to(&part.body, self.solids_box.0, self.solids_box.1) < m {
+                for solid in &self.solids {
+                    m = tighten(m, &part.body, &solid.body);
+                }
             }
             if let Some(l) = &self.lying
                 && box_gap_to(&part.body, l.lo, l.hi) < m
@@ -644,14 +661,14 @@ impl Cell {
                     solid: "table".into(),
                 });
             }
-            for solid in &self.solids {
-                if part.body.intersects(&solid.body) {
-                    return Some(Contact::Obstacle {
-                        robot: part.name,
-                        part: solid.id,
-                        solid: solid.name.to_string(),
-                    });
-                }
+            if part.body.boxes_meet(self.solids_box.0, self.solids_box.1)
+                && let Some(solid) = self.solids.iter().find(|s| part.body.intersects(&s.body))
+            {
+                return Some(Contact::Obstacle {
+                    robot: part.name,
+                    part: solid.id,
+                    solid: solid.name.to_string(),
+                });
             }
             if let Some(s) = self.lying.as_ref().and_then(|l| l.hit_by(&part.body)) {
                 return Some(lying_contact(part.name, s));
@@ -703,26 +720,37 @@ impl Cell {
                     }),
             );
         }
+        // A wire whose box is above the table cannot touch it: its segments are then
+        // placed in the world only where a box test says they might touch something.
+        let above_table = lo.z >= 0.0;
         for g in held.segments {
             let s = 0.5 * (g.s0 + g.s1);
-            let (a, b) = (wire_to_world.point(g.a), wire_to_world.point(g.b));
-            if a.z.min(b.z) - held.radius < 0.0 {
-                return Some(Contact::Wire {
-                    s,
-                    with: "table".into(),
-                });
+            let place = || (wire_to_world.point(g.a), wire_to_world.point(g.b));
+            let mut world = None;
+            if !above_table {
+                let (a, b) = *world.insert(place());
+                if a.z.min(b.z) - held.radius < 0.0 {
+                    return Some(Contact::Wire {
+                        s,
+                        with: "table".into(),
+                    });
+                }
             }
             let (slo, shi) = (g.a.min(g.b) - r, g.a.max(g.b) + r);
             let gripped = g.s1 > held.grip_s - pad && g.s0 < held.grip_s + pad;
-            let sliding = held
-                .pass_line
-                .as_ref()
-                .is_some_and(|line| on_line(line, a) && on_line(line, b));
             for &(other, (olo, ohi), name, on_gripper, of_cell) in &others {
-                if (gripped && on_gripper) || (sliding && of_cell) {
+                if gripped && on_gripper {
                     continue;
                 }
                 if slo.cmpgt(ohi).any() || olo.cmpgt(shi).any() {
+                    continue;
+                }
+                let (a, b) = *world.get_or_insert_with(place);
+                let sliding = held
+                    .pass_line
+                    .as_ref()
+                    .is_some_and(|line| on_line(line, a) && on_line(line, b));
+                if sliding && of_cell {
                     continue;
                 }
                 let w = Bounded::new(Shape::Capsule {
@@ -874,6 +902,32 @@ mod tests {
             free > 300 && roomy > 100 && moved > 300,
             "{free} {roomy} {moved}"
         );
+    }
+
+    /// The box that lets most robot parts skip the solids must hold every solid of
+    /// every cell the planner derives, the punch moved included.
+    #[test]
+    fn the_solids_box_holds_every_solid_wherever_the_punch_is() {
+        // Rollers far apart, so the punch's orbit leaves the top plate's box.
+        let mut machine = Machine::default();
+        machine.rollers.centre_distance_mm = 150.0;
+        let c = Cell::default_with(&machine);
+        let cells = [
+            c.clone(),
+            c.with_punch_at(0.9),
+            c.with_punches_at(&[0.7, 4.9]),
+            c.with_punch_sweep(5.5, 0.8),
+        ];
+        for (k, cell) in cells.iter().enumerate() {
+            let (lo, hi) = cell.solids_box;
+            for solid in &cell.solids {
+                assert!(
+                    solid.body.lo.cmpge(lo).all() && solid.body.hi.cmple(hi).all(),
+                    "cell {k}: {} outside the solids' box",
+                    solid.name
+                );
+            }
+        }
     }
 
     /// Every supported arm stands free in the default cell with its arm pointing up
