@@ -2,6 +2,7 @@ use super::{joint_distance, lerp};
 use crate::robot::Joints;
 use rand::{Rng, SeedableRng};
 use rand_xoshiro::Xoshiro256PlusPlus;
+use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
 #[derive(Clone, Debug)]
@@ -211,22 +212,68 @@ pub fn shortcut(
 ) -> Vec<Joints> {
     let mut p = path.to_vec();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(cfg.seed ^ 0x5eed);
+    // A short path draws the same pair again and again: a pair's edge is tested once
+    // (the answer is the same each time, so the path comes out the same).
+    let mut blocked: HashSet<(JointBits, JointBits)> = HashSet::new();
     for _ in 0..rounds {
         if p.len() < 3 {
             break;
         }
         let i = rng.random_range(0..p.len() - 2);
         let j = rng.random_range(i + 2..p.len());
+        let pair = (bits(&p[i]), bits(&p[j]));
+        if blocked.contains(&pair) {
+            continue;
+        }
         if edge_valid(&p[i], &p[j], cfg, &valid) {
             p.drain(i + 1..j);
+        } else {
+            blocked.insert(pair);
         }
     }
     p
 }
 
+/// A posture's exact bits, to recognise a waypoint.
+type JointBits = [u64; 6];
+
+fn bits(q: &Joints) -> JointBits {
+    q.map(f64::to_bits)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_blocked_shortcut_is_tested_once() {
+        let cfg = RrtConfig {
+            seed: 3,
+            step: 1.0,
+            resolution: 1e-2,
+            reach: [1.0; 6],
+            max_iterations: 1,
+            time: Duration::from_secs(1),
+            lower: [-1.0; 6],
+            upper: [1.0; 6],
+        };
+        // Around a wall at x = 0.5 for |y| < 0.5: the corner cannot be cut.
+        let path = [
+            [0.0; 6],
+            [0.0, 0.6, 0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.6, 0.0, 0.0, 0.0, 0.0],
+        ];
+        let calls = std::cell::Cell::new(0);
+        let valid = |q: &Joints| {
+            calls.set(calls.get() + 1);
+            !((q[0] - 0.5).abs() < 0.05 && q[1].abs() < 0.5)
+        };
+        let out = shortcut(&path, &cfg, 60, valid);
+        assert_eq!(out, path.to_vec());
+        // One test of the corner's edge in 60 draws of it: its end, then bisection until
+        // the wall (8 checks; testing each draw would take 480).
+        assert!(calls.get() <= 20, "{} checks", calls.get());
+    }
     use std::cell::RefCell;
 
     #[test]
