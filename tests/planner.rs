@@ -14,6 +14,19 @@ use wirebend::robot::{CellFile, HandE};
 use wirebend::search::{Answer, Checker, Limits, PrefixTrie, brute_force, search};
 use wirebend::sim::Simulator;
 
+/// The motion level as `plan` sets it up by default, without a deadline.
+fn motion_config(cell: &wirebend::robot::Cell) -> MotionConfig {
+    MotionConfig {
+        rrt: default_rrt(cell, 1),
+        motion_attempts: 8,
+        grasp_spacing: 0.02,
+        roll_step: 15f64.to_radians(),
+        regrasp: true,
+        deadline: None,
+        directions: wirebend::sim::Direction::BOTH.to_vec(),
+    }
+}
+
 #[test]
 fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
     let machine = Machine::default();
@@ -28,15 +41,7 @@ fn search_with_the_motion_level_equals_brute_force_and_plans_check() {
         let Some(set) = experiment_set(&mut rng, n, 90f64.to_radians(), &sim, 50) else {
             continue;
         };
-        let config = MotionConfig {
-            rrt: default_rrt(&cell, 1),
-            motion_attempts: 8,
-            grasp_spacing: 0.02,
-            roll_step: 15f64.to_radians(),
-            regrasp: true,
-            deadline: None,
-            directions: wirebend::sim::Direction::BOTH.to_vec(),
-        };
+        let config = motion_config(&cell);
         let cache = LegCache::default();
         let checker = PlanChecker::new(&sim, &set, &cell, &gripper, config, &cache);
         assert!(!checker.future_depends_on_set_only());
@@ -83,15 +88,7 @@ fn transits_out_of_iterations_are_forgotten_and_planned_at_the_full_budget() {
     let cell = CellFile::default().build(&machine);
     let gripper = HandE::closed_on(1.6e-3);
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(7);
-    let config = MotionConfig {
-        rrt: default_rrt(&cell, 1),
-        motion_attempts: 8,
-        grasp_spacing: 0.02,
-        roll_step: 15f64.to_radians(),
-        regrasp: true,
-        deadline: None,
-        directions: wirebend::sim::Direction::BOTH.to_vec(),
-    };
+    let config = motion_config(&cell);
     let mut shown = 0;
     for _ in 0..20 {
         let Some(set) = experiment_set(&mut rng, 6, 90f64.to_radians(), &sim, 50) else {

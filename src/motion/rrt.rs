@@ -245,18 +245,25 @@ fn bits(q: &Joints) -> JointBits {
 mod tests {
     use super::*;
 
-    #[test]
-    fn a_blocked_shortcut_is_tested_once() {
-        let cfg = RrtConfig {
-            seed: 3,
+    use std::cell::RefCell;
+
+    /// A unit reach in the box ±1 rad: edges checked every `resolution` rad of Σ|Δqᵢ|.
+    fn unit_cfg(seed: u64, resolution: f64) -> RrtConfig {
+        RrtConfig {
+            seed,
             step: 1.0,
-            resolution: 1e-2,
+            resolution,
             reach: [1.0; 6],
             max_iterations: 1,
             time: Duration::from_secs(1),
             lower: [-1.0; 6],
             upper: [1.0; 6],
-        };
+        }
+    }
+
+    #[test]
+    fn a_blocked_shortcut_is_tested_once() {
+        let cfg = unit_cfg(3, 1e-2);
         // Around a wall at x = 0.5 for |y| < 0.5: the corner cannot be cut.
         let path = [
             [0.0; 6],
@@ -274,20 +281,10 @@ mod tests {
         // the wall (8 checks; testing each draw would take 480).
         assert!(calls.get() <= 20, "{} checks", calls.get());
     }
-    use std::cell::RefCell;
 
     #[test]
     fn edges_visit_every_check_point_once() {
-        let cfg = RrtConfig {
-            seed: 0,
-            step: 1.0,
-            resolution: 1e-3,
-            reach: [1.0; 6],
-            max_iterations: 1,
-            time: Duration::from_secs(1),
-            lower: [-1.0; 6],
-            upper: [1.0; 6],
-        };
+        let cfg = unit_cfg(0, 1e-3);
         let a = [0.0; 6];
         let b = [0.013, 0.0, 0.0, 0.0, 0.0, 0.0];
         let seen = RefCell::new(Vec::new());
