@@ -160,6 +160,27 @@ impl Shape {
         (segment_segment_distance2(a, b, c, d).sqrt() - r1 - r2).max(0.0)
     }
 
+    /// A lower bound on the gap (m) to `other`, 0 unless this is a box or a cylinder:
+    /// `other`'s bounds in this shape's own frame against its own box there. Tight
+    /// where the world's boxes are loose, for a thin wire or a slim link along a
+    /// rotated plate; the world's boxes and the enclosing capsules miss those.
+    pub fn local_gap(&self, other: &Shape) -> f64 {
+        let (pose, half) = match *self {
+            Shape::Box { pose, half } => (pose, half),
+            Shape::Cylinder {
+                pose,
+                radius,
+                half_height,
+            } => (pose, Vec3::new(radius, radius, half_height)),
+            Shape::Capsule { .. } | Shape::Below { .. } => return 0.0,
+        };
+        if matches!(other, Shape::Below { .. }) {
+            return 0.0;
+        }
+        let (lo, hi) = other.placed(&pose.inverse()).bounds();
+        (lo - half).max(-half - hi).max(Vec3::ZERO).length()
+    }
+
     /// A capsule containing the shape: a cylinder's own axis and radius; a box's longest
     /// axis with the half diagonal of its cross-section.
     fn enclosing_capsule(&self) -> (Vec3, Vec3, f64) {
@@ -306,8 +327,8 @@ pub struct Bounded {
 }
 
 impl Bounded {
-    /// A lower bound on the distance between two shapes (m): the larger of their
-    /// boxes' gap and their enclosing capsules' gap. Cheap, for conservative
+    /// A lower bound on the distance between two shapes (m): the largest of their
+    /// boxes' gap, their enclosing capsules' gap and each one's box in the other's frame. Cheap, for conservative
     /// advancement; `distance` is the exact one. The half-space gives its boxes' gap.
     pub fn gap_bound(&self, other: &Bounded) -> f64 {
         let (a, b) = (self, other);
@@ -315,7 +336,10 @@ impl Bounded {
         if matches!(a.shape, Shape::Below { .. }) || matches!(b.shape, Shape::Below { .. }) {
             return boxes;
         }
-        boxes.max(a.shape.capsule_gap(&b.shape))
+        boxes
+            .max(a.shape.capsule_gap(&b.shape))
+            .max(a.shape.local_gap(&b.shape))
+            .max(b.shape.local_gap(&a.shape))
     }
 
     pub fn new(shape: Shape) -> Self {
@@ -385,5 +409,74 @@ mod tests {
         )));
         // Lying on its side about x, centred at (0, -1, 0): lowest point z = -0.5.
         assert!((lying.lowest() + 0.5).abs() < 1e-12);
+    }
+
+    fn shape_from(kind: u8, pose: Frame, size: Vec3) -> Shape {
+        match kind % 3 {
+            0 => Shape::Capsule {
+                a: pose.point(Vec3::new(0.0, 0.0, -size.z)),
+                b: pose.point(Vec3::new(0.0, 0.0, size.z)),
+                radius: size.x,
+            },
+            1 => Shape::Box { pose, half: size },
+            _ => Shape::Cylinder {
+                pose,
+                radius: size.x,
+                half_height: size.z,
+            },
+        }
+    }
+
+    proptest::proptest! {
+        /// Conservative advancement trusts `gap_bound`: it never exceeds the exact
+        /// distance (parry's), whichever shapes meet at whatever angle.
+        #[test]
+        fn the_gap_bound_never_exceeds_the_distance(
+            kinds in (0u8..3, 0u8..3),
+            axes in (-1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64, -1.0..1.0f64),
+            angles in (-3.2..3.2f64, -3.2..3.2f64),
+            offset in (-0.3..0.3f64, -0.3..0.3f64, -0.3..0.3f64),
+            sizes in (0.001..0.1f64, 0.001..0.1f64, 0.001..0.1f64, 0.001..0.1f64),
+        ) {
+            let axis = |x: f64, y: f64, z: f64| {
+                let v = Vec3::new(x, y, z + 1e-3);
+                v / v.length()
+            };
+            let p1 = Frame::new(rotation(axis(axes.0, axes.1, axes.2), angles.0), Vec3::ZERO);
+            let p2 = Frame::new(
+                rotation(axis(axes.3, axes.4, axes.5), angles.1),
+                Vec3::new(offset.0, offset.1, offset.2),
+            );
+            let a = Bounded::new(shape_from(kinds.0, p1, Vec3::new(sizes.0, sizes.1, sizes.2)));
+            let b = Bounded::new(shape_from(kinds.1, p2, Vec3::new(sizes.3, sizes.1, sizes.2 * 2.0)));
+            let exact = a.shape.distance(&b.shape);
+            let bound = a.gap_bound(&b);
+            proptest::prop_assert!(bound <= exact + 1e-9, "bound {} above distance {}", bound, exact);
+        }
+    }
+
+    /// A wire just above a rotated plate: the world's boxes meet and the plate's
+    /// enclosing capsule is fatter than the gap, but the plate's own frame sees the gap.
+    #[test]
+    fn a_wire_over_a_turned_plate_keeps_its_gap() {
+        let turn = Frame::new(rotation(Vec3::Z, 0.6), Vec3::ZERO);
+        let plate = Bounded::new(Shape::Box {
+            pose: turn,
+            half: Vec3::new(0.06, 0.06, 0.005),
+        });
+        // 4 mm above the top face, diagonally across it.
+        let wire = Bounded::new(Shape::Capsule {
+            a: Vec3::new(-0.05, 0.03, 0.0098),
+            b: Vec3::new(0.04, -0.02, 0.0098),
+            radius: 0.8e-3,
+        });
+        let exact = plate.shape.distance(&wire.shape);
+        assert!((exact - 4.0e-3).abs() < 1e-6, "{exact}");
+        assert_eq!(plate.shape.capsule_gap(&wire.shape), 0.0);
+        let bound = plate.gap_bound(&wire);
+        assert!(
+            (bound - exact).abs() < 1e-9,
+            "bound {bound}, distance {exact}"
+        );
     }
 }

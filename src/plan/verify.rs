@@ -8,7 +8,7 @@ use super::motion_level::LegKind;
 use crate::geom::{Frame, Vec3, deviation};
 use crate::machine::Tooling;
 use crate::motion::{RrtConfig, edge_steps, lerp};
-use crate::robot::{Cell, HandE, HeldWire, Joints};
+use crate::robot::{Cell, Closing, HandE, HeldWire, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
 use rayon::prelude::*;
@@ -729,12 +729,6 @@ struct Dense<'a> {
     reach: Joints,
 }
 
-/// Σ rᵢ|bᵢ − aᵢ| (m): with the joints' reach bounds `reach`, how far any point can
-/// move from a to b.
-fn point_travel(reach: &Joints, a: &Joints, b: &Joints) -> f64 {
-    (0..6).map(|i| reach[i] * (a[i] - b[i]).abs()).sum()
-}
-
 impl Dense<'_> {
     /// Edge `w` (waypoint `w` to `w + 1`): configurations checked and the first problem.
     fn edge(
@@ -753,25 +747,26 @@ impl Dense<'_> {
                 return (s + 1, Some((why, q)));
             }
         }
-        // Every configuration at the resolution is free: checked, or within the free
-        // margin of one checked. A sample moves no point more than `per_sample`, so two
-        // moving parts close in by at most twice that.
-        let per_sample = point_travel(&self.reach, &a, &b) / steps as f64;
+        // Every configuration at the resolution is free: checked, or within the samples
+        // that conservative advancement proves free from one checked.
+        let step: Joints = std::array::from_fn(|i| (b[i] - a[i]) / steps as f64);
+        let closing = Closing::new(&self.reach, &step);
         let mut s = 0;
         while s <= steps {
             let q = lerp(&a, &b, s as f64 / steps as f64);
-            let margin = match self
-                .cell
-                .contact_or_margin(&q, &self.hand, self.held.as_ref())
-            {
-                Ok(m) => m,
+            let free = match self.cell.contact_or_free_samples(
+                &q,
+                &self.hand,
+                self.held.as_ref(),
+                &closing,
+            ) {
+                Ok(n) => n,
                 Err(c) => {
                     let why = format!("{label}: collision near waypoint {w}: {c}");
                     return (s + 1, Some((why, q)));
                 }
             };
-            let covered = (margin / (2.0 * per_sample)).floor();
-            s += 1 + covered.min(steps as f64) as usize;
+            s += 1 + free.floor().min(steps as f64) as usize;
         }
         (steps + 1, None)
     }

@@ -8,6 +8,9 @@ use crate::geom::{Frame, Vec3};
 use crate::machine::Machine;
 use crate::wire::Segment;
 
+mod advance;
+pub use advance::Closing;
+
 /// A wire held by the gripper: its segments in wire coordinates, the rigid map from
 /// wire coordinates to the grasp (TCP) frame, and where along it the fingers close.
 #[derive(Clone, Copy, Debug)]
@@ -487,157 +490,6 @@ impl Cell {
         }));
     }
 
-    /// A lower bound (m) on the gap between every pair that [`Self::collides`] tests
-    /// and whose gap can change along a motion, at a configuration where it found no
-    /// contact: the distance between their bounding boxes. Pairs that move as one body
-    /// (the held wire and the flange's parts) keep their gap and are left out; they are
-    /// tested wherever `collides` is called. While two moving parts each travel less
-    /// than half of this, nothing new can touch: a dense check may skip those
-    /// configurations (conservative advancement).
-    pub fn free_margin(&self, q: &Joints, gripper: &HandE, held: Option<&HeldWire>) -> f64 {
-        let frames = self.frames(q);
-        let tcp = frames[6].then(&HandE::tcp());
-        PLACED.with_borrow_mut(|placed| {
-            self.place_parts(placed, &frames, gripper);
-            self.margin_of(placed, held.map(|h| (h, tcp.then(&h.to_tcp))))
-        })
-    }
-
-    /// [`Self::collides`] and, when free, [`Self::free_margin`], placing the robot once.
-    pub fn contact_or_margin(
-        &self,
-        q: &Joints,
-        gripper: &HandE,
-        held: Option<&HeldWire>,
-    ) -> Result<f64, Contact> {
-        let frames = self.frames(q);
-        let tcp = frames[6].then(&HandE::tcp());
-        let held = held.map(|h| (h, tcp.then(&h.to_tcp)));
-        PLACED.with_borrow_mut(|placed| {
-            self.place_parts(placed, &frames, gripper);
-            match self.first_contact(placed, &self.self_pairs, held) {
-                Some(c) => Err(c),
-                None => Ok(self.margin_of(placed, held)),
-            }
-        })
-    }
-
-    fn margin_of(&self, placed: &[PlacedPart], held: Option<(&HeldWire, Frame)>) -> f64 {
-        let mut m = f64::INFINITY;
-        for &(i, j) in &self.self_pairs {
-            m = tighten(m, &placed[i].body, &placed[j].body);
-        }
-        for part in placed {
-            if part.link > 0 {
-                m = m.min(part.body.lo.z.max(0.0));
-            }
-            // No solid is nearer than the box around them all.
-            if box_gap_to(&part.body, self.solids_box.0, self.solids_box.1) < m {
-                for solid in &self.solids {
-                    m = tighten(m, &part.body, &solid.body);
-                }
-            }
-            if let Some(l) = &self.lying
-                && box_gap_to(&part.body, l.lo, l.hi) < m
-            {
-                for (_, c) in &l.capsules {
-                    m = tighten(m, &part.body, c);
-                }
-            }
-        }
-        if let Some((h, wire_to_world)) = held {
-            m = m.min(self.held_wire_margin(placed, h, &wire_to_world, m));
-        }
-        m
-    }
-
-    /// Per joint, how far (m) any point that the joint moves (the links after it, the
-    /// gripper, the held wire) can be from its axis: a joint step Δq moves no point more
-    /// than Σ rᵢ|Δqᵢ|. Crude (the chain's lengths from that joint on, the largest link
-    /// shape, the hand and the wire added up), so safe for skipping by
-    /// [`Self::free_margin`]; the wrist's bounds are about half the base's.
-    pub fn joint_reach(&self, held: Option<&HeldWire>) -> Joints {
-        let links = self
-            .arm
-            .capsules
-            .iter()
-            .map(|c| c.a.length().max(c.b.length()) + c.radius)
-            .fold(0.0, f64::max);
-        let hand = super::gripper::TCP + super::gripper::BODY_RADIUS;
-        let wire = held.map_or(0.0, |h| {
-            h.segments
-                .iter()
-                .flat_map(|g| [g.a, g.b])
-                .map(|p| h.to_tcp.point(p).length())
-                .fold(0.0, f64::max)
-                + h.radius
-        });
-        // Joint i turns about the axis through frame i − 1: every link from i on moves.
-        std::array::from_fn(|i| {
-            let chain: f64 = self.arm.dh[i..].iter().map(|l| l.a.abs() + l.d.abs()).sum();
-            chain + links + hand + wire
-        })
-    }
-
-    /// [`Self::free_margin`] for the held wire, no more than `m`.
-    fn held_wire_margin(
-        &self,
-        placed: &[PlacedPart],
-        held: &HeldWire,
-        wire_to_world: &Frame,
-        mut m: f64,
-    ) -> f64 {
-        let r = Vec3::splat(held.radius);
-        let (wlo, whi) = held.segments.iter().fold(
-            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), g| (lo.min(g.a).min(g.b), hi.max(g.a).max(g.b)),
-        );
-        let (lo, hi) = world_box(wire_to_world, wlo - r, whi + r);
-        m = m.min(lo.z.max(0.0));
-        let to_wire = wire_to_world.inverse();
-        let moving = placed
-            .iter()
-            .filter(|p| p.link != 6)
-            .map(|p| (&p.body, false));
-        let cell = self
-            .solids
-            .iter()
-            .filter(|_| held.against_cell)
-            .map(|solid| (&solid.body, true));
-        for (body, of_cell) in moving.chain(cell) {
-            if box_gap_to(body, lo, hi) >= m {
-                continue;
-            }
-            let near = Bounded::new(body.shape.placed(&to_wire));
-            for g in held.segments {
-                let gap = boxes_gap(g.a.min(g.b) - r, g.a.max(g.b) + r, near.lo, near.hi);
-                if gap >= m {
-                    continue;
-                }
-                let segment = Shape::Capsule {
-                    a: g.a,
-                    b: g.b,
-                    radius: held.radius,
-                };
-                let gap = gap.max(segment.capsule_gap(&near.shape));
-                if gap >= m {
-                    continue;
-                }
-                // Untested in the roller gap during a pull, so no limit from there.
-                if of_cell
-                    && held.pass_line.as_ref().is_some_and(|line| {
-                        on_line(line, wire_to_world.point(g.a))
-                            && on_line(line, wire_to_world.point(g.b))
-                    })
-                {
-                    continue;
-                }
-                m = gap;
-            }
-        }
-        m
-    }
-
     /// The one collision query: robot parts placed in the world, the pairs of them
     /// tested against each other, and the held wire (with its map to the world) against
     /// the parts and, when it asks, the cell. The first contact found, or `None`.
@@ -779,14 +631,6 @@ fn boxes_gap(alo: Vec3, ahi: Vec3, blo: Vec3, bhi: Vec3) -> f64 {
     (blo - ahi).max(alo - bhi).max(Vec3::ZERO).length()
 }
 
-/// `m`, or less when the bodies may be closer than that: the cheap test first.
-fn tighten(m: f64, a: &Bounded, b: &Bounded) -> f64 {
-    if boxes_gap(a.lo, a.hi, b.lo, b.hi) >= m {
-        return m;
-    }
-    m.min(a.gap_bound(b))
-}
-
 fn box_gap_to(a: &Bounded, lo: Vec3, hi: Vec3) -> f64 {
     boxes_gap(a.lo, a.hi, lo, hi)
 }
@@ -826,82 +670,6 @@ mod tests {
 
     fn cell() -> Cell {
         Cell::default_with(&Machine::default())
-    }
-
-    /// Conservative advancement is only as good as its margin: wherever the cell finds a
-    /// configuration free, every configuration whose points move less than half the free
-    /// margin (by the per-joint reach bounds) is free too, and the margin never exceeds the exact
-    /// distance to the cell's solids and the table (parry, `clearance`).
-    #[test]
-    fn the_free_margin_bounds_every_move_it_allows() {
-        use rand::{Rng, SeedableRng};
-        let c = cell();
-        let g = HandE::closed_on(1.6e-3);
-        // 300 mm of straight wire through the fingers (along the TCP's y), held mid-way.
-        let segments: Vec<crate::wire::Segment> = (0..30)
-            .map(|k| crate::wire::Segment {
-                a: Vec3::new(0.0, 0.01 * k as f64, 0.0),
-                b: Vec3::new(0.0, 0.01 * (k + 1) as f64, 0.0),
-                s0: 0.01 * k as f64,
-                s1: 0.01 * (k + 1) as f64,
-            })
-            .collect();
-        let held = HeldWire {
-            segments: &segments,
-            radius: 0.8e-3,
-            to_tcp: Frame::from_translation(Vec3::new(0.0, -0.15, 0.0)),
-            grip_s: 0.15,
-            against_cell: true,
-            pass_line: None,
-        };
-        let reach = c.joint_reach(Some(&held));
-        assert!(
-            reach[0] > 1.0,
-            "the chain, the hand and the wire: {reach:?} m"
-        );
-        assert!(
-            reach[5] < 0.7 * reach[0],
-            "the wrist moves less: {reach:?} m"
-        );
-        assert!(reach.windows(2).all(|w| w[1] <= w[0]), "{reach:?}");
-        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(7);
-        let (lo, hi) = (c.arm.limits.lower, c.arm.limits.upper);
-        let (mut free, mut roomy, mut moved) = (0, 0, 0);
-        for _ in 0..3000 {
-            let q: Joints = std::array::from_fn(|i| rng.random_range(lo[i]..hi[i]));
-            let one_pass = c.contact_or_margin(&q, &g, Some(&held));
-            if let Some(contact) = c.collides(&q, &g, Some(&held)) {
-                assert_eq!(one_pass, Err(contact));
-                continue;
-            }
-            free += 1;
-            let m = c.free_margin(&q, &g, Some(&held));
-            assert_eq!(one_pass, Ok(m), "one pass and two agree");
-            let (exact, _, _) = c.clearance(&q, &g);
-            assert!(
-                m <= exact + 1e-12,
-                "margin {m} above the exact clearance {exact}"
-            );
-            if m < 1e-3 {
-                continue;
-            }
-            roomy += 1;
-            for _ in 0..4 {
-                let dir: [f64; 6] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-                // Each point moves at most Σ rᵢ|Δqᵢ|: half the margin, per joint's reach.
-                let travel: f64 = (0..6).map(|i| reach[i] * dir[i].abs()).sum();
-                let scale = 0.999 * m / (2.0 * travel);
-                let q2: Joints = std::array::from_fn(|i| q[i] + dir[i] * scale);
-                if c.arm.limits.contains(&q2) {
-                    moved += 1;
-                    assert_eq!(c.collides(&q2, &g, Some(&held)), None, "{q:?} → {q2:?}");
-                }
-            }
-        }
-        assert!(
-            free > 300 && roomy > 100 && moved > 300,
-            "{free} {roomy} {moved}"
-        );
     }
 
     /// The box that lets most robot parts skip the solids must hold every solid of
