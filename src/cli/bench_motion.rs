@@ -136,9 +136,10 @@ pub fn run(args: MotionArgs) -> Result<ExitCode> {
             continue;
         }
         let t = Instant::now();
-        match rrt_connect(&start, &goals, &rrt, valid) {
+        let space = cell.free_space(&gripper, Some(&held));
+        match rrt_connect(&start, &goals, &rrt, space) {
             Ok(path) => {
-                let _ = shortcut(&path, &rrt, 100, valid);
+                let _ = shortcut(&path, &rrt, 100, space);
                 transit_ms.push(t.elapsed().as_secs_f64() * 1e3);
             }
             Err(_) => failures += 1,

@@ -42,24 +42,61 @@ pub fn edge_steps(a: &Joints, b: &Joints, cfg: &RrtConfig) -> usize {
     ((travel / cfg.resolution).ceil() as usize).max(1)
 }
 
-/// Every check point of the edge, the end first and then halving the gaps (1, ½, ¼, ¾,
-/// …): a blocked edge is usually found after a few checks, a free one costs the same.
-fn edge_valid(a: &Joints, b: &Joints, cfg: &RrtConfig, valid: &impl Fn(&Joints) -> bool) -> bool {
-    let n = edge_steps(a, b, cfg);
-    if !valid(b) {
-        return false;
+/// The collision oracle of RRT-Connect and shortcutting: `None` when `q` is in
+/// contact, else how many samples of `step` (an edge's joint change per check point)
+/// either way from `q` are certainly free too. 0 claims nothing more and is always
+/// safe; a point alone is asked with a zero step.
+pub trait FreeSpace {
+    fn free(&self, q: &Joints, step: &Joints) -> Option<f64>;
+}
+
+impl<F: Fn(&Joints, &Joints) -> Option<f64>> FreeSpace for F {
+    fn free(&self, q: &Joints, step: &Joints) -> Option<f64> {
+        self(q, step)
     }
-    let mut stride = n.next_power_of_two();
-    while stride > 1 {
-        let half = stride / 2;
-        let mut k = half;
-        while k < n {
-            if !valid(&lerp(a, b, k as f64 / n as f64)) {
-                return false;
-            }
-            k += stride;
+}
+
+/// An oracle that knows points only: every check point of an edge is asked.
+pub fn pointwise(valid: impl Fn(&Joints) -> bool) -> impl Fn(&Joints, &Joints) -> Option<f64> {
+    move |q, _| valid(q).then_some(0.0)
+}
+
+fn point_free(space: &impl FreeSpace, q: &Joints) -> bool {
+    space.free(q, &[0.0; 6]).is_some()
+}
+
+/// Whether every check point of the edge (`edge_steps` of them after `a`, which is
+/// known free) is free. The end first, then the middles of what is left unproven,
+/// coarse to fine, each free point proving its neighbours within the oracle's reach
+/// free too: a blocked edge is usually found after a few checks, and a free one in
+/// open space costs a few rather than one per check point. Which points are free does
+/// not depend on the order, so neither does the answer.
+fn edge_valid(a: &Joints, b: &Joints, cfg: &RrtConfig, space: &impl FreeSpace) -> bool {
+    let n = edge_steps(a, b, cfg);
+    let step: Joints = std::array::from_fn(|i| (b[i] - a[i]) / n as f64);
+    let covered = |free: f64| free.floor().min(n as f64) as usize;
+    let Some(end) = space.free(b, &step) else {
+        return false;
+    };
+    let mut open = std::collections::VecDeque::new();
+    // Check points 1..n − 1, those the end proves free left out.
+    if let Some(hi) = (n - 1).checked_sub(covered(end))
+        && hi >= 1
+    {
+        open.push_back((1, hi));
+    }
+    while let Some((lo, hi)) = open.pop_front() {
+        let mid = lo + (hi - lo) / 2;
+        let Some(free) = space.free(&lerp(a, b, mid as f64 / n as f64), &step) else {
+            return false;
+        };
+        let r = covered(free);
+        if mid > lo + r {
+            open.push_back((lo, mid - r - 1));
         }
-        stride = half;
+        if mid + r < hi {
+            open.push_back((mid + r + 1, hi));
+        }
     }
     true
 }
@@ -102,12 +139,7 @@ enum Extend {
     Reached(usize),
 }
 
-fn extend(
-    tree: &mut Tree,
-    target: &Joints,
-    cfg: &RrtConfig,
-    valid: &impl Fn(&Joints) -> bool,
-) -> Extend {
+fn extend(tree: &mut Tree, target: &Joints, cfg: &RrtConfig, space: &impl FreeSpace) -> Extend {
     let near = tree.nearest(target);
     let from = tree.nodes[near];
     let d = joint_distance(&from, target);
@@ -116,7 +148,7 @@ fn extend(
     } else {
         (lerp(&from, target, cfg.step / d), false)
     };
-    if !edge_valid(&from, &to, cfg, valid) {
+    if !edge_valid(&from, &to, cfg, space) {
         return Extend::Trapped;
     }
     tree.nodes.push(to);
@@ -130,23 +162,26 @@ fn extend(
 }
 
 /// RRT-Connect from `start` to any of `goals` (e.g. every IK branch of the target),
-/// `valid` deciding collision-freedom of a configuration. Seeded: the same inputs give
-/// the same path.
+/// `space` deciding collision-freedom. Seeded: the same inputs give the same path.
 pub fn rrt_connect(
     start: &Joints,
     goals: &[Joints],
     cfg: &RrtConfig,
-    valid: impl Fn(&Joints) -> bool,
+    space: impl FreeSpace,
 ) -> Result<Vec<Joints>, MotionFailure> {
-    if !valid(start) {
+    if !point_free(&space, start) {
         return Err(MotionFailure::StartInvalid);
     }
-    let goals: Vec<Joints> = goals.iter().copied().filter(|g| valid(g)).collect();
+    let goals: Vec<Joints> = goals
+        .iter()
+        .copied()
+        .filter(|g| point_free(&space, g))
+        .collect();
     if goals.is_empty() {
         return Err(MotionFailure::NoValidGoal);
     }
     for g in &goals {
-        if edge_valid(start, g, cfg, &valid) {
+        if edge_valid(start, g, cfg, &space) {
             return Ok(vec![*start, *g]);
         }
     }
@@ -164,7 +199,7 @@ pub fn rrt_connect(
             return Err(MotionFailure::Budget { iterations: it });
         }
         let sample: Joints = std::array::from_fn(|i| rng.random_range(cfg.lower[i]..=cfg.upper[i]));
-        let new = match extend(&mut a, &sample, cfg, &valid) {
+        let new = match extend(&mut a, &sample, cfg, &space) {
             Extend::Trapped => None,
             Extend::Advanced(i) | Extend::Reached(i) => Some(i),
         };
@@ -172,7 +207,7 @@ pub fn rrt_connect(
             let target = a.nodes[new];
             // Connect: extend the other tree toward the new node until blocked.
             loop {
-                match extend(&mut b, &target, cfg, &valid) {
+                match extend(&mut b, &target, cfg, &space) {
                     Extend::Trapped => break,
                     Extend::Advanced(_) => continue,
                     Extend::Reached(j) => {
@@ -208,7 +243,7 @@ pub fn shortcut(
     path: &[Joints],
     cfg: &RrtConfig,
     rounds: usize,
-    valid: impl Fn(&Joints) -> bool,
+    space: impl FreeSpace,
 ) -> Vec<Joints> {
     let mut p = path.to_vec();
     let mut rng = Xoshiro256PlusPlus::seed_from_u64(cfg.seed ^ 0x5eed);
@@ -225,7 +260,7 @@ pub fn shortcut(
         if blocked.contains(&pair) {
             continue;
         }
-        if edge_valid(&p[i], &p[j], cfg, &valid) {
+        if edge_valid(&p[i], &p[j], cfg, &space) {
             p.drain(i + 1..j);
         } else {
             blocked.insert(pair);
@@ -275,7 +310,7 @@ mod tests {
             calls.set(calls.get() + 1);
             !((q[0] - 0.5).abs() < 0.05 && q[1].abs() < 0.5)
         };
-        let out = shortcut(&path, &cfg, 60, valid);
+        let out = shortcut(&path, &cfg, 60, pointwise(valid));
         assert_eq!(out, path.to_vec());
         // One test of the corner's edge in 60 draws of it: its end, then bisection until
         // the wall (8 checks; testing each draw would take 480).
@@ -288,12 +323,52 @@ mod tests {
         let a = [0.0; 6];
         let b = [0.013, 0.0, 0.0, 0.0, 0.0, 0.0];
         let seen = RefCell::new(Vec::new());
-        assert!(edge_valid(&a, &b, &cfg, &|q: &Joints| {
-            seen.borrow_mut().push((q[0] * 1e3).round() as i64);
-            true
-        }));
+        assert!(edge_valid(
+            &a,
+            &b,
+            &cfg,
+            &pointwise(|q: &Joints| {
+                seen.borrow_mut().push((q[0] * 1e3).round() as i64);
+                true
+            })
+        ));
         let mut s = seen.into_inner();
         s.sort();
         assert_eq!(s, (1..=13).collect::<Vec<_>>());
+    }
+
+    /// A wall at |q₀ − 0.5| < 0.05 and an oracle that knows its distance: an edge
+    /// through the wall is blocked, one beside it is free after a handful of checks
+    /// instead of one per check point, as asking every point says.
+    #[test]
+    fn free_points_prove_their_neighbours_free() {
+        let cfg = unit_cfg(0, 1e-3);
+        let calls = std::cell::Cell::new(0);
+        let wall = |q: &Joints| (q[0] - 0.5).abs() - 0.05;
+        let space = |q: &Joints, step: &Joints| {
+            calls.set(calls.get() + 1);
+            let gap = wall(q);
+            (gap > 0.0).then(|| gap / step[0].abs().max(1e-300))
+        };
+        let through = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert!(!edge_valid(&[0.0; 6], &through, &cfg, &space));
+        calls.set(0);
+        let beside = [0.44, 0.0, 0.0, 0.0, 0.0, 0.0];
+        assert!(edge_valid(&[0.0; 6], &beside, &cfg, &space));
+        assert!(
+            calls.get() < 20,
+            "{} checks of {} check points",
+            calls.get(),
+            edge_steps(&[0.0; 6], &beside, &cfg)
+        );
+        // Both answers agree with asking every check point.
+        let points = pointwise(|q: &Joints| {
+            calls.set(calls.get() + 1);
+            wall(q) > 0.0
+        });
+        assert!(!edge_valid(&[0.0; 6], &through, &cfg, &points));
+        calls.set(0);
+        assert!(edge_valid(&[0.0; 6], &beside, &cfg, &points));
+        assert_eq!(calls.get(), 440);
     }
 }

@@ -44,8 +44,8 @@ fn a_move_between_two_grasp_poses_above_the_machine_rechecks_densely() {
         .collect();
     assert!(!goals.is_empty());
     let c = cfg(3);
-    let path = rrt_connect(&start, &goals, &c, valid).expect("a path");
-    let path = shortcut(&path, &c, 200, valid);
+    let path = rrt_connect(&start, &goals, &c, pointwise(valid)).expect("a path");
+    let path = shortcut(&path, &c, 200, pointwise(valid));
     assert_eq!(path[0], start);
     assert!(goals.contains(path.last().unwrap()));
     // Dense re-check, 10× finer than the planner's resolution.
@@ -83,9 +83,9 @@ fn a_detour_through_a_window_is_found() {
     let c = cfg(7);
     let start = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let goal = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-    let path = rrt_connect(&start, &[goal], &c, valid).expect("through the window");
+    let path = rrt_connect(&start, &[goal], &c, pointwise(valid)).expect("through the window");
     assert!(path.len() > 2);
-    let short = shortcut(&path, &c, 300, valid);
+    let short = shortcut(&path, &c, 300, pointwise(valid));
     assert!(short.len() <= path.len());
     for p in [&path, &short] {
         for w in p.windows(2) {
@@ -96,7 +96,10 @@ fn a_detour_through_a_window_is_found() {
         }
     }
     // Seeded: the same inputs give the same path.
-    assert_eq!(rrt_connect(&start, &[goal], &c, valid).unwrap(), path);
+    assert_eq!(
+        rrt_connect(&start, &[goal], &c, pointwise(valid)).unwrap(),
+        path
+    );
 }
 
 #[test]
@@ -109,14 +112,14 @@ fn a_walled_off_goal_is_reported_unreachable_within_budget() {
     c.upper[1] = 2.0;
     let start = [-1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
     let goal = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
-    let out = rrt_connect(&start, &[goal], &c, valid);
+    let out = rrt_connect(&start, &[goal], &c, pointwise(valid));
     assert_eq!(out, Err(MotionFailure::Budget { iterations: 2_000 }));
     assert_eq!(
-        rrt_connect(&[0.0; 6], &[goal], &c, valid),
+        rrt_connect(&[0.0; 6], &[goal], &c, pointwise(valid)),
         Err(MotionFailure::StartInvalid)
     );
     assert_eq!(
-        rrt_connect(&start, &[[0.0; 6]], &c, valid),
+        rrt_connect(&start, &[[0.0; 6]], &c, pointwise(valid)),
         Err(MotionFailure::NoValidGoal)
     );
 }

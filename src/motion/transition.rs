@@ -349,7 +349,7 @@ pub fn connect(
     let free = hold.held(true, None);
     let top = *lift.last().expect("a move has samples");
     let goals: Vec<Joints> = descents.iter().map(|d| d[0]).collect();
-    let valid = |q: &Joints| cell.collides(q, gripper, Some(&free)).is_none();
+    let valid = cell.free_space(gripper, Some(&free));
     let transit = rrt_connect(&top, &goals, rrt, valid).map_err(|f| TransitionFailure {
         grasp: hold.grasp,
         phase: Phase::Transit,
@@ -481,7 +481,7 @@ pub fn regrasp_transit(
     come_in: &[Joints],
     rrt: &RrtConfig,
 ) -> Result<Vec<Joints>, TransitionFailure> {
-    let valid = |q: &Joints| cell.collides(q, open, None).is_none();
+    let valid = cell.free_space(open, None);
     let top = *away.last().expect("a move has samples");
     let transit = rrt_connect(&top, &[come_in[0]], rrt, valid).map_err(|f| {
         regrasp_failure(

@@ -86,7 +86,7 @@ fn free_path(
     rrt: &RrtConfig,
     what: &str,
 ) -> Result<FreeMotion, String> {
-    let valid = |q: &Joints| cell.collides(q, open, None).is_none();
+    let valid = cell.free_space(open, None);
     for (q, end) in [(from, "start"), (to, "end")] {
         if let Some(c) = cell.collides(q, open, None) {
             return Err(format!("the move {what}: its {end} collides: {c}"));

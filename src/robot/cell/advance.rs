@@ -92,12 +92,30 @@ impl Cell {
         })
     }
 
+    /// The planner's oracle for edges in this cell with this hand and wire: `None` in
+    /// contact, else how many samples of `step` (rad per sample) either way from `q`
+    /// are certainly free ([`Self::contact_or_free_samples`]).
+    pub fn free_space<'a>(
+        &'a self,
+        gripper: &'a HandE,
+        held: Option<&'a HeldWire<'a>>,
+    ) -> impl Fn(&Joints, &Joints) -> Option<f64> + Copy + 'a {
+        let reach = self.joint_reach(held);
+        move |q, step| {
+            self.contact_or_free_samples(q, gripper, held, &Closing::new(&reach, step))
+                .ok()
+        }
+    }
+
     fn free_samples_of(
         &self,
         placed: &[PlacedPart],
         held: Option<(&HeldWire, Frame)>,
         closing: &Closing,
     ) -> f64 {
+        if closing.fastest() == 0.0 {
+            return f64::INFINITY;
+        }
         let mut skip = Skip(f64::INFINITY);
         for &(i, j) in &self.self_pairs {
             let speed = closing.between(placed[i].link, placed[j].link);
