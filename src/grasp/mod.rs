@@ -3,7 +3,7 @@
 //! reach; across a sequence, the common grasps, preferring one arm posture throughout.
 
 use crate::geom::{Frame, Vec3, rotation};
-use crate::robot::{Cell, Contact, HandE, HeldWire, Joints};
+use crate::robot::{Cell, Contact, HalfTurn, HandE, HeldWire, Joints};
 use crate::wire::WireState;
 use rayon::prelude::*;
 use std::f64::consts::{PI, TAU};
@@ -108,10 +108,41 @@ pub fn reason(
     placement: &Frame,
     grasps: &[Grasp],
 ) -> Vec<Verdict> {
+    let twins = cell
+        .half_turn(gripper)
+        .map(|turn| (flip_twins(grasps), turn));
+    let judged = |k: usize| twins.as_ref().is_none_or(|(t, _)| t[k].is_none());
     // Grasps are independent; on two cores this halves the wall time.
+    let mut out: Vec<Option<Verdict>> = (0..grasps.len())
+        .into_par_iter()
+        .map(|k| judged(k).then(|| verdict(cell, gripper, wire, placement, &grasps[k])))
+        .collect();
+    if let Some((twins, turn)) = &twins {
+        for (k, twin) in twins.iter().enumerate() {
+            if let Some(t) = *twin {
+                let v = out[t].as_ref().expect("a twin is judged").half_turned(turn);
+                out[k] = Some(v);
+            }
+        }
+    }
+    out.into_iter()
+        .map(|v| v.expect("every grasp judged or turned"))
+        .collect()
+}
+
+/// For each flipped grasp whose unflipped twin is in `grasps` too, the twin's index:
+/// by the hand's half-turn symmetry its verdict serves both.
+pub fn flip_twins(grasps: &[Grasp]) -> Vec<Option<usize>> {
+    let key = |g: &Grasp| (g.s.to_bits(), g.roll.to_bits());
+    let unflipped: std::collections::HashMap<_, usize> = grasps
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| !g.flipped)
+        .map(|(k, g)| (key(g), k))
+        .collect();
     grasps
-        .par_iter()
-        .map(|g| verdict(cell, gripper, wire, placement, g))
+        .iter()
+        .map(|g| g.flipped.then(|| unflipped.get(&key(g)).copied()).flatten())
         .collect()
 }
 
@@ -184,6 +215,25 @@ fn verdict_of(
         Verdict::ArmCollides(first.expect("some branch collided"))
     } else {
         Verdict::Feasible(free)
+    }
+}
+
+impl Verdict {
+    /// This verdict for the grasp's flipped twin, by the hand's half-turn symmetry:
+    /// the same postures with the last joint half a turn on, the same contacts with
+    /// the fingers' names swapped.
+    pub fn half_turned(&self, turn: &HalfTurn) -> Verdict {
+        match self {
+            Verdict::Feasible(branches) => Verdict::Feasible(
+                branches
+                    .iter()
+                    .map(|(label, q)| (*label, turn.posture(q)))
+                    .collect(),
+            ),
+            Verdict::GripperCollides(c) => Verdict::GripperCollides(turn.contact(c)),
+            Verdict::NoIk => Verdict::NoIk,
+            Verdict::ArmCollides(c) => Verdict::ArmCollides(turn.contact(c)),
+        }
     }
 }
 

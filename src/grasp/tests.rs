@@ -120,3 +120,43 @@ fn the_any_posture_verdict_agrees_with_the_full_one() {
     }
     assert!(several > 0, "some grasp has several free postures");
 }
+
+/// The half-turn twin's verdict, turned from the unflipped grasp's, agrees with the
+/// flipped grasp judged directly: the same kind and the same postures (the last joint
+/// half a turn apart). Over every
+/// grasp along the whole wire of a bent part, at its placement, for the closed and
+/// the open hand.
+#[test]
+fn a_flipped_grasp_gets_its_twins_verdict_half_turned() {
+    let (cell, wire, placement, set) = placed_square_bend();
+    let grasps = GraspSpec::along(set.stock_length, 0.01, 15f64.to_radians()).grasps();
+    let twins = flip_twins(&grasps);
+    assert_eq!(twins.iter().flatten().count(), grasps.len() / 2);
+    let angle_gap = |a: f64, b: f64| crate::robot::wrap_to_pi(a - b).abs();
+    let mut kinds = [0usize; 4];
+    for hand in [HandE::closed_on(1.6e-3), HandE::open_around(1.6e-3)] {
+        let shared = reason(&cell, &hand, &wire, &placement, &grasps);
+        for (k, g) in grasps.iter().enumerate() {
+            let direct = verdict(&cell, &hand, &wire, &placement, g);
+            match (&direct, &shared[k]) {
+                (Verdict::Feasible(a), Verdict::Feasible(b)) => {
+                    kinds[0] += 1;
+                    assert_eq!(a.len(), b.len(), "{g:?}");
+                    for ((la, qa), (lb, qb)) in a.iter().zip(b) {
+                        assert_eq!(la, lb, "{g:?}");
+                        let gap = (0..6).map(|i| angle_gap(qa[i], qb[i])).fold(0.0, f64::max);
+                        assert!(gap < 1e-9, "{g:?}: {qa:?} vs {qb:?}");
+                    }
+                }
+                (Verdict::GripperCollides(_), Verdict::GripperCollides(_)) => kinds[1] += 1,
+                (Verdict::NoIk, Verdict::NoIk) => kinds[2] += 1,
+                (Verdict::ArmCollides(_), Verdict::ArmCollides(_)) => kinds[3] += 1,
+                _ => panic!("{g:?}: judged {direct:?}, turned {:?}", shared[k]),
+            }
+        }
+    }
+    assert!(
+        kinds.iter().all(|&n| n > 0),
+        "every kind of verdict met: {kinds:?}"
+    );
+}

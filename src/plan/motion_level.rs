@@ -24,12 +24,14 @@ pub use super::document::LegKind;
 use super::leg_cache::Memo;
 use crate::bend::BendSet;
 use crate::geom::Frame;
-use crate::grasp::{Grasp, GraspSpec, Tally, Verdict, reason, tally, verdict, verdict_any_posture};
+use crate::grasp::{
+    Grasp, GraspSpec, Tally, Verdict, flip_twins, reason, tally, verdict, verdict_any_posture,
+};
 use crate::motion::{
     Hold, MotionFailure, Phase, Problem, RrtConfig, TransitionFailure, connect, descend,
     joint_distance, lift_and_descents, retreat, transition,
 };
-use crate::robot::{Cell, Contact, HandE, Joints};
+use crate::robot::{Cell, Contact, HalfTurn, HandE, Joints};
 use crate::search::Checker;
 use crate::sim::{Direction, Infeasible, MachineStep, Simulator};
 use crate::wire::WireState;
@@ -357,6 +359,9 @@ pub struct PlanChecker<'a> {
     /// RRT-Connect iterations a pick-and-place transit gets now: at most
     /// `config.rrt.max_iterations`, fewer in the planner's first pass.
     transit_iterations: AtomicUsize,
+    /// The hand's half-turn symmetry and, per grasp, its unflipped twin: a flipped
+    /// grasp's pose verdict is its twin's, half turned.
+    half_turn: Option<(HalfTurn, Vec<Option<usize>>)>,
 }
 
 impl<'a> PlanChecker<'a> {
@@ -420,11 +425,15 @@ impl<'a> PlanChecker<'a> {
                 .then(a.0.grasp.cmp(&b.0.grasp))
                 .then(a.0.branch.cmp(&b.0.branch))
         });
+        let half_turn = cell
+            .half_turn(gripper)
+            .map(|turn| (turn, flip_twins(&grasps)));
         PlanChecker {
             sim,
             set,
             cell,
             gripper,
+            half_turn,
             grasps,
             cumulative,
             tracks: Arc::new(tracks.into_iter().map(|(t, _)| t).collect()),
@@ -998,22 +1007,32 @@ impl<'a> PlanChecker<'a> {
         // After the first placement the leg's own moves fix the posture: any one
         // collision-free posture is enough, and the rest are not checked.
         let any_posture = j > 0;
-        let key: PoseKey = (track.grasp, prefix_key(steps, j), any_posture);
-        let v = self.cached_verdict(key, || {
-            let placed = &steps[j];
-            let judge = if any_posture {
-                verdict_any_posture
-            } else {
-                verdict
-            };
-            judge(
-                &placed.cell,
-                self.gripper,
-                &placed.before,
-                &placed.placement,
-                &self.grasps[track.grasp],
-            )
-        });
+        let judge = |grasp: usize| {
+            let key: PoseKey = (grasp, prefix_key(steps, j), any_posture);
+            self.cached_verdict(key, || {
+                let placed = &steps[j];
+                let judge = if any_posture {
+                    verdict_any_posture
+                } else {
+                    verdict
+                };
+                judge(
+                    &placed.cell,
+                    self.gripper,
+                    &placed.before,
+                    &placed.placement,
+                    &self.grasps[grasp],
+                )
+            })
+        };
+        let twin = self
+            .half_turn
+            .as_ref()
+            .and_then(|(turn, twins)| twins[track.grasp].map(|t| (turn, t)));
+        let v = match twin {
+            Some((turn, t)) => judge(t).half_turned(turn),
+            None => judge(track.grasp),
+        };
         match v {
             Verdict::Feasible(branches) => {
                 if j > 0 || branches.iter().any(|(label, _)| *label == track.branch) {

@@ -9,7 +9,9 @@ use crate::machine::Machine;
 use crate::wire::Segment;
 
 mod advance;
+mod half_turn;
 pub use advance::Closing;
+pub use half_turn::HalfTurn;
 
 /// A wire held by the gripper: its segments in wire coordinates, the rigid map from
 /// wire coordinates to the grasp (TCP) frame, and where along it the fingers close.
