@@ -4,7 +4,7 @@
 
 use super::{LinearFailure, MotionFailure, RrtConfig, linear_move, rrt_connect, shortcut};
 use crate::geom::{Frame, Vec3};
-use crate::robot::{Cell, Contact, HandE, HeldWire, Joints};
+use crate::robot::{Cell, Contact, HalfTurn, HandE, HeldWire, Joints};
 use crate::wire::Segment;
 
 /// Which part of a transition.
@@ -24,6 +24,36 @@ pub struct TransitionFailure {
     pub grasp: usize,
     pub phase: Phase,
     pub why: Problem,
+}
+
+impl TransitionFailure {
+    /// The same failure for `grasp`, the flipped twin of the grasp that met it: its
+    /// contacts seen after the hand's half turn (`HalfTurn`).
+    pub fn half_turned(&self, turn: &HalfTurn, grasp: usize) -> TransitionFailure {
+        let why = match &self.why {
+            Problem::Straight {
+                doing,
+                failure: LinearFailure::Invalid { at, why },
+            } => Problem::Straight {
+                doing,
+                failure: LinearFailure::Invalid {
+                    at: *at,
+                    why: turn.contact(why),
+                },
+            },
+            Problem::Pose { at, contact } => Problem::Pose {
+                at,
+                contact: turn.contact(contact),
+            },
+            Problem::SwingsIntoRobot(c) => Problem::SwingsIntoRobot(turn.contact(c)),
+            other => other.clone(),
+        };
+        TransitionFailure {
+            grasp,
+            phase: self.phase,
+            why,
+        }
+    }
 }
 
 /// What stopped a motion, typed; `Display` says it for people.

@@ -31,12 +31,13 @@ use crate::motion::{
     Hold, MotionFailure, Phase, Problem, RrtConfig, TransitionFailure, connect, descend,
     joint_distance, lift_and_descents, retreat, transition,
 };
-use crate::robot::{Cell, Contact, HalfTurn, HandE, Joints};
+use crate::robot::{Cell, Contact, HalfTurn, HandE, Joints, wrap_to_pi};
 use crate::search::Checker;
 use crate::sim::{Direction, Infeasible, MachineStep, Simulator};
 use crate::wire::WireState;
 use rayon::prelude::*;
 use std::collections::HashMap;
+use std::f64::consts::PI;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -359,9 +360,36 @@ pub struct PlanChecker<'a> {
     /// RRT-Connect iterations a pick-and-place transit gets now: at most
     /// `config.rrt.max_iterations`, fewer in the planner's first pass.
     transit_iterations: AtomicUsize,
-    /// The hand's half-turn symmetry and, per grasp, its unflipped twin: a flipped
-    /// grasp's pose verdict is its twin's, half turned.
-    half_turn: Option<(HalfTurn, Vec<Option<usize>>)>,
+    /// The hand's half-turn symmetry, and which grasps are each other's flipped twins.
+    half_turn: Option<Twins>,
+}
+
+/// Grasps that differ only by the hand's half turn put every robot part in the same
+/// place (`HalfTurn`): a flipped grasp's pose verdict is its unflipped twin's, and
+/// either's leg is the other's, half turned.
+struct Twins {
+    turn: HalfTurn,
+    /// Per grasp, its unflipped twin when it is flipped.
+    unflipped: Vec<Option<usize>>,
+    /// Per grasp, its twin either way.
+    either: Vec<Option<usize>>,
+}
+
+impl Twins {
+    fn new(turn: HalfTurn, grasps: &[Grasp]) -> Twins {
+        let unflipped = flip_twins(grasps);
+        let mut either = unflipped.clone();
+        for (g, twin) in unflipped.iter().enumerate() {
+            if let Some(t) = *twin {
+                either[t] = Some(g);
+            }
+        }
+        Twins {
+            turn,
+            unflipped,
+            either,
+        }
+    }
 }
 
 impl<'a> PlanChecker<'a> {
@@ -427,7 +455,7 @@ impl<'a> PlanChecker<'a> {
         });
         let half_turn = cell
             .half_turn(gripper)
-            .map(|turn| (turn, flip_twins(&grasps)));
+            .map(|turn| Twins::new(turn, &grasps));
         PlanChecker {
             sim,
             set,
@@ -858,6 +886,11 @@ impl<'a> PlanChecker<'a> {
         }
         let span = tracing::debug_span!("leg", placement = j, grasp = track.grasp, ?role);
         let _entered = span.enter();
+        if let Some(r) = self.half_turned_leg(&key, start) {
+            tracing::debug!(ok = r.is_ok(), "leg half turned from its twin's");
+            self.cache.legs.insert(key, r.clone());
+            return r;
+        }
         let t0 = std::time::Instant::now();
         let r = match role {
             Role::Into => self
@@ -884,6 +917,66 @@ impl<'a> PlanChecker<'a> {
         );
         self.cache.legs.insert(key, r.clone());
         r
+    }
+
+    /// The leg of `key`, from its twin's leg in the cache when that is known, half
+    /// turned: the same robot in the same places, the last joint π on all the way
+    /// (failures the same, their contacts renamed). Only from a known start (the twin's
+    /// leg started where this one does, turned), and only where the turned path keeps
+    /// the last joint within its limits: beyond them this leg's own moves would choose
+    /// differently. Planned instead: a regrasp, which is not a whole leg of one grasp
+    /// (it backs off another); a pick-and-place, whose descent is chosen nearest the
+    /// lift's top in joint space, which the turn changes; and a transit that ran out of
+    /// iterations, which might be found on the other side of the last joint's range.
+    fn half_turned_leg(&self, key: &LegKey, start: Option<&Joints>) -> Option<LegResult> {
+        let (track, _, _, _, role) = key;
+        let start = start?;
+        let twins = self.half_turn.as_ref()?;
+        if *role == Role::Regrasp {
+            return None;
+        }
+        let twin = twins.either[track.grasp]?;
+        let mut twin_key = key.clone();
+        twin_key.0.grasp = twin;
+        match self.cache.legs.get(&twin_key)? {
+            // Its descent is the one nearest the lift's top, and the last joint's
+            // nearest differs on the turned side: planned, not turned.
+            Ok(leg) if leg.kind == LegKind::PickAndPlace => None,
+            Ok(leg) => {
+                let first = leg.path.first()?;
+                let turn = start[5] - first[5];
+                let same_arm = (0..5).all(|i| (start[i] - first[i]).abs() < 1e-9);
+                if !same_arm || wrap_to_pi(turn - PI).abs() > 1e-9 {
+                    return None;
+                }
+                let limits = &self.cell.arm.limits;
+                let path: Vec<Joints> = leg
+                    .path
+                    .iter()
+                    .map(|q| {
+                        let mut p = *q;
+                        p[5] += turn;
+                        p
+                    })
+                    .collect();
+                if !path.iter().all(|q| limits.contains(q)) {
+                    return None;
+                }
+                Some(Ok(Arc::new(Leg {
+                    kind: leg.kind,
+                    path,
+                    pending_transit: leg.pending_transit,
+                    pending_regrasp: leg.pending_regrasp,
+                    lift_top: leg.lift_top,
+                    seconds: leg.seconds.clone(),
+                })))
+            }
+            Err(LegFailure::Motion(f)) if f.phase != Phase::Transit => Some(Err(
+                LegFailure::Motion(f.half_turned(&twins.turn, track.grasp)),
+            )),
+            Err(LegFailure::NoIk) => Some(Err(LegFailure::NoIk)),
+            Err(_) => None,
+        }
     }
 
     /// The cell while the machine clamps the wire after the bend at placement `j`: the
@@ -1028,7 +1121,7 @@ impl<'a> PlanChecker<'a> {
         let twin = self
             .half_turn
             .as_ref()
-            .and_then(|(turn, twins)| twins[track.grasp].map(|t| (turn, t)));
+            .and_then(|tw| tw.unflipped[track.grasp].map(|t| (&tw.turn, t)));
         let v = match twin {
             Some((turn, t)) => judge(t).half_turned(turn),
             None => judge(track.grasp),
@@ -1511,5 +1604,131 @@ mod tests {
             )
         );
         assert_eq!(blocked.clone(), blocked);
+    }
+
+    /// A flipped grasp's legs half turned from its twin's are the legs planned for it
+    /// directly: on random four-bend sets, along the prefix the search makes, every
+    /// track's legs into each placement, planned twin first (so they are turned) and
+    /// planned alone, agree to the last joint's half turn (paths within 1e-7 rad) or
+    /// fail alike.
+    #[test]
+    fn a_twins_legs_half_turned_are_the_legs_planned_directly() {
+        use crate::search::Checker;
+        use rand::SeedableRng;
+        let tooling = crate::machine::Tooling::default();
+        let sim = Simulator::new(tooling.clone());
+        let cell = Cell::default_with(&tooling.machine);
+        let gripper = HandE::closed_on(1.6e-3);
+        let config = MotionConfig {
+            rrt: crate::plan::planner::default_rrt(&cell, 1),
+            motion_attempts: 8,
+            grasp_spacing: 0.02,
+            roll_step: 15f64.to_radians(),
+            regrasp: false,
+            deadline: None,
+            directions: Direction::BOTH.to_vec(),
+        };
+        let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(3);
+        let (mut turned, mut agreed_ok, mut agreed_failing) = (0, 0, 0);
+        for _ in 0..4 {
+            let Some(set) =
+                crate::plan::experiment::experiment_set(&mut rng, 4, 90f64.to_radians(), &sim, 50)
+            else {
+                continue;
+            };
+            let made = LegCache::default();
+            let maker = PlanChecker::new(&sim, &set, &cell, &gripper, config.clone(), &made);
+            // Any prefix the machine and some track make, bend by bend.
+            let mut state = maker.initial();
+            for _ in 0..3 {
+                let next = (0..set.bends.len())
+                    .filter(|b| state.steps.iter().all(|p| p.bend != *b))
+                    .find_map(|b| maker.check(&state, b).ok());
+                match next {
+                    Some((s, _)) => state = s,
+                    None => break,
+                }
+            }
+            let steps = &state.steps;
+            if steps.len() < 2 {
+                continue;
+            }
+            let (direct_cache, twin_cache) = (LegCache::default(), LegCache::default());
+            let direct =
+                PlanChecker::new(&sim, &set, &cell, &gripper, config.clone(), &direct_cache);
+            let twinned =
+                PlanChecker::new(&sim, &set, &cell, &gripper, config.clone(), &twin_cache);
+            let twins = twinned.half_turn.as_ref().expect("the Hand-E is symmetric");
+            let seg = Segment {
+                start: 0,
+                from: None,
+                tracks: maker.tracks.clone(),
+            };
+            let chain = |checker: &PlanChecker, track: Track, count: &mut usize| {
+                let mut legs: Vec<LegResult> = Vec::new();
+                let mut start: Option<Joints> = None;
+                for j in 0..steps.len() {
+                    if j > 0 {
+                        let key: LegKey = (track, 0, None, prefix_key(steps, j), Role::Into);
+                        if checker.cache.legs.get(&key).is_none()
+                            && checker.half_turned_leg(&key, start.as_ref()).is_some()
+                        {
+                            *count += 1;
+                        }
+                    }
+                    let r = checker.leg(track, &seg, steps, j, start.as_ref(), Role::Into);
+                    start = r.as_ref().ok().and_then(|l| l.path.last().copied());
+                    legs.push(r);
+                    if start.is_none() {
+                        break;
+                    }
+                }
+                legs
+            };
+            for &track in maker.tracks.iter().take(60) {
+                let Some(twin) = twins.unflipped[track.grasp] else {
+                    continue;
+                };
+                let mut unused = 0;
+                chain(
+                    &twinned,
+                    Track {
+                        grasp: twin,
+                        ..track
+                    },
+                    &mut unused,
+                );
+                let turned_legs = chain(&twinned, track, &mut turned);
+                let direct_legs = chain(&direct, track, &mut unused);
+                assert_eq!(unused, 0, "nothing to turn from without the twin");
+                assert_eq!(turned_legs.len(), direct_legs.len(), "{track:?}");
+                for (a, b) in turned_legs.iter().zip(&direct_legs).skip(1) {
+                    match (a, b) {
+                        (Ok(a), Ok(b)) => {
+                            assert_eq!(a.kind, b.kind);
+                            assert_eq!(a.path.len(), b.path.len(), "{track:?}");
+                            for (p, q) in a.path.iter().zip(&b.path) {
+                                let gap = (0..6).map(|i| (p[i] - q[i]).abs()).fold(0.0, f64::max);
+                                assert!(gap < 1e-7, "{track:?}: {p:?} vs {q:?}");
+                            }
+                            agreed_ok += 1;
+                        }
+                        (Err(LegFailure::Motion(a)), Err(LegFailure::Motion(b))) => {
+                            assert_eq!((a.grasp, a.phase), (b.grasp, b.phase), "{track:?}");
+                            agreed_failing += 1;
+                        }
+                        (a, b) => assert_eq!(
+                            std::mem::discriminant(a.as_ref().unwrap_err()),
+                            std::mem::discriminant(b.as_ref().unwrap_err()),
+                            "{track:?}: {a:?} vs {b:?}"
+                        ),
+                    }
+                }
+            }
+        }
+        assert!(
+            turned > 20 && agreed_ok > 10 && agreed_failing > 0,
+            "{turned} turned, {agreed_ok} alike, {agreed_failing} failing alike"
+        );
     }
 }
