@@ -138,13 +138,16 @@ fn ur3e_ik_all_branches(bencher: divan::Bencher) {
     bencher.bench(|| arm.ik(divan::black_box(&pose)));
 }
 
-/// One full collision check: UR3e links, the Hand-E and a held wire with ten bends
-/// against the default cell (issue 5's budget: median < 5 µs).
-#[divan::bench(sample_count = 500)]
-fn cell_collision_check_held_wire(bencher: divan::Bencher) {
-    use wirebend::geom::{Frame, Mat3, Vec3};
+/// The bent wire, cell, hand and a free configuration holding it, for the collision
+/// benches.
+fn held_wire_setup() -> (
+    wirebend::wire::WireState,
+    wirebend::robot::Cell,
+    wirebend::robot::HandE,
+    wirebend::geom::Frame,
+) {
     use wirebend::machine::Machine;
-    use wirebend::robot::{Cell, HandE, HeldWire};
+    use wirebend::robot::{Cell, HandE};
     use wirebend::wire::WireState;
     let set = evenly_bent_set(10);
     let cum = set.cumulative_rotations();
@@ -154,27 +157,63 @@ fn cell_collision_check_held_wire(bencher: divan::Bencher) {
     }
     let cell = Cell::default_with(&Machine::default());
     let gripper = HandE::closed_on(1.6e-3);
-    // Held 30 mm from its end, approached from above, 180 mm in front of the robot.
-    let grip_s = 0.03;
+    // Wire coordinates → TCP: the material frame at the grip (30 mm from its end).
+    let to_tcp = wire.frame_at(0.03).inverse();
+    (wire, cell, gripper, to_tcp)
+}
+
+/// One full collision check: UR3e links, the Hand-E and a held wire with ten bends
+/// against the default cell (issue 5's budget: median < 5 µs).
+#[divan::bench(sample_count = 500)]
+fn cell_collision_check_held_wire(bencher: divan::Bencher) {
+    let (wire, cell, gripper, to_tcp) = held_wire_setup();
+    let held = held(&wire, to_tcp);
+    let q = free_holding(&cell, &gripper, &held);
+    bencher.bench(|| cell.collides(divan::black_box(&q), &gripper, Some(&held)));
+}
+
+/// The same check with conservative advancement's bound on top (`check` and the RRT
+/// edges ask this): how many samples of a 1 mrad step of every joint are free too.
+#[divan::bench(sample_count = 500)]
+fn cell_free_samples_held_wire(bencher: divan::Bencher) {
+    use wirebend::robot::Closing;
+    let (wire, cell, gripper, to_tcp) = held_wire_setup();
+    let held = held(&wire, to_tcp);
+    let q = free_holding(&cell, &gripper, &held);
+    let closing = Closing::new(&cell.joint_reach(Some(&held)), &[1e-3; 6]);
+    bencher.bench(|| {
+        cell.contact_or_free_samples(divan::black_box(&q), &gripper, Some(&held), &closing)
+    });
+}
+
+fn held(
+    wire: &wirebend::wire::WireState,
+    to_tcp: wirebend::geom::Frame,
+) -> wirebend::robot::HeldWire<'_> {
+    wirebend::robot::HeldWire {
+        segments: &wire.segments,
+        radius: 0.8e-3,
+        to_tcp,
+        grip_s: 0.03,
+        against_cell: true,
+        pass_line: None,
+    }
+}
+
+/// A free branch holding the wire from above, 180 mm in front of the robot, so a check
+/// runs every test instead of stopping at a contact.
+fn free_holding(
+    cell: &wirebend::robot::Cell,
+    gripper: &wirebend::robot::HandE,
+    held: &wirebend::robot::HeldWire,
+) -> wirebend::robot::Joints {
+    use wirebend::geom::{Frame, Mat3, Vec3};
     let grasp = Frame::new(
         Mat3::from_cols(Vec3::new(0.0, -1.0, 0.0), Vec3::X, -Vec3::Z),
         Vec3::new(0.18, 0.0, 0.2),
     );
-    // Wire coordinates → TCP: the material frame at the grip onto the grasp frame.
-    let to_tcp = wire.frame_at(grip_s).inverse();
-    let held = HeldWire {
-        segments: &wire.segments,
-        radius: 0.8e-3,
-        to_tcp,
-        grip_s,
-        against_cell: true,
-        pass_line: None,
-    };
-    // A free branch, so the check runs every test instead of stopping at a contact.
-    let q = cell
-        .ik_tcp_branches(&grasp)
+    cell.ik_tcp_branches(&grasp)
         .into_iter()
-        .find(|q| cell.collides(q, &gripper, Some(&held)).is_none())
-        .expect("some branch holds the wire without collision");
-    bencher.bench(|| cell.collides(divan::black_box(&q), &gripper, Some(&held)));
+        .find(|q| cell.collides(q, gripper, Some(held)).is_none())
+        .expect("some branch holds the wire without collision")
 }
