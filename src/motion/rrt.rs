@@ -74,7 +74,14 @@ fn point_free(space: &impl FreeSpace, q: &Joints) -> bool {
 fn edge_valid(a: &Joints, b: &Joints, cfg: &RrtConfig, space: &impl FreeSpace) -> bool {
     let n = edge_steps(a, b, cfg);
     let step: Joints = std::array::from_fn(|i| (b[i] - a[i]) / n as f64);
-    let covered = |free: f64| free.floor().min(n as f64) as usize;
+    // A bound that is not a number proves nothing (`min` would read it as all).
+    let covered = |free: f64| {
+        if free.is_nan() {
+            0
+        } else {
+            free.floor().min(n as f64) as usize
+        }
+    };
     let Some(end) = space.free(b, &step) else {
         return false;
     };
@@ -361,6 +368,16 @@ mod tests {
             calls.get(),
             edge_steps(&[0.0; 6], &beside, &cfg)
         );
+        // An oracle whose bound is not a number proves nothing: every point is asked.
+        calls.set(0);
+        let unknown = |q: &Joints, _: &Joints| {
+            calls.set(calls.get() + 1);
+            (wall(q) > 0.0).then_some(f64::NAN)
+        };
+        assert!(!edge_valid(&[0.0; 6], &through, &cfg, &unknown));
+        calls.set(0);
+        assert!(edge_valid(&[0.0; 6], &beside, &cfg, &unknown));
+        assert_eq!(calls.get(), 440);
         // Both answers agree with asking every check point.
         let points = pointwise(|q: &Joints| {
             calls.set(calls.get() + 1);

@@ -766,6 +766,9 @@ impl Dense<'_> {
                     return (s + 1, Some((why, q)));
                 }
             };
+            // `min` would take a NaN for "every sample": a bound that is not a number
+            // proves nothing.
+            let free = if free.is_nan() { 0.0 } else { free };
             s += 1 + free.floor().min(steps as f64) as usize;
         }
         (steps + 1, None)
