@@ -296,6 +296,23 @@ fn a_spring_with_a_lead_plans_and_checks() {
     assert!(plan.sequence.len() >= 10, "{} bends", plan.sequence.len());
 }
 
+/// The letter S (issue 13's first part: two 270° arcs of r 20 mm turning opposite ways)
+/// plans with every default and passes check. Its bends lie in one plane, and exactly
+/// one of them, where the S turns the other way, rotates the wire by half a turn.
+#[test]
+fn a_letter_s_plans_and_checks() {
+    let plan = plan_and_check("examples/parts/letter_s.csv", "letter-s");
+    let bends = &plan.bend_set.bends;
+    assert!(bends.len() >= 6, "{} bends", bends.len());
+    assert!(bends.iter().all(|b| b.lift == 0.0));
+    let half_turns = bends
+        .iter()
+        .filter(|b| (b.rotation.abs() - std::f64::consts::PI).abs() < 1e-6)
+        .count();
+    let straight_on = bends.iter().filter(|b| b.rotation.abs() < 1e-6).count();
+    assert_eq!((half_turns, straight_on), (1, bends.len() - 1), "{bends:?}");
+}
+
 /// `--best` minimises (regrasps, pick-and-places, cycle time) in that order: on the
 /// window frame the first plan found regrasps twice; the best one does not, and the
 /// machine's cycle is shorter for it.
