@@ -190,3 +190,48 @@ fn duplicates_are_reported_and_merges_are_listed() {
     assert!(text.contains("merged bends 1 and 2"), "{text}");
     assert!(text.contains("1 bend:"), "{text}");
 }
+
+/// A fit that fails at a sharp corner says so, and does not call the corner a turn
+/// tighter than the wire (three points a millimetre apart round a corner make a tiny
+/// circle): a hook whose 90° corner sits below a 53° one that runs into an elliptic turn.
+#[test]
+fn a_fit_failing_at_a_corner_names_the_corner_not_a_tight_turn() {
+    let mut text = String::new();
+    let mut push = |p: [f64; 3]| text.push_str(&format!("{:.4},{:.4},{:.4}\n", p[0], p[1], p[2]));
+    for k in 0..=20 {
+        push([4.0 * k as f64, 0.0, 0.0]);
+    }
+    for k in 1..=20 {
+        push([80.0, 0.0, 2.0 * k as f64]);
+    }
+    let mut last = [80.0, 0.0, 40.0];
+    for k in 1..=30 {
+        let t = std::f64::consts::PI * k as f64 / 30.0;
+        last = [
+            80.0 + 10.0 * t.sin(),
+            25.0 - 25.0 * t.cos(),
+            40.0 + 7.5 * t.sin(),
+        ];
+        push(last);
+    }
+    for k in 1..=20 {
+        push([last[0] - 1.5 * k as f64, last[1], last[2]]);
+    }
+    fails_with(
+        "corner-hook.csv",
+        &text,
+        &["--tolerance", "2"],
+        "beyond what the bend radius must round off the 90° corner at input line 21",
+    );
+    let o = wirebend(&[
+        "bendset",
+        temp_file("corner-hook.csv", &text).to_str().unwrap(),
+        "--tolerance",
+        "2",
+    ]);
+    assert!(
+        !stderr(&o).contains("tighter than the wire can follow"),
+        "{}",
+        stderr(&o)
+    );
+}

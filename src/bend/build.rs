@@ -545,7 +545,7 @@ pub fn bend_set_from_curve(
     }
     let at = best.fit.wire.worst_index;
     let spot = tight_turn_at(curve, at, &work.tight_turns, params)
-        .or_else(|| tight_spot(curve, at, params));
+        .or_else(|| tight_spot(curve, at, params, &work.corners));
     match spot {
         Some(t) if options.allow_radius_change => {
             best.fit.radius_change = Some(t);
@@ -566,13 +566,29 @@ pub fn bend_set_from_curve(
             )
             .replace("  ", " "),
         )),
-        None => Err(Error::Invalid(format!(
-            "the fit could not bring the wire within {:.3} mm of the curve: it stays {:.3} mm away near input line {}; \
-             loosen the tolerance, or try --fit rdp",
-            tolerance * 1e3,
-            best.fit.outside_corners * 1e3,
-            curve.lines[best.fit.wire.worst_index.min(curve.lines.len() - 1)]
-        ))),
+        None => {
+            let length = cumulative_length(&curve.points);
+            let s_at = length[at.min(length.len() - 1)];
+            let corner = work
+                .corners
+                .iter()
+                .find(|c| (c.zone.0..=c.zone.1).contains(&s_at))
+                .map(|c| {
+                    format!(
+                        ", beyond what the bend radius must round off the {:.0}° corner at input line {}",
+                        c.angle.to_degrees(),
+                        curve.lines[c.index]
+                    )
+                })
+                .unwrap_or_default();
+            Err(Error::Invalid(format!(
+                "the fit could not bring the wire within {:.3} mm of the curve: it stays {:.3} mm away near input line {}{corner}; \
+                 loosen the tolerance, or try --fit rdp",
+                tolerance * 1e3,
+                best.fit.outside_corners * 1e3,
+                curve.lines[best.fit.wire.worst_index.min(curve.lines.len() - 1)]
+            )))
+        }
     }
 }
 
@@ -638,11 +654,19 @@ fn tight_turn_at(
 
 /// The curve's local radius at point `at` (the tightest circle through points about a
 /// millimetre apart nearby), when it is tighter than the wire's released radius.
-fn tight_spot(curve: &crate::shape::Curve, at: usize, params: &BendParams) -> Option<TightSpot> {
+/// A sharp corner is not a tight turn: the wire rounds it, as the fit allows, so its
+/// points (where three points a millimetre apart make a tiny circle) are left out.
+fn tight_spot(
+    curve: &crate::shape::Curve,
+    at: usize,
+    params: &BendParams,
+    corners: &[SharpCorner],
+) -> Option<TightSpot> {
     let pts = &curve.points;
     let length = cumulative_length(pts);
+    let in_corner = |s: f64| corners.iter().any(|c| (c.zone.0..=c.zone.1).contains(&s));
     let near: Vec<usize> = (0..pts.len())
-        .filter(|&i| (length[i] - length[at]).abs() <= 5e-3)
+        .filter(|&i| (length[i] - length[at]).abs() <= 5e-3 && !in_corner(length[i]))
         .collect();
     let (best, where_) = tightest_circle(pts, near.into_iter(), at);
     let angle = std::f64::consts::FRAC_PI_2;
