@@ -328,8 +328,9 @@ pub struct Bounded {
 
 impl Bounded {
     /// A lower bound on the distance between two shapes (m): the largest of their
-    /// boxes' gap, their enclosing capsules' gap and each one's box in the other's frame. Cheap, for conservative
-    /// advancement; `distance` is the exact one. The half-space gives its boxes' gap.
+    /// boxes' gap, their enclosing capsules' gap and each one's box in its own frame
+    /// against the other (`Shape::local_gap`). Cheap, for conservative advancement;
+    /// `distance` is the exact one. The half-space gives its boxes' gap.
     pub fn gap_bound(&self, other: &Bounded) -> f64 {
         let (a, b) = (self, other);
         let boxes = (b.lo - a.hi).max(a.lo - b.hi).max(Vec3::ZERO).length();

@@ -142,7 +142,7 @@ pub fn flip_twins(grasps: &[Grasp]) -> Vec<Option<usize>> {
         .collect();
     grasps
         .iter()
-        .map(|g| g.flipped.then(|| unflipped.get(&key(g)).copied()).flatten())
+        .map(|g| unflipped.get(&key(g)).copied().filter(|_| g.flipped))
         .collect()
 }
 

@@ -8,7 +8,10 @@ mod timing;
 mod transition;
 
 pub use linear::{LinearFailure, linear_move};
-pub use rrt::{FreeSpace, MotionFailure, RrtConfig, edge_steps, pointwise, rrt_connect, shortcut};
+pub use rrt::{
+    FreeSpace, MotionFailure, RrtConfig, edge_steps, pointwise, rrt_connect, samples_proven,
+    shortcut,
+};
 pub use timing::{CORNER, Trajectory, sample_smooth, time_parameterise, time_parameterise_smooth};
 pub use transition::{
     Hold, LIFT, Phase, Problem, REGRASP_CLEARANCE, TransitionFailure, connect, descend,

@@ -61,6 +61,16 @@ pub fn pointwise(valid: impl Fn(&Joints) -> bool) -> impl Fn(&Joints, &Joints) -
     move |q, _| valid(q).then_some(0.0)
 }
 
+/// The whole samples a `FreeSpace` answer of `free` proves, at most `most`. A bound
+/// that is not a number proves nothing (`f64::min` would read it as all of them).
+pub fn samples_proven(free: f64, most: usize) -> usize {
+    if free.is_nan() {
+        0
+    } else {
+        free.floor().min(most as f64) as usize
+    }
+}
+
 fn point_free(space: &impl FreeSpace, q: &Joints) -> bool {
     space.free(q, &[0.0; 6]).is_some()
 }
@@ -74,14 +84,7 @@ fn point_free(space: &impl FreeSpace, q: &Joints) -> bool {
 fn edge_valid(a: &Joints, b: &Joints, cfg: &RrtConfig, space: &impl FreeSpace) -> bool {
     let n = edge_steps(a, b, cfg);
     let step: Joints = std::array::from_fn(|i| (b[i] - a[i]) / n as f64);
-    // A bound that is not a number proves nothing (`min` would read it as all).
-    let covered = |free: f64| {
-        if free.is_nan() {
-            0
-        } else {
-            free.floor().min(n as f64) as usize
-        }
-    };
+    let covered = |free: f64| samples_proven(free, n);
     let Some(end) = space.free(b, &step) else {
         return false;
     };

@@ -1100,7 +1100,7 @@ impl<'a> PlanChecker<'a> {
         // After the first placement the leg's own moves fix the posture: any one
         // collision-free posture is enough, and the rest are not checked.
         let any_posture = j > 0;
-        let judge = |grasp: usize| {
+        let cached = |grasp: usize| {
             let key: PoseKey = (grasp, prefix_key(steps, j), any_posture);
             self.cached_verdict(key, || {
                 let placed = &steps[j];
@@ -1123,8 +1123,8 @@ impl<'a> PlanChecker<'a> {
             .as_ref()
             .and_then(|tw| tw.unflipped[track.grasp].map(|t| (&tw.turn, t)));
         let v = match twin {
-            Some((turn, t)) => judge(t).half_turned(turn),
-            None => judge(track.grasp),
+            Some((turn, t)) => cached(t).half_turned(turn),
+            None => cached(track.grasp),
         };
         match v {
             Verdict::Feasible(branches) => {

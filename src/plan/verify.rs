@@ -7,7 +7,7 @@ use super::document::{Plan, Status, vec3};
 use super::motion_level::LegKind;
 use crate::geom::{Frame, Vec3, deviation};
 use crate::machine::Tooling;
-use crate::motion::{RrtConfig, edge_steps, lerp};
+use crate::motion::{RrtConfig, edge_steps, lerp, samples_proven};
 use crate::robot::{Cell, Closing, HandE, HeldWire, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
@@ -766,10 +766,7 @@ impl Dense<'_> {
                     return (s + 1, Some((why, q)));
                 }
             };
-            // `min` would take a NaN for "every sample": a bound that is not a number
-            // proves nothing.
-            let free = if free.is_nan() { 0.0 } else { free };
-            s += 1 + free.floor().min(steps as f64) as usize;
+            s += 1 + samples_proven(free, steps);
         }
         (steps + 1, None)
     }

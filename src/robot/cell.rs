@@ -29,6 +29,19 @@ pub struct HeldWire<'a> {
     pub pass_line: Option<(Vec3, Vec3)>,
 }
 
+impl HeldWire<'_> {
+    /// The world box around the wire, its radius included, with `wire_to_world`
+    /// placing it.
+    fn world_box(&self, wire_to_world: &Frame) -> (Vec3, Vec3) {
+        let r = Vec3::splat(self.radius);
+        let (lo, hi) = self.segments.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), g| (lo.min(g.a).min(g.b), hi.max(g.a).max(g.b)),
+        );
+        world_box(wire_to_world, lo - r, hi + r)
+    }
+}
+
 /// How far off the pass line a segment's ends may be and still count as on it (m).
 const ON_PASS_LINE: f64 = 0.3e-3;
 
@@ -544,11 +557,7 @@ impl Cell {
         wire_to_world: &Frame,
     ) -> Option<Contact> {
         let r = Vec3::splat(held.radius);
-        let (wlo, whi) = held.segments.iter().fold(
-            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), g| (lo.min(g.a).min(g.b), hi.max(g.a).max(g.b)),
-        );
-        let (lo, hi) = world_box(wire_to_world, wlo - r, whi + r);
+        let (lo, hi) = held.world_box(wire_to_world);
         let to_wire = wire_to_world.inverse();
         // The stretch between the pads is held, not hit.
         let pad = super::gripper::PAD / 2.0 + 2.0 * held.radius;

@@ -4,7 +4,7 @@
 //! the joints that move the two things relative to each other. The pair that runs out
 //! first limits the skip.
 
-use super::{Cell, HeldWire, PLACED, PlacedPart, box_gap_to, boxes_gap, on_line, world_box};
+use super::{Cell, HeldWire, PLACED, PlacedPart, box_gap_to, boxes_gap, on_line};
 use crate::collide::{Bounded, Shape};
 use crate::geom::{Frame, Vec3};
 use crate::robot::{Contact, HandE, Joints};
@@ -159,11 +159,7 @@ impl Cell {
         skip: &mut Skip,
     ) {
         let r = Vec3::splat(held.radius);
-        let (wlo, whi) = held.segments.iter().fold(
-            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), g| (lo.min(g.a).min(g.b), hi.max(g.a).max(g.b)),
-        );
-        let (lo, hi) = world_box(wire_to_world, wlo - r, whi + r);
+        let (lo, hi) = held.world_box(wire_to_world);
         let to_cell = closing.between(0, 6);
         skip.limit(lo.z.max(0.0), to_cell);
         let to_wire = wire_to_world.inverse();

@@ -21,19 +21,11 @@ pub struct HalfTurn {
 
 impl HalfTurn {
     /// The name `part` takes after the half turn.
-    fn swapped(&self, part: &'static str) -> &'static str {
+    fn swapped<'n>(&self, part: &'n str) -> &'n str {
         self.swaps
             .iter()
             .find(|(from, _)| *from == part)
             .map_or(part, |&(_, to)| to)
-    }
-
-    fn swapped_name(&self, name: &str) -> String {
-        self.swaps
-            .iter()
-            .find(|(from, _)| *from == name)
-            .map_or(name, |&(_, to)| to)
-            .to_string()
     }
 
     /// The same contact seen after the half turn: the flange parts renamed.
@@ -49,7 +41,7 @@ impl HalfTurn {
             },
             Contact::Wire { s, with } => Contact::Wire {
                 s: *s,
-                with: self.swapped_name(with),
+                with: self.swapped(with).to_string(),
             },
         }
     }
