@@ -1,6 +1,7 @@
 use super::fit::{
-    CornerReport, FitMethod, FitOptions, SharpCorner, TightSpot, TightTurn, at_equal_turning,
-    cumulative_length, cumulative_turning, minimax_fit, released_radius, wire_excess, work_curve,
+    CornerReport, CornerRules, FitMethod, FitOptions, ShapeMeasure, SharpCorner, ShortStraight,
+    TightSpot, WorkCurve, at_equal_turning, cumulative_length, cumulative_turning, minimax_fit,
+    released_radius, work_curve,
 };
 use super::{BENDSET_FORMAT, Bend, BendSet, forward_chain};
 use crate::geom::{Deviation, Frame, MEASURE_CHORD, Mat3, Simplified, Vec3, deviation};
@@ -91,6 +92,22 @@ fn turning_angle(a: Vec3, b: Vec3) -> f64 {
 /// Signed angle from `a` to `b` about unit `axis` (both perpendicular to it).
 fn signed_angle(a: Vec3, b: Vec3, axis: Vec3) -> f64 {
     a.cross(b).dot(axis).atan2(a.dot(b))
+}
+
+/// Below this (rad), a rotation between two bends' planes is rounding error of a flat
+/// polyline: a rotation of a nanoradian moves a 1 m part's end by a nanometre.
+const FLAT_ROTATION: f64 = 1e-9;
+
+/// A rotation within [`FLAT_ROTATION`] of 0 or ±π is exactly that: a flat part's bends
+/// stay in one plane.
+fn flat_rotation(r: f64) -> f64 {
+    if r.abs() < FLAT_ROTATION {
+        0.0
+    } else if PI - r.abs() < FLAT_ROTATION {
+        PI
+    } else {
+        r
+    }
 }
 
 /// Midpoint of the closest approach of two lines, or `None` when they are nearly parallel.
@@ -317,7 +334,7 @@ fn build(
         let rotation = if j == 1 {
             0.0
         } else {
-            signed_angle(axes[j - 2], axes[j - 1], g.dirs[j - 1])
+            flat_rotation(signed_angle(axes[j - 2], axes[j - 1], g.dirs[j - 1]))
         };
         bends.push(Bend {
             s: start,
@@ -379,8 +396,11 @@ pub struct FitSummary {
     pub fit_error: f64,
     /// The wire's (straights and released arcs) deviation from every input point.
     pub wire: Deviation,
-    /// The wire's largest deviation away from the sharp corners.
+    /// The part's largest deviation from the curve either way, outside the sharp
+    /// corners' allowance (`measure.worst()`).
     pub outside_corners: f64,
+    /// The part against the drawn curve, both ways (the one definition of within).
+    pub measure: ShapeMeasure,
     /// The input's sharp corners and the wire's distance from each.
     pub corners: Vec<CornerReport>,
     /// Bends RDP uses at the same tolerance.
@@ -450,11 +470,14 @@ impl FromCurve {
 
 /// Fits `curve` within `tolerance` (m) and builds its bend set.
 ///
-/// The minimax fit (the default) bounds the wire: its straights and released arcs lie
-/// within the tolerance of every input point except near the input's sharp corners,
-/// whose rounding is reported. Where the curve turns tighter than the wire's radius
-/// it refuses, naming the place, unless `allow_radius_change`. With `FitMethod::Rdp`
-/// the polyline is bounded instead (see [`rdp_bend_set`]).
+/// The minimax fit (the default) bounds the part both ways (docs/fit.md): the released
+/// wire lies within the tolerance of the drawn polyline and the polyline within the
+/// tolerance of the wire, except inside each sharp corner's zone, where the corner's
+/// rounding is allowed and reported, and the wire is as long as the drawn curve less
+/// what the corners' arcs cut off. A straight too short for its corners' setbacks is
+/// refused with its input lines and the missing length; where the curve turns tighter
+/// than the wire's radius it refuses, naming the place, unless `allow_radius_change`.
+/// With `FitMethod::Rdp` the polyline is bounded instead (see [`rdp_bend_set`]).
 pub fn bend_set_from_curve(
     curve: &crate::shape::Curve,
     tolerance: f64,
@@ -468,20 +491,20 @@ pub fn bend_set_from_curve(
         )));
     }
     let radius = |a: f64| released_radius(params, a);
-    let work = work_curve(
-        &curve.points,
+    let rules = CornerRules {
         tolerance,
-        super::fit::work_spacing(&curve.points, tolerance),
-        &radius,
-    );
-    let corners = &work.corners;
+        released_radius: &radius,
+        merge_short: params.merge_short,
+    };
+    let spacing = super::fit::work_spacing(&curve.points, tolerance);
+    let work = work_curve(&curve.points, tolerance, spacing, &rules, true);
     if options.method == FitMethod::Rdp {
         let (simplified, built, resampled) = rdp_bend_set(curve, tolerance, params)?;
         let rdp_bends = simplified.indices.len().saturating_sub(2);
         let fit = summary(
             curve,
             &built.bend_set,
-            corners,
+            &work.corners,
             FitMethod::Rdp,
             tolerance,
             simplified.max_deviation,
@@ -494,58 +517,24 @@ pub fn bend_set_from_curve(
             resampled,
         });
     }
-    let mut target = 0.97 * tolerance;
-    let mut best: Option<FromCurve> = None;
-    for _ in 0..2 {
-        let fitted = minimax_fit(
-            &curve.points,
-            &work,
-            tolerance,
-            target,
-            params,
-            options.effort,
-        );
-        let lines: Vec<usize> = fitted.source.iter().map(|&i| curve.lines[i]).collect();
-        let built = match build(&fitted.vertices, params, Some(&lines)) {
-            Ok(b) => b,
-            Err(f) => return Err(f.error),
-        };
-        let fit = summary(
-            curve,
-            &built.bend_set,
-            corners,
-            FitMethod::Minimax,
-            tolerance,
-            0.0,
-            fitted.rdp_bends,
-            fitted.started_from,
-        );
-        let excess = fit.outside_corners;
-        let candidate = FromCurve {
-            fit: FitSummary {
-                fit_error: excess,
-                ..fit
-            },
-            built,
-            resampled: None,
-        };
-        let better = best.as_ref().is_none_or(|b| excess < b.fit.outside_corners);
-        if better {
-            best = Some(candidate);
-        }
-        if excess <= tolerance {
-            break;
-        }
-        // The work curve is a thinned copy; aim lower by what the exact measure found.
-        target *= 0.97 * tolerance / excess;
+    if let Some(short) = work.short_straights.first() {
+        return Err(short_straight_error(curve, &work, short, params));
     }
-    let mut best = best.expect("one fit ran");
-    if best.fit.outside_corners <= tolerance {
+    let mut best = minimax_attempts(curve, &work, tolerance, params, options)?;
+    if !best.fit.measure.within() && work.plane.is_some() {
+        // Flat within the tolerance but not flat enough to fit in one plane.
+        let free = work_curve(&curve.points, tolerance, spacing, &rules, false);
+        let other = minimax_attempts(curve, &free, tolerance, params, options)?;
+        if other.fit.measure.worst() < best.fit.measure.worst() {
+            best = other;
+        }
+    }
+    if best.fit.measure.within() {
         return Ok(best);
     }
-    let at = best.fit.wire.worst_index;
-    let spot = tight_turn_at(curve, at, &work.tight_turns, params)
-        .or_else(|| tight_spot(curve, at, params, &work.corners));
+    let at = best.fit.measure.worst_index;
+    let spot = tight_spot(curve, at, params, &work.corners);
+    let line = |i: usize| curve.lines[i.min(curve.lines.len() - 1)];
     match spot {
         Some(t) if options.allow_radius_change => {
             best.fit.radius_change = Some(t);
@@ -561,7 +550,7 @@ pub fn bend_set_from_curve(
                 curve.lines[t.index],
                 params.bend_radius * 1e3,
                 t.wire_radius * 1e3,
-                best.fit.outside_corners * 1e3,
+                best.fit.measure.worst() * 1e3,
                 tolerance * 1e3
             )
             .replace("  ", " "),
@@ -581,18 +570,151 @@ pub fn bend_set_from_curve(
                     )
                 })
                 .unwrap_or_default();
+            let why = best
+                .fit
+                .measure
+                .problem(&line)
+                .unwrap_or_else(|| "it is out of tolerance".into());
             Err(Error::Invalid(format!(
-                "the fit could not bring the wire within {:.3} mm of the curve: it stays {:.3} mm away near input line {}{corner}; \
+                "the fit could not bring the part within {:.3} mm of the curve: {why}{corner}; \
                  loosen the tolerance, or try --fit rdp",
                 tolerance * 1e3,
-                best.fit.outside_corners * 1e3,
-                curve.lines[best.fit.wire.worst_index.min(curve.lines.len() - 1)]
             )))
         }
     }
 }
 
-/// The wire of `set` measured against `curve` with the corners' allowance.
+/// The minimax fit on `work`, measured exactly, and fitted once more aiming lower when
+/// the thinned work curve hid an overshoot; the better of the two.
+fn minimax_attempts(
+    curve: &crate::shape::Curve,
+    work: &WorkCurve,
+    tolerance: f64,
+    params: &BendParams,
+    options: &FitOptions,
+) -> Result<FromCurve> {
+    let mut target = 0.97 * tolerance;
+    let mut best: Option<FromCurve> = None;
+    for _ in 0..2 {
+        let fitted = minimax_fit(
+            &curve.points,
+            work,
+            tolerance,
+            target,
+            params,
+            options.effort,
+        );
+        let lines: Vec<usize> = fitted.source.iter().map(|&i| curve.lines[i]).collect();
+        let built = match build(&fitted.vertices, params, Some(&lines)) {
+            Ok(b) => b,
+            Err(f) => return Err(f.error),
+        };
+        let fit = summary(
+            curve,
+            &built.bend_set,
+            &work.corners,
+            FitMethod::Minimax,
+            tolerance,
+            0.0,
+            fitted.rdp_bends,
+            fitted.started_from,
+        );
+        let excess = fit.measure.worst();
+        let within = fit.measure.within();
+        let candidate = FromCurve {
+            fit: FitSummary {
+                fit_error: excess,
+                ..fit
+            },
+            built,
+            resampled: None,
+        };
+        let better = best.as_ref().is_none_or(|b| {
+            (within && !b.fit.measure.within()) || excess < b.fit.measure.worst()
+        });
+        if better {
+            best = Some(candidate);
+        }
+        if within {
+            break;
+        }
+        // The work curve is a thinned copy; aim lower by what the exact measure found.
+        target *= 0.97 * tolerance / excess.max(tolerance);
+    }
+    Ok(best.expect("one fit ran"))
+}
+
+/// The refusal for a straight too short for its corners' setbacks, in input lines.
+fn short_straight_error(
+    curve: &crate::shape::Curve,
+    work: &WorkCurve,
+    s: &ShortStraight,
+    params: &BendParams,
+) -> Error {
+    let line = |i: usize| curve.lines[i.min(curve.lines.len() - 1)];
+    let corner_at = |i: usize| {
+        work.corners
+            .iter()
+            .find(|c| c.index == i)
+            .map_or(0.0, |c| c.angle.to_degrees())
+    };
+    let end = |i: usize, is_corner: bool, start: bool| {
+        if is_corner {
+            format!("the {:.1}° corner at input line {}", corner_at(i), line(i))
+        } else if start {
+            format!("the curve's start (input line {})", line(i))
+        } else {
+            format!("the curve's end (input line {})", line(i))
+        }
+    };
+    let missing = s.needed - s.length;
+    let both = s.from_corner && s.to_corner;
+    let setbacks = if both {
+        "the two corners' setbacks R'·tan(θ/2)"
+    } else {
+        "the corner's setback R'·tan(θ/2)"
+    };
+    let merge = if both && !params.merge_short {
+        ", or let the two corners be one bend (cutting both) with --merge-short"
+    } else {
+        ""
+    };
+    let more = work.short_straights.len() - 1;
+    let others = if more > 0 {
+        format!(" ({more} more straights are too short as well)")
+    } else {
+        String::new()
+    };
+    let need = if s.needed.is_finite() {
+        format!(
+            "need {:.3} mm: make it {:.3} mm longer",
+            s.needed * 1e3,
+            missing * 1e3
+        )
+    } else {
+        "cannot be met: no bend makes that corner".to_string()
+    };
+    Error::Invalid(format!(
+        "the straight from {} to {} is {:.3} mm long, but {setbacks} at R' = {:.2} mm {need}{merge}, \
+         make the corners gentler, or use a smaller centre roller or a thinner wire{others}",
+        end(s.from, s.from_corner, true),
+        end(s.to, s.to_corner, false),
+        s.length * 1e3,
+        released_radius(params, std::f64::consts::FRAC_PI_2).unwrap_or(params.bend_radius) * 1e3,
+    ))
+}
+
+/// The part of `set`: its wire from the first drawn point to the last (the grip
+/// allowance and the trim left out), sampled for the shape measure, and its length (m).
+pub fn part_of(set: &BendSet, chain: &crate::geom::Chain, spacing: f64) -> (Vec<Vec3>, f64) {
+    let (from, to) = (set.grip_allowance, set.stock_length - set.trim_allowance);
+    (
+        super::fit::tolerance::part_samples(chain, from, to, spacing),
+        to - from,
+    )
+}
+
+/// The wire of `set` measured against `curve` both ways, with the corners' allowance.
 #[allow(clippy::too_many_arguments)]
 fn summary(
     curve: &crate::shape::Curve,
@@ -604,52 +726,34 @@ fn summary(
     rdp_bends: usize,
     started_from: usize,
 ) -> FitSummary {
-    let wire = forward_chain(set).sample_points(MEASURE_CHORD);
-    let (outside, worst, rounding) = wire_excess(&curve.points, corners, &wire);
-    let mut dev = deviation(&curve.points, &wire);
-    // Name the worst point outside the corners: that is where the tolerance binds.
-    if outside > 0.0 {
-        dev.worst_index = worst;
-    }
+    let chain = forward_chain(set);
+    let wire = chain.sample_points(MEASURE_CHORD);
+    let dev = deviation(&curve.points, &wire);
+    let length: f64 = curve.points.windows(2).map(|w| w[0].distance(w[1])).sum();
+    let spacing = super::fit::tolerance::sample_spacing(length, tolerance);
+    let (part, part_length) = part_of(set, &chain, spacing);
+    let measure =
+        super::fit::tolerance::measure(&curve.points, corners, &part, part_length, tolerance);
     FitSummary {
         method,
         tolerance,
         fit_error,
         wire: dev,
-        outside_corners: outside,
-        corners: corners
+        outside_corners: measure.worst(),
+        corners: measure
+            .corners
             .iter()
-            .zip(rounding)
-            .map(|(c, r)| CornerReport {
+            .map(|c| CornerReport {
                 index: c.index,
                 angle: c.angle,
-                rounding: r,
+                rounding: c.cut,
             })
             .collect(),
+        measure,
         rdp_bends,
         started_from,
         radius_change: None,
     }
-}
-
-/// The tight turn of the input near point `at`, if any.
-fn tight_turn_at(
-    curve: &crate::shape::Curve,
-    at: usize,
-    turns: &[TightTurn],
-    params: &BendParams,
-) -> Option<TightSpot> {
-    let s = cumulative_length(&curve.points)[at];
-    let wire_radius =
-        released_radius(params, std::f64::consts::FRAC_PI_2).unwrap_or(params.bend_radius);
-    turns
-        .iter()
-        .find(|t| (t.zone.0..=t.zone.1).contains(&s))
-        .map(|t| TightSpot {
-            index: t.first,
-            radius: t.radius,
-            wire_radius,
-        })
 }
 
 /// The curve's local radius at point `at` (the tightest circle through points about a
@@ -664,6 +768,7 @@ fn tight_spot(
 ) -> Option<TightSpot> {
     let pts = &curve.points;
     let length = cumulative_length(pts);
+    let at = at.min(pts.len() - 1);
     let in_corner = |s: f64| corners.iter().any(|c| (c.zone.0..=c.zone.1).contains(&s));
     let near: Vec<usize> = (0..pts.len())
         .filter(|&i| (length[i] - length[at]).abs() <= 5e-3 && !in_corner(length[i]))

@@ -5,6 +5,7 @@
 mod chain;
 mod deviation;
 mod frame;
+pub mod linalg;
 mod polyline;
 mod rdp;
 mod rounded;

@@ -181,7 +181,10 @@ impl<'a> Fitter<'a> {
         let mut spread = 0.0;
         for j in first..=last {
             let d = distance(w.points[j]);
-            spread += (d * d) * (d * d);
+            // Inside a sharp corner's allowance the wire is as good as it can be: a
+            // move must not pull a drawn corner's bend off the corner for it.
+            let e = (d - w.slack[j]).max(0.0);
+            spread += (e * e) * (e * e);
             let excess = d - w.slack[j];
             if excess > worst {
                 worst = excess;
@@ -239,6 +242,34 @@ impl<'a> Fitter<'a> {
         (worst.max(0.0), at, spread)
     }
 
+    /// The directions vertex `k` may move in: within the curve's plane when it is flat,
+    /// within the plane of the stretch around the vertex when that stretch is, else
+    /// along the three axes. So a flat stretch's bends stay in its plane and need no
+    /// rotation out of it.
+    fn directions(&self, k: usize) -> Vec<Vec3> {
+        const AXES: [Vec3; 6] = [
+            Vec3::X,
+            Vec3::NEG_X,
+            Vec3::Y,
+            Vec3::NEG_Y,
+            Vec3::Z,
+            Vec3::NEG_Z,
+        ];
+        let normal = self.work.plane.or_else(|| {
+            let (lo, hi) = self.neighbourhood(k);
+            let stretch = &self.work.points[self.anchors[lo]..=self.anchors[hi]];
+            super::work::plane_of(stretch, super::work::FLAT_STRETCH * self.work.tolerance)
+        });
+        match normal {
+            Some(n) => {
+                let e1 = n.any_orthonormal_vector();
+                let e2 = n.cross(e1);
+                vec![e1, -e1, e2, -e2]
+            }
+            None => AXES.to_vec(),
+        }
+    }
+
     fn neighbourhood(&self, k: usize) -> (usize, usize) {
         (k.saturating_sub(2), (k + 2).min(self.last()))
     }
@@ -294,17 +325,10 @@ impl<'a> Fitter<'a> {
         let (mut best, _, mut best_spread) = self.window_spread(lo, hi);
         let start = self.vertices[k];
         let mut h = step;
-        const DIRECTIONS: [Vec3; 6] = [
-            Vec3::X,
-            Vec3::NEG_X,
-            Vec3::Y,
-            Vec3::NEG_Y,
-            Vec3::Z,
-            Vec3::NEG_Z,
-        ];
+        let directions = self.directions(k);
         while h >= min_step && !self.exhausted() {
             let mut improved = false;
-            for d in DIRECTIONS {
+            for &d in &directions {
                 let keep = self.vertices[k];
                 self.vertices[k] = keep + d * h;
                 let (c, _, spread) = self.window_spread(lo, hi);
@@ -388,6 +412,70 @@ impl<'a> Fitter<'a> {
         None
     }
 
+    /// The wire's length from the first vertex to the last: the polyline less what
+    /// each arc cuts off its corner (m); `None` when a corner cannot be bent.
+    fn wire_length(&self) -> Option<f64> {
+        let v = &self.vertices;
+        let mut length: f64 = v.windows(2).map(|w| w[0].distance(w[1])).sum();
+        for k in 1..self.last() {
+            if let Corner::Arc(c) = self.corner(k)? {
+                length -= 2.0 * c.setback - c.radius * c.angle;
+            }
+        }
+        Some(length)
+    }
+
+    /// Moves vertices, each only where the wire stays within `target` around it, until
+    /// the wire is as long as the drawn curve less its corners' shortening (within a
+    /// third of the tolerance), or no move brings it closer. A wire that weaves about a
+    /// long curve within the tolerance can otherwise be millimetres too long.
+    pub fn match_length(&mut self, target: f64) {
+        let goal = self.work.expected_length;
+        let Some(mut error) = self.wire_length().map(|l| l - goal) else {
+            return;
+        };
+        let good_enough = self.work.tolerance / 3.0;
+        let step = target.max(1e-5);
+        for _ in 0..8 {
+            if error.abs() <= good_enough || self.exhausted() {
+                return;
+            }
+            let before = error.abs();
+            for k in 1..self.last() {
+                if error.abs() <= good_enough || self.exhausted() {
+                    return;
+                }
+                let (lo, hi) = self.neighbourhood(k);
+                let allowed = self.window(lo, hi).0.max(target);
+                let directions = self.directions(k);
+                let mut h = step;
+                while h >= step / 16.0 {
+                    let mut moved = false;
+                    for &d in &directions {
+                        let keep = self.vertices[k];
+                        self.vertices[k] = keep + d * h;
+                        let shorter = self.wire_length().map(|l| l - goal);
+                        let fits = shorter.is_some_and(|e| e.abs() < error.abs() - 1e-9)
+                            && self.window(lo, hi).0 <= allowed;
+                        if fits {
+                            error = shorter.expect("checked");
+                            moved = true;
+                            break;
+                        }
+                        self.vertices[k] = keep;
+                    }
+                    if !moved {
+                        h *= 0.5;
+                    }
+                }
+                self.reanchor(lo, hi);
+            }
+            if error.abs() > before - 1e-7 {
+                return;
+            }
+        }
+    }
+
     /// Turning angle at interior vertex `k` (rad).
     pub fn turning(&self, k: usize) -> f64 {
         let v = &self.vertices;
@@ -399,6 +487,20 @@ impl<'a> Fitter<'a> {
 /// Fewest vertices within `target` (m) of excess, starting from `indices` (work point
 /// indices, both ends included).
 pub fn fit<'a>(
+    work: &'a WorkCurve,
+    released_radius: &'a dyn Fn(f64) -> Option<f64>,
+    indices: &[usize],
+    target: f64,
+    spent: &'a std::cell::Cell<usize>,
+    limit: usize,
+) -> Fitter<'a> {
+    let mut best = fewest(work, released_radius, indices, target, spent, limit);
+    best.match_length(target);
+    best
+}
+
+/// Fewest vertices within `target`, before the length is matched.
+fn fewest<'a>(
     work: &'a WorkCurve,
     released_radius: &'a dyn Fn(f64) -> Option<f64>,
     indices: &[usize],

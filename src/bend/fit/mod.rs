@@ -9,16 +9,19 @@
 //! comparison. See docs/fit.md.
 
 pub mod compare;
+pub mod corners;
 mod minimax;
+pub mod tolerance;
 mod work;
 
+pub use corners::{CornerRules, SharpCorner, ShortStraight, sharp_corners};
+pub use tolerance::{CornerCut, ShapeMeasure, Side};
 pub use work::{
-    SharpCorner, TightTurn, WorkCurve, at_equal_turning, cumulative_length, cumulative_turning,
-    slack_at, work_curve,
+    WorkCurve, at_equal_turning, cumulative_length, cumulative_turning, slack_at, work_curve,
 };
 
 use super::BendParams;
-use crate::geom::{PolylineDistance, Vec3, simplify};
+use crate::geom::{Vec3, simplify};
 use serde::{Deserialize, Serialize};
 
 /// How the curve is turned into bend vertices.
@@ -111,33 +114,6 @@ pub fn work_spacing(points: &[Vec3], tolerance: f64) -> f64 {
 pub fn released_radius(params: &BendParams, angle: f64) -> Option<f64> {
     let c = params.springback.design(angle).ok()?;
     Some(params.bend_radius * c.commanded / angle)
-}
-
-/// Input points' largest distance from `wire` beyond their corner allowance, its
-/// index, and each corner's measured rounding (m).
-pub fn wire_excess(
-    points: &[Vec3],
-    corners: &[SharpCorner],
-    wire: &[Vec3],
-) -> (f64, usize, Vec<f64>) {
-    let q = PolylineDistance::new(wire);
-    let length = cumulative_length(points);
-    let mut rounding = vec![0.0; corners.len()];
-    let (mut worst, mut at) = (0.0, 0);
-    for (j, &p) in points.iter().enumerate() {
-        let d = q.distance(p);
-        for (c, r) in corners.iter().zip(rounding.iter_mut()) {
-            if (c.zone.0..=c.zone.1).contains(&length[j]) {
-                *r = f64::max(*r, d);
-            }
-        }
-        let excess = d - slack_at(corners, length[j]);
-        if excess > worst {
-            worst = excess;
-            at = j;
-        }
-    }
-    (worst, at, rounding)
 }
 
 /// The minimax fit of `points` on their work curve `work`, with `target` (m) as the

@@ -1,21 +1,8 @@
 //! The curve as the fit measures it: a thinned, evenly dense copy with each point's
 //! allowance at the input's sharp corners.
 
+use super::corners::{CornerRules, SharpCorner, ShortStraight, sharp_corners};
 use crate::geom::{Vec3, simplify};
-
-/// A corner of the input that no bend radius can make: the curve turns there faster
-/// than the wire can follow, so the wire's arc cuts it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SharpCorner {
-    /// Index of the input point at the corner (the middle one of a tight cluster).
-    pub index: usize,
-    /// The curve's turning there (rad).
-    pub angle: f64,
-    /// The arc-length range of the input (m) where the wire's arc may stand off it.
-    pub zone: (f64, f64),
-    /// R'·(sec(θ/2) − 1): how far the released arc lies inside the sharp corner (m).
-    pub rounding: f64,
-}
 
 /// The points the fit measures, their arc length along the input, and the extra
 /// distance allowed at each (non-zero only near sharp corners).
@@ -26,28 +13,46 @@ pub struct WorkCurve {
     /// Index into the input of the input point each work point lies on or after.
     pub source: Vec<usize>,
     pub corners: Vec<SharpCorner>,
-    /// Where the input turns more than a corner may, faster than the wire can.
-    pub tight_turns: Vec<TightTurn>,
+    /// Straights between corners too short for their setbacks.
+    pub short_straights: Vec<ShortStraight>,
+    /// The fit's tolerance (m).
+    pub tolerance: f64,
+    /// How long the part should be: the thinned drawn polyline's length less what the
+    /// corners' arcs cut off (m).
+    pub expected_length: f64,
+    /// The plane's normal when the curve is flat within the tolerance (the work points
+    /// then lie in it, projected).
+    pub plane: Option<Vec3>,
 }
 
-/// Neighbouring vertices of the thinned input that turn, together, more than 135°
-/// over less than their arcs' setbacks: curvature the wire cannot follow.
-#[derive(Clone, Debug, PartialEq)]
-pub struct TightTurn {
-    /// Input indices of the first and last vertex.
-    pub first: usize,
-    pub last: usize,
-    /// Their summed turning (rad) and the radius it amounts to (m).
-    pub angle: f64,
-    pub radius: f64,
-    /// Arc-length range of the input it affects (m).
-    pub zone: (f64, f64),
+/// A stretch of curve is flat when all its points lie within this share of the
+/// tolerance of one plane (the thinning's own precision).
+pub const FLAT_STRETCH: f64 = 0.02;
+
+/// The normal of the plane `points` lie in within `within` (m), if they do and span
+/// one (a straight line spans none).
+pub fn plane_of(points: &[Vec3], within: f64) -> Option<Vec3> {
+    if points.len() < 3 {
+        return None;
+    }
+    let (centre, axes, spread) = crate::geom::linalg::principal_axes(points);
+    // A straight stretch has no plane of its own: any move is out of "its" plane.
+    if spread[1] <= 1e-24 {
+        return None;
+    }
+    let n = axes.col(2).normalize();
+    points
+        .iter()
+        .all(|p| (*p - centre).dot(n).abs() <= within)
+        .then_some(n)
 }
 
-/// Turning (rad) of the polyline at interior vertex `k` of `p`.
-fn turning(p: &[Vec3], k: usize) -> f64 {
-    let (a, b) = ((p[k] - p[k - 1]).normalize(), (p[k + 1] - p[k]).normalize());
-    a.cross(b).length().atan2(a.dot(b))
+/// The work points moved into `plane` (normal `n`) through their centroid.
+fn flattened(points: &mut [Vec3], n: Vec3) {
+    let centre = points.iter().copied().sum::<Vec3>() / points.len() as f64;
+    for p in points.iter_mut() {
+        *p -= n * (*p - centre).dot(n);
+    }
 }
 
 /// Arc length of each input point (m).
@@ -61,16 +66,18 @@ pub fn cumulative_length(points: &[Vec3]) -> Vec<f64> {
 
 /// Curves wider than the tolerance's fiftieth are thinned by RDP first (the thinned
 /// polyline stays within it of the input), then every segment is split to at most
-/// `spacing` so the fit's point distances see the whole input.
+/// `spacing` so the fit's point distances see the whole input. With `flat`, a curve
+/// flat within the tolerance is fitted in its plane.
 pub fn work_curve(
     input: &[Vec3],
     tolerance: f64,
     spacing: f64,
-    released_radius: &dyn Fn(f64) -> Option<f64>,
+    rules: &CornerRules,
+    flat: bool,
 ) -> WorkCurve {
     let thin = simplify(input, 0.02 * tolerance).indices;
     let length = cumulative_length(input);
-    let (corners, tight_turns) = sharp_corners(input, &thin, &length, tolerance, released_radius);
+    let (corners, short_straights) = sharp_corners(input, &thin, &length, rules);
     let mut points = Vec::new();
     let mut arc_length = Vec::new();
     let mut source = Vec::new();
@@ -89,13 +96,22 @@ pub fn work_curve(
     arc_length.push(length[last]);
     source.push(last);
     let slack = arc_length.iter().map(|&s| slack_at(&corners, s)).collect();
+    let plane = if flat { plane_of(&points, tolerance) } else { None };
+    if let Some(n) = plane {
+        flattened(&mut points, n);
+    }
+    let drawn_length: f64 = thin.windows(2).map(|w| input[w[0]].distance(input[w[1]])).sum();
+    let shortening: f64 = corners.iter().map(|c| c.shortening).sum();
     WorkCurve {
+        tolerance,
+        expected_length: drawn_length - shortening,
+        plane,
         points,
         arc_length,
         slack,
         source,
         corners,
-        tight_turns,
+        short_straights,
     }
 }
 
@@ -106,83 +122,6 @@ pub fn slack_at(corners: &[SharpCorner], s: f64) -> f64 {
         .filter(|c| (c.zone.0..=c.zone.1).contains(&s))
         .map(|c| c.rounding)
         .fold(0.0, f64::max)
-}
-
-/// Corners of the thinned input the wire must cut by more than a tenth of the
-/// tolerance. Neighbouring vertices whose straight cannot hold both their arcs'
-/// setbacks turn faster than the wire can and count as one corner, with their summed
-/// turning, up to 135°; tighter turns are not corners but curvature the machine cannot
-/// follow (reported by the fit).
-fn sharp_corners(
-    input: &[Vec3],
-    thin: &[usize],
-    length: &[f64],
-    tolerance: f64,
-    released_radius: &dyn Fn(f64) -> Option<f64>,
-) -> (Vec<SharpCorner>, Vec<TightTurn>) {
-    let p: Vec<Vec3> = thin.iter().map(|&i| input[i]).collect();
-    let mut tight = Vec::new();
-    if p.len() < 3 {
-        return (Vec::new(), tight);
-    }
-    let setback = |k: usize| {
-        let a = turning(&p, k);
-        released_radius(a).map_or(f64::INFINITY, |r| r * (a / 2.0).tan())
-    };
-    let mut out = Vec::new();
-    let mut k = 1;
-    while k + 1 < p.len() {
-        let mut last = k;
-        while last + 2 < p.len()
-            && p[last].distance(p[last + 1]) < setback(last) + setback(last + 1)
-        {
-            last += 1;
-        }
-        let incoming = (p[k] - p[k - 1]).normalize();
-        let outgoing = (p[last + 1] - p[last]).normalize();
-        let angle = incoming
-            .cross(outgoing)
-            .length()
-            .atan2(incoming.dot(outgoing));
-        let summed: f64 = (k..=last).map(|j| turning(&p, j)).sum();
-        if summed > 135f64.to_radians() {
-            let span = p[k].distance(p[last]);
-            // Three or more vertices: the circle through the first, middle and last;
-            // two: half the straight between them (a U-turn).
-            let radius = if last >= k + 2 {
-                let (a, b, c) = (p[k], p[(k + last) / 2], p[last]);
-                let area2 = (b - a).cross(c - a).length();
-                if area2 > 1e-18 {
-                    a.distance(b) * b.distance(c) * c.distance(a) / (2.0 * area2)
-                } else {
-                    span / 2.0
-                }
-            } else {
-                span / 2.0
-            };
-            let reach = released_radius(std::f64::consts::FRAC_PI_2).unwrap_or(0.0);
-            tight.push(TightTurn {
-                first: thin[k],
-                last: thin[last],
-                angle: summed,
-                radius,
-                zone: (length[thin[k]] - reach, length[thin[last]] + reach),
-            });
-        } else if let Some(r) = released_radius(angle) {
-            let rounding = r * (1.0 / (angle / 2.0).cos() - 1.0);
-            if rounding > 0.1 * tolerance {
-                let reach = r * (angle / 2.0).tan();
-                out.push(SharpCorner {
-                    index: thin[(k + last) / 2],
-                    angle,
-                    zone: (length[thin[k]] - reach, length[thin[last]] + reach),
-                    rounding,
-                });
-            }
-        }
-        k = last + 1;
-    }
-    (out, tight)
 }
 
 /// The curve's turning from its start up to each point (rad): the sum of the angles
@@ -222,6 +161,14 @@ pub fn at_equal_turning(turning: &[f64], delta: f64) -> Vec<usize> {
 mod tests {
     use super::*;
 
+    fn rules(r: &dyn Fn(f64) -> Option<f64>) -> CornerRules<'_> {
+        CornerRules {
+            tolerance: 1e-3,
+            released_radius: r,
+            merge_short: false,
+        }
+    }
+
     fn square() -> Vec<Vec3> {
         let corners = [
             (0.0, 0.0),
@@ -248,7 +195,7 @@ mod tests {
     #[test]
     fn a_squares_corners_are_sharp_and_its_sides_are_not() {
         let r = |_: f64| Some(11e-3);
-        let w = work_curve(&square(), 1e-3, 1e-3, &r);
+        let w = work_curve(&square(), 1e-3, 1e-3, &rules(&r), true);
         assert_eq!(w.corners.len(), 3);
         for c in &w.corners {
             assert!((c.angle - std::f64::consts::FRAC_PI_2).abs() < 1e-9);
@@ -275,6 +222,6 @@ mod tests {
             })
             .collect();
         let r = |_: f64| Some(11e-3);
-        assert!(work_curve(&arc, 1e-3, 1e-3, &r).corners.is_empty());
+        assert!(work_curve(&arc, 1e-3, 1e-3, &rules(&r)).corners.is_empty());
     }
 }

@@ -1,7 +1,7 @@
-//! The two small eigenproblems registration needs: principal axes of a point set (3×3)
-//! and the best rotation between matched point sets (Horn's 4×4 quaternion matrix).
+//! Two small eigenproblems: principal axes of a point set (3×3, used by the fit to find
+//! a flat curve's plane and by registration) and the best rotation between matched point sets (Horn's 4×4 quaternion matrix).
 
-use crate::geom::{Mat3, Vec3};
+use super::{Mat3, Vec3};
 
 /// Eigenvalues (descending) and unit eigenvectors (as columns, same order) of a
 /// symmetric n×n matrix, by cyclic Jacobi rotations.
