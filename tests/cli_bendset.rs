@@ -150,7 +150,7 @@ fn bad_inputs_exit_1_with_a_specific_message() {
         "short.csv",
         "0,0\n50,0\n50,15\n0,15\n",
         &[],
-        "the curve turns with a radius of about 7.50 mm near input line 2, tighter than the wire can follow",
+        "the straight from the 90.0° corner at input line 2 to the 90.0° corner at input line 3 is 15.000 mm long, but the two corners' setbacks R'·tan(θ/2) at R' = 11.32 mm need 22.637 mm: make it 7.637 mm longer",
     );
     // RDP's fit names the straight that cannot hold both setbacks.
     fails_with(
@@ -191,7 +191,7 @@ fn duplicates_are_reported_and_merges_are_listed() {
     assert!(text.contains("1 bend:"), "{text}");
 }
 
-/// A fit that fails at a sharp corner says so, and does not call the corner a turn
+/// A fit that fails near sharp corners says where, and does not call a corner a turn
 /// tighter than the wire (three points a millimetre apart round a corner make a tiny
 /// circle): a hook whose 90° corner sits below a 53° one that runs into an elliptic turn.
 #[test]
@@ -220,14 +220,14 @@ fn a_fit_failing_at_a_corner_names_the_corner_not_a_tight_turn() {
     fails_with(
         "corner-hook.csv",
         &text,
-        &["--tolerance", "2"],
-        "beyond what the bend radius must round off the 90° corner at input line 21",
+        &["--tolerance", "1"],
+        "the fit could not bring the part within 1.000 mm of the curve: the part passes",
     );
     let o = wirebend(&[
         "bendset",
         temp_file("corner-hook.csv", &text).to_str().unwrap(),
         "--tolerance",
-        "2",
+        "1",
     ]);
     assert!(
         !stderr(&o).contains("tighter than the wire can follow"),

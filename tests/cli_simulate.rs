@@ -295,7 +295,8 @@ fn a_machine_file_gives_the_same_tooling_to_every_command() {
     ]);
     let plan_text = stdout(&plan);
     assert_eq!(plan.status.code(), Some(0), "{plan_text}{}", stderr(&plan));
-    let dev_plan = mm_after(&plan_text, "the finished part is predicted within");
+    // The plan's corners are rounded by what the bend set's wire passes them by.
+    let dev_plan = mm_after(&plan_text, "sharp corners by up to");
     assert!((dev_plan - dev_bendset).abs() < 0.0015, "{plan_text}");
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("plan.json")).unwrap()).unwrap();

@@ -31,7 +31,13 @@ const INFORMATIVE: &[&str] = &[
 /// `--curve`, or the curve named in `input.source`; `--tolerance` for the requirement).
 /// An edit here claims another
 /// machine or cell; it is caught where it changes what the cell executes.
-const EMBEDDED: &[&str] = &["machine.", "cell.", "material.", "input.tolerance"];
+const EMBEDDED: &[&str] = &[
+    "machine.",
+    "cell.",
+    "material.",
+    "input.tolerance",
+    "input.merge_short",
+];
 
 /// Choices `check` verifies for safety instead of re-deriving: the waypoint of a
 /// pick-and-place at which the punch turns may be any whose pose clears the punch's

@@ -384,6 +384,8 @@ pub struct FromCurve {
     /// and the curve was resampled at equal turning instead: the turning per vertex
     /// (rad) and RDP's error.
     pub resampled: Option<(f64, String)>,
+    /// A part so small its units are likely wrong, in words.
+    pub size_warning: Option<String>,
 }
 
 /// The fit's figures, as `bendset` and `plan` report them (m).
@@ -417,7 +419,7 @@ impl FromCurve {
         let b = &self.built;
         let f = &self.fit;
         let line = |i: usize| lines.get(i).copied().unwrap_or(i + 1);
-        let mut notes = Vec::new();
+        let mut notes: Vec<String> = self.size_warning.iter().cloned().collect();
         if let Some((delta, why)) = &self.resampled {
             notes.push(format!(
                 "RDP's polyline could not be bent ({why}); the curve was resampled with a vertex every {:.1}° of its turning instead",
@@ -515,10 +517,12 @@ pub fn bend_set_from_curve(
             fit,
             built,
             resampled,
+            size_warning: size_warning(curve, params),
         });
     }
     if let Some(short) = work.short_straights.first() {
-        return Err(short_straight_error(curve, &work, short, params));
+        return Err(tight_run(curve, &work, params)
+            .unwrap_or_else(|| short_straight_error(curve, &work, short, params)));
     }
     let mut best = minimax_attempts(curve, &work, tolerance, params, options)?;
     if !best.fit.measure.within() && work.plane.is_some() {
@@ -529,6 +533,7 @@ pub fn bend_set_from_curve(
             best = other;
         }
     }
+    best.size_warning = size_warning(curve, params);
     if best.fit.measure.within() {
         return Ok(best);
     }
@@ -628,10 +633,11 @@ fn minimax_attempts(
             },
             built,
             resampled: None,
+            size_warning: None,
         };
-        let better = best.as_ref().is_none_or(|b| {
-            (within && !b.fit.measure.within()) || excess < b.fit.measure.worst()
-        });
+        let better = best
+            .as_ref()
+            .is_none_or(|b| (within && !b.fit.measure.within()) || excess < b.fit.measure.worst());
         if better {
             best = Some(candidate);
         }
@@ -642,6 +648,78 @@ fn minimax_attempts(
         target *= 0.97 * tolerance / excess.max(tolerance);
     }
     Ok(best.expect("one fit ran"))
+}
+
+/// A loud warning for a part shorter than two bend radii or inside a 10 mm box: most
+/// likely a file in other units than it was read in.
+fn size_warning(curve: &crate::shape::Curve, params: &BendParams) -> Option<String> {
+    let length = curve.length();
+    let lo = curve
+        .points
+        .iter()
+        .copied()
+        .fold(Vec3::splat(f64::INFINITY), Vec3::min);
+    let hi = curve
+        .points
+        .iter()
+        .copied()
+        .fold(Vec3::splat(f64::NEG_INFINITY), Vec3::max);
+    let size = (hi - lo).max_element();
+    (length < 2.0 * params.bend_radius || size < 10e-3).then(|| {
+        format!(
+            "WARNING: read in {}, the part is only {:.3} mm long and {:.3} mm across: if the file is in other units, give --units or name them in its header (x_in, x [m])",
+            curve.units,
+            length * 1e3,
+            size * 1e3
+        )
+    })
+}
+
+/// Where two or more straights in a row are too short for their corners, or one is
+/// beside a gentle corner (under 30°, a sample of a curve rather than a drawn corner),
+/// the curve is drawn densely round a turn: when that turn is tighter than the wire can
+/// follow, say so with its radius rather than naming one of its short straights.
+fn tight_run(curve: &crate::shape::Curve, work: &WorkCurve, params: &BendParams) -> Option<Error> {
+    let short = &work.short_straights;
+    let gentle = |i: usize| {
+        work.corners
+            .iter()
+            .any(|c| c.index == i && c.angle < 30f64.to_radians())
+    };
+    let (lo, hi) = short
+        .windows(2)
+        .find(|w| w[0].to == w[1].from)
+        .map(|w| (w[0].from, w[1].to))
+        .or_else(|| {
+            short
+                .iter()
+                .find(|s| (s.from_corner && gentle(s.from)) || (s.to_corner && gentle(s.to)))
+                .map(|s| (s.from, s.to))
+        })?;
+    let (lo, hi) = (lo.saturating_sub(2), (hi + 2).min(curve.points.len() - 1));
+    // A drawn corner's own kink makes a tiny circle: leave its points out.
+    let drawn: Vec<usize> = work
+        .corners
+        .iter()
+        .filter(|c| c.angle >= 30f64.to_radians())
+        .map(|c| c.index)
+        .collect();
+    let candidates = (lo..=hi).filter(|&i| !drawn.iter().any(|&c| c.abs_diff(i) <= 2));
+    let (radius, at) = tightest_circle(&curve.points, candidates, lo);
+    let wire_radius =
+        released_radius(params, std::f64::consts::FRAC_PI_2).unwrap_or(params.bend_radius);
+    (radius < 1.05 * wire_radius).then(|| {
+        Error::Invalid(format!(
+            "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire can follow: \
+             the machine bends at R = {:.2} mm and the wire springs back to about {:.2} mm, so the straights between its points \
+             cannot hold their bends' setbacks. Use a smaller centre roller or a thinner wire, loosen the tolerance, \
+             or draw the turn wider",
+            radius * 1e3,
+            curve.lines[at],
+            params.bend_radius * 1e3,
+            wire_radius * 1e3,
+        ))
+    })
 }
 
 /// The refusal for a straight too short for its corners' setbacks, in input lines.

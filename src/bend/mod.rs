@@ -14,7 +14,7 @@ mod lift;
 mod lra;
 
 pub use build::{
-    BendParams, Built, FitSummary, FromCurve, Merge, bend_set_from_curve, build_bend_set,
+    BendParams, Built, FitSummary, FromCurve, Merge, bend_set_from_curve, build_bend_set, part_of,
     rdp_bend_set,
 };
 pub use fit::{FitMethod, FitOptions};

@@ -133,13 +133,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let mut report = verify(&plan);
     report.violations.splice(0..0, curve_problems);
     println!(
-        "checked {}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape {:.3} mm from the input ({:.0} ms)",
+        "checked {}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape within {:.3} mm of the drawn curve both ways beyond its sharp corners' rounding ({:.0} ms)",
         args.plan.display(),
         report.bends_simulated,
         report.motions_checked,
         report.configurations_checked,
         CHECK_RESOLUTION * 1e3,
-        report.deviation_max * 1e3,
+        report.shape_worst * 1e3,
         t.elapsed().as_secs_f64() * 1e3
     );
     for v in &report.violations {

@@ -142,7 +142,7 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     let mut plan = result.with_context(|| format!("cannot plan {}", curve_args.curve.display()))?;
     plan.stats.phase_seconds.insert("read".into(), read_time);
     let written = write_outputs(&plan, &hooks, &o.output)?;
-    print_summary(&plan, &o.output, &written, o.verbose);
+    print_summary(&plan, &curve, &o.output, &written, o.verbose);
     println!("total: {:.2} s", started.elapsed().as_secs_f64());
     Ok(match plan.status {
         Status::Planned => ExitCode::SUCCESS,
@@ -273,7 +273,13 @@ pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec
     Ok(names)
 }
 
-fn print_summary(plan: &Plan, dir: &Path, written: &[&str], verbose: bool) {
+fn print_summary(
+    plan: &Plan,
+    curve: &wirebend::shape::Curve,
+    dir: &Path,
+    written: &[&str],
+    verbose: bool,
+) {
     let set = &plan.bend_set;
     let sharp = plan
         .input
@@ -282,7 +288,7 @@ fn print_summary(plan: &Plan, dir: &Path, written: &[&str], verbose: bool) {
         .any(|n| n.starts_with("sharp corner"));
     let fit = match plan.input.fit {
         wirebend::bend::FitMethod::Minimax => format!(
-            "the bent wire stays within {:.3} mm of the curve{}",
+            "the bent wire and the curve stay within {:.3} mm of each other{}",
             plan.input.fit_error * 1e3,
             if sharp {
                 " away from its sharp corners"
@@ -456,16 +462,13 @@ fn print_summary(plan: &Plan, dir: &Path, written: &[&str], verbose: bool) {
                     ))
                     .unwrap_or_default()
             );
-            let mut shape = format!(
-                "shape: the finished part is predicted within {:.3} mm of your curve",
-                plan.final_shape.deviation_max * 1e3
-            );
-            if plan.final_shape.corner_rounding > 0.0 {
-                shape += &format!(
-                    " (the bend radius rounds corners by up to {:.3} mm)",
-                    plan.final_shape.corner_rounding * 1e3
-                );
-            }
+            let mut shape = match &plan.final_shape.measure {
+                Some(m) => shape_sentence(m, plan, curve),
+                None => format!(
+                    "shape: the finished part is predicted within {:.3} mm of the bend set's shape",
+                    plan.final_shape.deviation_max * 1e3
+                ),
+            };
             if let Some(e) = &plan.final_shape.envelope {
                 shape += &format!(
                     "; {:.0} % of real parts within {:.3} mm of that, with bend angles scattering {:.2}° about the material's springback",
@@ -562,6 +565,71 @@ fn print_summary(plan: &Plan, dir: &Path, written: &[&str], verbose: bool) {
         };
         println!("  {name:<13} {what}");
     }
+}
+
+/// The shape measure in a shop's words: how close both ways and where, what the sharp
+/// corners cost, the length, and what to cut off.
+fn shape_sentence(
+    m: &wirebend::bend::fit::ShapeMeasure,
+    plan: &Plan,
+    curve: &wirebend::shape::Curve,
+) -> String {
+    let desired = &plan.input.desired;
+    let worst = desired
+        .get(m.worst_index)
+        .map(wirebend::plan::document::vec3);
+    let line = worst.and_then(|w| {
+        curve
+            .points
+            .iter()
+            .enumerate()
+            .min_by(|a, b| a.1.distance(w).total_cmp(&b.1.distance(w)))
+            .map(|(i, _)| curve.lines[i])
+    });
+    let side = match m.worst_side {
+        wirebend::bend::fit::Side::Drawn => "your curve is farthest from the part",
+        wirebend::bend::fit::Side::Part => "the part is farthest from your curve",
+    };
+    let mut s = format!(
+        "shape: the finished part is predicted within {:.3} mm of your curve both ways (tolerance {:.3} mm{})",
+        m.worst() * 1e3,
+        m.tolerance * 1e3,
+        line.filter(|_| m.worst() > 1e-6)
+            .map(|l| format!("; {side} near input line {l}"))
+            .unwrap_or_default()
+    );
+    if let Some(largest) = m
+        .corners
+        .iter()
+        .max_by(|a, b| a.allowed.total_cmp(&b.allowed))
+    {
+        s += &format!(
+            ", except that the bend radius rounds its {} sharp {} by up to {:.3} mm",
+            m.corners.len(),
+            if m.corners.len() == 1 {
+                "corner"
+            } else {
+                "corners"
+            },
+            largest.allowed * 1e3
+        );
+    }
+    let set = &plan.bend_set;
+    s += &format!(
+        "; {:.1} mm of wire between your first and last point ({:.1} mm expected), plus {:.1} mm to hold before it{}",
+        m.part_length * 1e3,
+        m.expected_length * 1e3,
+        set.grip_allowance * 1e3,
+        if set.trim_allowance > 0.0 {
+            format!(
+                " and {:.1} mm to cut off after it",
+                set.trim_allowance * 1e3
+            )
+        } else {
+            String::new()
+        }
+    );
+    s
 }
 
 fn plural(n: usize, one: &str, many: &str) -> String {

@@ -14,10 +14,10 @@ mod grid;
 pub mod synthetic;
 
 use crate::bend::{BendSet, forward_chain};
+use crate::geom::linalg::{best_rotation, principal_axes};
 use crate::geom::{Frame, Mat3, Vec3, point_segment_distance};
 use crate::{Error, Result};
 use grid::Grid;
-use crate::geom::linalg::{best_rotation, principal_axes};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]

@@ -116,6 +116,10 @@ pub struct Input {
     pub polyline: Vec<[f64; 3]>,
     /// The input curve, thinned to at most a few thousand points for display (m).
     pub desired: Vec<[f64; 3]>,
+    /// Whether corners too close for their setbacks were merged into one bend
+    /// (`--merge-short`): the shape tolerance then allows the merged corner's rounding.
+    #[serde(default)]
+    pub merge_short: bool,
     /// What was done to turn the curve into bends that the user should know: a
     /// tightened tolerance, merged bends, extrapolated springback.
     #[serde(default)]
@@ -145,6 +149,7 @@ impl Input {
             held_end: HeldEnd::Start,
             polyline: Vec::new(),
             desired,
+            merge_short: false,
             notes: Vec::new(),
         }
     }
@@ -287,6 +292,10 @@ pub struct FinalShape {
     /// Simulated wire vs the bend set's exact forward model (m): the simulator's
     /// fidelity; absent when not every bend was made.
     pub vs_bend_set: Option<f64>,
+    /// The part against the drawn curve both ways, with the sharp corners' allowance
+    /// and the length (docs/fit.md); absent for a bend set planned directly.
+    #[serde(default)]
+    pub measure: Option<crate::bend::fit::ShapeMeasure>,
     /// How far a real part may come from this shape, from the material's angle scatter;
     /// absent without a material or when not every bend was made. Informative: `check`
     /// does not re-derive it.

@@ -10,6 +10,7 @@ pub mod leg_cache;
 pub mod motion_level;
 pub mod planner;
 pub mod program;
+pub mod shape_check;
 pub mod verify;
 
 use crate::bend::BendSet;

@@ -412,14 +412,40 @@ fn plan_holding(
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params, &settings.fit)?;
     let corners_only = fc.fit.corners.len() >= fc.built.bend_set.bends.len();
+    let desired = thin(&oriented.points, DESIRED_POINTS);
+    let mut notes = fc.notes(&oriented.lines);
     let set = match settings.max_lift {
         Some(max) => {
-            crate::bend::lift_where_possible(fc.built.bend_set.clone(), max, &tooling.springback).0
+            let lifted = crate::bend::lift_where_possible(
+                fc.built.bend_set.clone(),
+                max,
+                &tooling.springback,
+            )
+            .0;
+            // A lift moves the wire beyond the bend sideways: keep it only while the
+            // part stays within the tolerance.
+            let chain = forward_chain(&lifted);
+            let m = shape_measure(
+                &desired,
+                settings.tolerance,
+                tooling,
+                &lifted,
+                &chain,
+                settings.merge_short,
+            );
+            if m.within() {
+                lifted
+            } else {
+                notes.push(format!(
+                    "no rotation is made by lifting: the lifted part would not be within the tolerance ({})",
+                    m.problem(&|i| i + 1).unwrap_or_default()
+                ));
+                fc.built.bend_set.clone()
+            }
         }
         None => fc.built.bend_set.clone(),
     };
     phases.insert("bend set".into(), t.elapsed().as_secs_f64());
-    let desired = thin(&oriented.points, DESIRED_POINTS);
     let input = Input {
         source: curve.source.clone(),
         units: curve.units,
@@ -430,7 +456,8 @@ fn plan_holding(
         held_end: end,
         polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
         desired: desired.iter().map(|&p| arr(p)).collect(),
-        notes: fc.notes(&oriented.lines),
+        merge_short: settings.merge_short,
+        notes,
     };
     // The fit's time counts against the limit: the whole command keeps its promise.
     let settings = Settings {
@@ -896,20 +923,38 @@ pub fn corner_rounding(set: &BendSet) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The finished part `chain` of `set` against the drawn curve `desired` (docs/fit.md).
+pub fn shape_measure(
+    desired: &[Vec3],
+    tolerance: f64,
+    tooling: &Tooling,
+    set: &BendSet,
+    chain: &crate::geom::Chain,
+    merge_short: bool,
+) -> crate::bend::fit::ShapeMeasure {
+    let params = tooling.bend_params(set.grip_allowance, merge_short);
+    let corners = crate::bend::fit::drawn_corners(desired, tolerance, &params);
+    let length = crate::geom::polyline_length(desired);
+    let spacing = crate::bend::fit::tolerance::sample_spacing(length, tolerance);
+    let (part, part_length) = crate::bend::part_of(set, chain, spacing);
+    crate::bend::fit::tolerance::measure(desired, &corners, &part, part_length, tolerance)
+}
+
 /// The curve as a plan keeps it for display and `check`: at most `max` points, the
-/// last one always among them.
+/// first and last among them, thinned by RDP at the smallest tolerance (from a
+/// micrometre, doubling) that leaves no more, so sharp corners are kept.
 pub fn thin(points: &[Vec3], max: usize) -> Vec<Vec3> {
     if points.len() <= max {
         return points.to_vec();
     }
-    let step = points.len().div_ceil(max);
-    let mut out: Vec<Vec3> = points.iter().step_by(step).copied().collect();
-    if let Some(&l) = points.last()
-        && out.last() != Some(&l)
-    {
-        out.push(l);
+    let mut tolerance = 1e-6;
+    loop {
+        let kept = crate::geom::simplify(points, tolerance).indices;
+        if kept.len() <= max {
+            return kept.iter().map(|&i| points[i]).collect();
+        }
+        tolerance *= 2.0;
     }
-    out
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -1012,6 +1057,16 @@ fn assemble(
     let exact = forward_chain(set).sample_points(1e-6);
     let vs_set = (state.steps.len() == set.bends.len()).then(|| deviation(&shape, &exact).max);
     let corner = corner_rounding(set);
+    let measure = input.tolerance.map(|tolerance| {
+        shape_measure(
+            &desired,
+            tolerance,
+            tooling,
+            set,
+            &final_wire.chain,
+            input.merge_short,
+        )
+    });
     let pulls = motions.iter().filter(|m| m.kind == LegKind::Pull).count();
     let cycle: f64 = motions
         .iter()
@@ -1046,6 +1101,7 @@ fn assemble(
             deviation_mean: dev.mean,
             corner_rounding: corner,
             vs_bend_set: vs_set,
+            measure,
             envelope: None,
         },
         blocked,

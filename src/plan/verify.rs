@@ -29,6 +29,9 @@ pub struct Report {
     pub motions_checked: usize,
     pub configurations_checked: usize,
     pub deviation_max: f64,
+    /// The part's largest distance from the drawn curve either way beyond the sharp
+    /// corners' allowance (m), as `check` measured it.
+    pub shape_worst: f64,
     /// Where the violations of the dense re-check happen: the motion and the arm's
     /// configuration there (for the viewer to show them).
     pub marks: Vec<Mark>,
@@ -309,19 +312,137 @@ pub fn verify(plan: &Plan) -> Report {
             ));
         }
     }
-    // A bend set's desired shape is its own exact forward model: only sampling is allowed.
-    let allowed = match plan.input.tolerance {
-        Some(t) => t + corner + 1e-5,
-        None => 1e-5,
+    match plan.input.tolerance {
+        Some(tolerance) if plan.status == Status::Planned => {
+            check_shape(
+                plan,
+                &sim.tooling,
+                &finished.chain,
+                &desired,
+                tolerance,
+                &mut r,
+            );
+        }
+        Some(_) => {}
+        // A bend set's desired shape is its own exact forward model: only sampling is
+        // allowed.
+        None => {
+            if plan.status == Status::Planned && dev.max > 1e-5 {
+                r.violations.push(format!(
+                    "final shape: {:.4} mm from the bend set's own shape",
+                    dev.max * 1e3
+                ));
+            }
+        }
+    }
+    r
+}
+
+/// The finished part against the drawn curve, measured by `check`'s own code
+/// (plan::shape_check) with the definition of docs/fit.md, and what the plan records
+/// about it.
+fn check_shape(
+    plan: &Plan,
+    tooling: &Tooling,
+    chain: &crate::geom::Chain,
+    desired: &[Vec3],
+    tolerance: f64,
+    r: &mut Report,
+) {
+    let set = &plan.bend_set;
+    let params = tooling.bend_params(set.grip_allowance, plan.input.merge_short);
+    let corners = crate::bend::fit::drawn_corners(desired, tolerance, &params);
+    let span = (set.grip_allowance, set.stock_length - set.trim_allowance);
+    let found = super::shape_check::measure(desired, &corners, chain, span, tolerance);
+    r.shape_worst = found.worst();
+    let near = |i: usize| {
+        let p = desired[i.min(desired.len() - 1)];
+        format!("({:.1}, {:.1}, {:.1}) mm", p.x * 1e3, p.y * 1e3, p.z * 1e3)
     };
-    if plan.status == Status::Planned && dev.max > allowed {
+    let slack = 1e-6;
+    let sides = [
+        (
+            found.drawn_to_part,
+            found.drawn_at,
+            "the drawn curve lies",
+            "the part",
+            "",
+        ),
+        (
+            found.part_to_drawn,
+            found.part_at,
+            "the part lies",
+            "the drawn curve",
+            ": wire the drawing does not have",
+        ),
+    ];
+    for (distance, at, what, from, meaning) in sides {
+        if distance > tolerance + slack {
+            r.violations.push(format!(
+                "final shape: {what} {:.3} mm from {from} near {} beyond any sharp corner's rounding (tolerance {:.3} mm){meaning}",
+                distance * 1e3,
+                near(at),
+                tolerance * 1e3
+            ));
+        }
+    }
+    let length_error = found.part_length - found.expected_length;
+    let allowed = crate::bend::fit::tolerance::length_allowance(tolerance, found.drawn_length);
+    if length_error.abs() > allowed + slack {
         r.violations.push(format!(
-            "final shape: {:.4} mm from the input curve, more than the tolerance plus bend-radius rounding ({:.4} mm)",
-            dev.max * 1e3,
+            "final shape: {:.3} mm of wire between the first and last drawn point, {:.3} mm expected from the drawing ({:.3} mm {}; {:.3} mm allowed)",
+            found.part_length * 1e3,
+            found.expected_length * 1e3,
+            length_error.abs() * 1e3,
+            if length_error > 0.0 { "too long" } else { "too short" },
             allowed * 1e3
         ));
     }
-    r
+    // What the plan says about its shape is re-derived by the planner's own measure;
+    // the judgement above is check's.
+    let derived = super::planner::shape_measure(
+        desired,
+        tolerance,
+        tooling,
+        set,
+        chain,
+        plan.input.merge_short,
+    );
+    match &plan.final_shape.measure {
+        None => r
+            .violations
+            .push("final shape: the plan records no shape measure (final_shape.measure)".into()),
+        Some(m) if !same_measure(m, &derived) => r.violations.push(format!(
+            "final shape: the plan records the part {:.4} mm from the curve and {:.4} mm off in length; the planner's measure gives {:.4} mm and {:.4} mm",
+            m.worst() * 1e3,
+            m.length_error() * 1e3,
+            derived.worst() * 1e3,
+            derived.length_error() * 1e3,
+        )),
+        Some(_) => {}
+    }
+}
+
+/// Two shape measures agree in every number (to rounding) and index.
+fn same_measure(a: &crate::bend::fit::ShapeMeasure, b: &crate::bend::fit::ShapeMeasure) -> bool {
+    let close = |x: f64, y: f64| (x - y).abs() <= 1e-9;
+    // Where the worst lies is a tie of rounding errors when the part is exact.
+    let placed = a.worst().max(b.worst()) < 1e-6
+        || (a.worst_side == b.worst_side && a.worst_index == b.worst_index);
+    close(a.tolerance, b.tolerance)
+        && close(a.drawn_to_part, b.drawn_to_part)
+        && close(a.part_to_drawn, b.part_to_drawn)
+        && placed
+        && close(a.drawn_length, b.drawn_length)
+        && close(a.part_length, b.part_length)
+        && close(a.expected_length, b.expected_length)
+        && a.corners.len() == b.corners.len()
+        && a.corners.iter().zip(&b.corners).all(|(x, y)| {
+            x.index == y.index
+                && close(x.angle, y.angle)
+                && close(x.allowed, y.allowed)
+                && close(x.cut, y.cut)
+        })
 }
 
 /// What each motion must be, from the sequence and the grasps: (kind, bends done,

@@ -38,7 +38,8 @@ impl Curve {
 }
 
 /// Reads a curve file; `.json` is JSON, anything else a delimited text point list.
-/// `units` overrides the default (mm) for text files; JSON files carry their own.
+/// A file that names its units (JSON's `units`, a text header's `x_in` or `x [m]`)
+/// is read in them; `units` must then agree. Otherwise `units`, or mm.
 pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     let source = path.display().to_string();
     let text = crate::error::read_text(path)?;
@@ -48,7 +49,7 @@ pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
     if is_json {
         json::parse(&text, &source, units)
     } else {
-        text::parse(&text, &source, units.unwrap_or_default())
+        text::parse(&text, &source, units)
     }
 }
 
@@ -58,7 +59,7 @@ pub fn parse_curve(text: &str, source: &str, units: Option<Units>, json: bool) -
     if json {
         json::parse(text, source, units)
     } else {
-        text::parse(text, source, units.unwrap_or_default())
+        text::parse(text, source, units)
     }
 }
 

@@ -171,6 +171,36 @@ fn is_header(content: &str, sep: Separator) -> bool {
         .all(|f| !f.is_empty() && matches!(parse_field(f, sep), Field::NotANumber))
 }
 
+/// The units a header's column names carry (`x_mm`, `x_in`, `x [m]`, `x(inch)`), if
+/// any; an error when the columns disagree.
+fn header_units(content: &str, sep: Separator) -> std::result::Result<Option<Units>, String> {
+    let mut names = Vec::new();
+    sep.split(content, &mut names);
+    let mut found: Option<Units> = None;
+    for name in names {
+        let tokens: Vec<&str> = name
+            .split(|c: char| !c.is_ascii_alphanumeric())
+            .filter(|t| !t.is_empty())
+            .collect();
+        let Some(unit) = tokens
+            .last()
+            .filter(|_| tokens.len() >= 2)
+            .and_then(|t| t.parse::<Units>().ok())
+        else {
+            continue;
+        };
+        match found {
+            Some(f) if f != unit => {
+                return Err(format!(
+                    "the header's columns name different units ({f} and {unit})"
+                ));
+            }
+            _ => found = Some(unit),
+        }
+    }
+    Ok(found)
+}
+
 /// Rows of one chunk of the file, with line numbers counted from the chunk's start.
 struct Chunk {
     rows: Vec<[f64; 3]>,
@@ -244,7 +274,8 @@ const PARALLEL_BYTES: usize = 1 << 20;
 /// semicolons (decimal commas allowed) or whitespace; `#` starts a comment; the first
 /// data row may be a header of non-numeric names. Large files are parsed in parallel
 /// chunks; the first error in file order is the one reported.
-pub(super) fn parse(text: &str, source: &str, units: Units) -> Result<super::Curve> {
+pub(super) fn parse(text: &str, source: &str, asked: Option<Units>) -> Result<super::Curve> {
+    let mut units = asked.unwrap_or_default();
     let err = |line: usize, message: String| Error::Parse {
         file: source.to_string(),
         line,
@@ -267,6 +298,17 @@ pub(super) fn parse(text: &str, source: &str, units: Units) -> Result<super::Cur
         if !header_checked {
             header_checked = true;
             if is_header(content, s) {
+                if let Some(named) = header_units(content, s).map_err(|m| err(line_no, m))? {
+                    if let Some(a) = asked.filter(|&a| a != named) {
+                        return Err(err(
+                            line_no,
+                            format!(
+                                "the header says the points are in {named} but {a} were asked for (--units); drop one of them"
+                            ),
+                        ));
+                    }
+                    units = named;
+                }
                 offset += raw.len();
                 continue;
             }
@@ -322,10 +364,35 @@ mod tests {
     use super::*;
 
     fn ok(text: &str) -> super::super::Curve {
-        parse(text, "t.csv", Units::Mm).unwrap()
+        parse(text, "t.csv", Some(Units::Mm)).unwrap()
     }
     fn fail(text: &str) -> String {
-        parse(text, "t.csv", Units::Mm).unwrap_err().to_string()
+        parse(text, "t.csv", Some(Units::Mm))
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn a_header_naming_units_sets_them_and_must_agree_with_the_ones_asked() {
+        let inches = parse("x_in,y_in,z_in\n0,0,0\n1,0,0\n1,1,0\n", "t.csv", None).unwrap();
+        assert_eq!(inches.units, Units::In);
+        assert!((inches.points[1].x - 0.0254).abs() < 1e-15);
+        let metres = parse("x [m]; y [m]\n0;0\n0,5;0\n", "t.csv", None).unwrap();
+        assert!((metres.points[1].x - 0.5).abs() < 1e-15);
+        let e = fail("x_in,y_in,z_in\n0,0,0\n1,0,0\n");
+        assert!(
+            e.contains("the header says the points are in in but mm were asked for"),
+            "{e}"
+        );
+        let mixed = parse("x_mm,y_in\n0,0\n1,0\n", "t.csv", None)
+            .unwrap_err()
+            .to_string();
+        assert!(mixed.contains("different units (mm and in)"), "{mixed}");
+        // Names without units leave the default.
+        assert_eq!(
+            parse("x,y,z\n0,0,0\n1,0,0\n", "t.csv", None).unwrap().units,
+            Units::Mm
+        );
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! where the part may cut it and by how much, and the straights between them that are
 //! too short for their corners' setbacks.
 
-use crate::geom::Vec3;
+use crate::geom::{Vec3, point_segment_distance};
 
 /// A corner of the drawn curve that no bend radius makes: the part's arc cuts it.
 #[derive(Clone, Debug, PartialEq)]
@@ -92,7 +92,8 @@ pub fn sharp_corners(
     for &k in &sharp {
         if let Some(&mut (first, ref mut last)) = clusters.last_mut()
             && *last + 1 == k
-            && p[*last].distance(p[k]) < single_setback(&p, *last, rules) + single_setback(&p, k, rules)
+            && p[*last].distance(p[k])
+                < single_setback(&p, *last, rules) + single_setback(&p, k, rules)
             && merged(&p, first, k, rules).is_some()
         {
             *last = k;
@@ -137,14 +138,20 @@ fn merged(p: &[Vec3], first: usize, last: usize, rules: &CornerRules) -> Option<
     if first == last || rules.merge_short {
         return Some((vertex, angle));
     }
-    // The drawn vertices between must lie within the tolerance of the merged corner.
+    // The drawn path between must lie within the tolerance of the merged corner, and
+    // the merged corner within the tolerance of the drawn path.
     let a = p[first - 1];
     let b = p[last + 1];
-    let within = (first..=last).all(|k| {
-        let d = crate::geom::point_segment_distance(p[k], a, vertex)
-            .min(crate::geom::point_segment_distance(p[k], vertex, b));
+    let near_legs = (first..=last).all(|k| {
+        let d =
+            point_segment_distance(p[k], a, vertex).min(point_segment_distance(p[k], vertex, b));
         d <= rules.tolerance
     });
+    let corner_near = (first..last)
+        .map(|k| point_segment_distance(vertex, p[k], p[k + 1]))
+        .fold(f64::INFINITY, f64::min)
+        <= rules.tolerance;
+    let within = near_legs && corner_near;
     within.then_some((vertex, angle))
 }
 
@@ -305,7 +312,11 @@ mod tests {
     #[test]
     fn a_first_leg_shorter_than_its_corners_setback_is_named() {
         let a = 170f64.to_radians();
-        let (c, short) = corners_of(&[[0.0, 0.0], [80.0, 0.0], [80.0 + 60.0 * a.cos(), 60.0 * a.sin()]]);
+        let (c, short) = corners_of(&[
+            [0.0, 0.0],
+            [80.0, 0.0],
+            [80.0 + 60.0 * a.cos(), 60.0 * a.sin()],
+        ]);
         assert_eq!(c.len(), 1);
         assert_eq!(short.len(), 2);
         assert!(!short[0].from_corner && short[0].to_corner);

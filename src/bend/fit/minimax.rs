@@ -255,11 +255,18 @@ impl<'a> Fitter<'a> {
             Vec3::Z,
             Vec3::NEG_Z,
         ];
-        let normal = self.work.plane.or_else(|| {
-            let (lo, hi) = self.neighbourhood(k);
+        let flat = |lo: usize, hi: usize| {
             let stretch = &self.work.points[self.anchors[lo]..=self.anchors[hi]];
             super::work::plane_of(stretch, super::work::FLAT_STRETCH * self.work.tolerance)
-        });
+        };
+        // The stretch the vertex's arc and both its neighbours' see, else the two
+        // straights beside it (the vertex's own bend plane).
+        let (lo, hi) = self.neighbourhood(k);
+        let normal = self
+            .work
+            .plane
+            .or_else(|| flat(lo, hi))
+            .or_else(|| flat(k - 1, k + 1));
         match normal {
             Some(n) => {
                 let e1 = n.any_orthonormal_vector();
@@ -427,14 +434,15 @@ impl<'a> Fitter<'a> {
 
     /// Moves vertices, each only where the wire stays within `target` around it, until
     /// the wire is as long as the drawn curve less its corners' shortening (within a
-    /// third of the tolerance), or no move brings it closer. A wire that weaves about a
+    /// length allowance), or no move brings it closer; a wire already within is left
+    /// as the fit made it. A wire that weaves about a
     /// long curve within the tolerance can otherwise be millimetres too long.
     pub fn match_length(&mut self, target: f64) {
         let goal = self.work.expected_length;
         let Some(mut error) = self.wire_length().map(|l| l - goal) else {
             return;
         };
-        let good_enough = self.work.tolerance / 3.0;
+        let good_enough = self.work.length_allowance;
         let step = target.max(1e-5);
         for _ in 0..8 {
             if error.abs() <= good_enough || self.exhausted() {
@@ -447,6 +455,9 @@ impl<'a> Fitter<'a> {
                 }
                 let (lo, hi) = self.neighbourhood(k);
                 let allowed = self.window(lo, hi).0.max(target);
+                if allowed >= INFEASIBLE {
+                    continue;
+                }
                 let directions = self.directions(k);
                 let mut h = step;
                 while h >= step / 16.0 {
@@ -496,6 +507,38 @@ pub fn fit<'a>(
 ) -> Fitter<'a> {
     let mut best = fewest(work, released_radius, indices, target, spent, limit);
     best.match_length(target);
+    // A wire that weaves about a long curve cannot always be made as long as the curve
+    // with as few bends: a bend more in the longest straight shortens the weave.
+    let step = target.max(1e-5);
+    for _ in 0..16 {
+        let error = best.wire_length().map(|l| l - work.expected_length);
+        if error.is_none_or(|e| e.abs() <= work.length_allowance) || best.exhausted() {
+            break;
+        }
+        let longest = (0..best.last())
+            .max_by(|&a, &b| {
+                let la = best.vertices[a].distance(best.vertices[a + 1]);
+                let lb = best.vertices[b].distance(best.vertices[b + 1]);
+                la.total_cmp(&lb)
+            })
+            .expect("two vertices");
+        let middle = (best.anchors[longest] + best.anchors[longest + 1]) / 2;
+        let before = (best.vertices.clone(), best.anchors.clone(), best.cost().0);
+        let Some(k) = best.insert_at(middle) else {
+            break;
+        };
+        let last = best.last();
+        best.optimise(k.saturating_sub(2), (k + 2).min(last), step, step / 16.0, 4);
+        best.match_length(target);
+        let after = best.wire_length().map(|l| (l - work.expected_length).abs());
+        let worse = best.cost().0 > before.2.max(target)
+            || after.is_none_or(|a| error.is_some_and(|e| a >= e.abs()));
+        if worse {
+            best.vertices = before.0;
+            best.anchors = before.1;
+            break;
+        }
+    }
     best
 }
 

@@ -110,6 +110,18 @@ pub fn work_spacing(points: &[Vec3], tolerance: f64) -> f64 {
     tolerance.clamp(0.05e-3, 1e-3).max(length / 50_000.0)
 }
 
+/// The sharp corners of the drawn polyline `points` under `params` (the fit's rule).
+pub fn drawn_corners(points: &[Vec3], tolerance: f64, params: &BendParams) -> Vec<SharpCorner> {
+    let radius = |a: f64| released_radius(params, a);
+    let rules = CornerRules {
+        tolerance,
+        released_radius: &radius,
+        merge_short: params.merge_short,
+    };
+    let thin = simplify(points, 0.02 * tolerance).indices;
+    sharp_corners(points, &thin, &cumulative_length(points), &rules).0
+}
+
 /// The released radius of a bend turning `angle` (rad) under `params`' springback.
 pub fn released_radius(params: &BendParams, angle: f64) -> Option<f64> {
     let c = params.springback.design(angle).ok()?;

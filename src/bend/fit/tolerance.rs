@@ -12,6 +12,16 @@ use super::cumulative_length;
 use crate::geom::{Chain, PolylineDistance, Vec3, simplify};
 use serde::{Deserialize, Serialize};
 
+/// Share of the drawn length a part may differ by beyond the tolerance: a wire that
+/// weaves about a smooth curve within the tolerance band is a few tenths of a percent
+/// longer or shorter than the curve, however it is laid out.
+pub const LENGTH_SHARE: f64 = 0.005;
+
+/// How far the part's length may be from what the drawing gives (m).
+pub fn length_allowance(tolerance: f64, drawn_length: f64) -> f64 {
+    tolerance + LENGTH_SHARE * drawn_length
+}
+
 /// Which curve a worst point lies on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -62,6 +72,11 @@ impl ShapeMeasure {
         self.drawn_to_part.max(self.part_to_drawn)
     }
 
+    /// How far the part's length may be from what it should be (m).
+    pub fn length_allowance(&self) -> f64 {
+        length_allowance(self.tolerance, self.drawn_length)
+    }
+
     /// The part's length less what it should be.
     pub fn length_error(&self) -> f64 {
         self.part_length - self.expected_length
@@ -70,32 +85,36 @@ impl ShapeMeasure {
     /// Whether the part is within the tolerance everywhere and as long as it should be.
     pub fn within(&self) -> bool {
         self.worst() <= self.tolerance * (1.0 + 1e-9)
-            && self.length_error().abs() <= self.tolerance * (1.0 + 1e-9)
+            && self.length_error().abs() <= self.length_allowance() * (1.0 + 1e-9)
     }
 
     /// What is wrong with the part, in the user's words (`None` when within).
     pub fn problem(&self, line: &dyn Fn(usize) -> usize) -> Option<String> {
         if self.worst() > self.tolerance * (1.0 + 1e-9) {
             let side = match self.worst_side {
-                Side::Drawn => "the drawn curve lies",
-                Side::Part => "the part lies",
+                Side::Drawn => "the drawn curve passes",
+                Side::Part => "the part passes",
+            };
+            let other = match self.worst_side {
+                Side::Drawn => "the part",
+                Side::Part => "the drawn curve",
             };
             return Some(format!(
-                "{side} {:.3} mm from the other near input line {} (tolerance {:.3} mm)",
+                "{side} {:.3} mm from {other} near input line {} (tolerance {:.3} mm)",
                 self.worst() * 1e3,
                 line(self.worst_index),
                 self.tolerance * 1e3
             ));
         }
         let e = self.length_error();
-        (e.abs() > self.tolerance * (1.0 + 1e-9)).then(|| {
+        (e.abs() > self.length_allowance() * (1.0 + 1e-9)).then(|| {
             format!(
-                "the part is {:.3} mm {} than the drawn curve allows ({:.3} mm of wire between the first and last drawn point, {:.3} mm expected; tolerance {:.3} mm)",
+                "the part is {:.3} mm {} than the drawn curve ({:.3} mm of wire between the first and last drawn point, {:.3} mm expected, {:.3} mm allowed)",
                 e.abs() * 1e3,
                 if e > 0.0 { "longer" } else { "shorter" },
                 self.part_length * 1e3,
                 self.expected_length * 1e3,
-                self.tolerance * 1e3
+                self.length_allowance() * 1e3
             )
         })
     }
@@ -137,7 +156,10 @@ pub fn measure(
 ) -> ShapeMeasure {
     let thin = simplify(drawn, 0.02 * tolerance).indices;
     let length = cumulative_length(drawn);
-    let drawn_length: f64 = thin.windows(2).map(|w| drawn[w[0]].distance(drawn[w[1]])).sum();
+    let drawn_length: f64 = thin
+        .windows(2)
+        .map(|w| drawn[w[0]].distance(drawn[w[1]]))
+        .sum();
     let spacing = sample_spacing(drawn_length, tolerance);
     let to_part = PolylineDistance::new(part);
     let mut cuts: Vec<CornerCut> = corners

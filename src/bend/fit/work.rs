@@ -20,6 +20,8 @@ pub struct WorkCurve {
     /// How long the part should be: the thinned drawn polyline's length less what the
     /// corners' arcs cut off (m).
     pub expected_length: f64,
+    /// How far the part's length may be from that (m).
+    pub length_allowance: f64,
     /// The plane's normal when the curve is flat within the tolerance (the work points
     /// then lie in it, projected).
     pub plane: Option<Vec3>,
@@ -96,15 +98,23 @@ pub fn work_curve(
     arc_length.push(length[last]);
     source.push(last);
     let slack = arc_length.iter().map(|&s| slack_at(&corners, s)).collect();
-    let plane = if flat { plane_of(&points, tolerance) } else { None };
+    let plane = if flat {
+        plane_of(&points, tolerance)
+    } else {
+        None
+    };
     if let Some(n) = plane {
         flattened(&mut points, n);
     }
-    let drawn_length: f64 = thin.windows(2).map(|w| input[w[0]].distance(input[w[1]])).sum();
+    let drawn_length: f64 = thin
+        .windows(2)
+        .map(|w| input[w[0]].distance(input[w[1]]))
+        .sum();
     let shortening: f64 = corners.iter().map(|c| c.shortening).sum();
     WorkCurve {
         tolerance,
         expected_length: drawn_length - shortening,
+        length_allowance: super::tolerance::length_allowance(tolerance, drawn_length),
         plane,
         points,
         arc_length,
@@ -222,6 +232,10 @@ mod tests {
             })
             .collect();
         let r = |_: f64| Some(11e-3);
-        assert!(work_curve(&arc, 1e-3, 1e-3, &rules(&r)).corners.is_empty());
+        assert!(
+            work_curve(&arc, 1e-3, 1e-3, &rules(&r), true)
+                .corners
+                .is_empty()
+        );
     }
 }
