@@ -289,3 +289,103 @@ fn a_punch_turning_where_it_meets_the_wire_is_reported() {
         );
     }
 }
+
+/// The gripper turned about each of its axes at a placement, its position kept (IK),
+/// the motions into and out of that placement re-timed with the planner's own law:
+/// every such edit of half a degree must be reported as the gripper's attitude.
+#[test]
+fn every_attitude_edit_at_a_placement_is_reported() {
+    use wirebend::geom::{Frame, Vec3, rotation};
+    use wirebend::plan::document::{LegKind, Plan};
+    let parts = [
+        ("attitude-square", "examples/square.csv"),
+        ("attitude-polygon", "examples/polygon3d.csv"),
+        ("attitude-s-hook", "examples/parts/s_hook.csv"),
+        ("attitude-bracket", "examples/parts/bracket3d.csv"),
+    ];
+    let mut edits = 0;
+    for (name, curve) in parts {
+        let dir =
+            std::env::temp_dir().join(format!("wirebend-tamper-{}-{name}", std::process::id()));
+        let o = wirebend(&["plan", curve, "-o", dir.to_str().unwrap(), "--quiet"]);
+        assert_eq!(o.status.code(), Some(0), "{name}: {}", stdout(&o));
+        let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+        let plan: Plan = serde_json::from_str(&text).unwrap();
+        assert!(
+            wirebend::plan::verify::verify(&plan).violations.is_empty(),
+            "{name}"
+        );
+        let cell = plan.cell.build(&plan.machine);
+        let limits = cell.arm.limits;
+        for (i, m) in plan.motions.iter().enumerate() {
+            if m.kind == LegKind::Retreat || m.into_step.is_none() {
+                continue;
+            }
+            let q = *m.q.last().unwrap();
+            let tcp = cell.tcp(&q);
+            for axis in [Vec3::X, Vec3::Y, Vec3::Z] {
+                for sign in [1.0, -1.0] {
+                    let turned = Frame::new(
+                        tcp.rot * rotation(axis, sign * 0.5f64.to_radians()),
+                        tcp.pos,
+                    );
+                    let nearest = cell.ik_tcp(&turned).into_iter().min_by(|a, b| {
+                        let d = |x: &[f64; 6]| {
+                            x.iter().zip(&q).map(|(p, r)| (p - r).abs()).sum::<f64>()
+                        };
+                        d(a).total_cmp(&d(b))
+                    });
+                    let Some(moved) = nearest else { continue };
+                    let mut edited = plan.clone();
+                    let retime = |path: Vec<[f64; 6]>| {
+                        wirebend::motion::time_parameterise_smooth(
+                            &path,
+                            &limits,
+                            wirebend::motion::CORNER,
+                        )
+                    };
+                    let mut into = edited.motions[i].q.clone();
+                    *into.last_mut().unwrap() = moved;
+                    let t = retime(into);
+                    (edited.motions[i].t, edited.motions[i].q) = (t.t, t.q);
+                    if let Some(next) = edited.motions.get_mut(i + 1)
+                        && next.q[0] == q
+                    {
+                        let mut out = next.q.clone();
+                        out[0] = moved;
+                        let t = retime(out);
+                        (next.t, next.q) = (t.t, t.q);
+                    }
+                    let report = wirebend::plan::verify::verify(&edited);
+                    assert!(
+                        report
+                            .violations
+                            .iter()
+                            .any(|v| v.contains("from where the wire's placement puts the grasp")),
+                        "{name}: motion {i} turned {sign}·0.5° about {axis}: {:?}",
+                        report.violations
+                    );
+                    edits += 1;
+                }
+            }
+        }
+    }
+    assert!(edits >= 24, "{edits} attitude edits");
+}
+
+/// A plan fitted to a curve whose tolerance is deleted cannot have its shape judged:
+/// `check` says so instead of skipping the curve.
+#[test]
+fn a_curve_plan_without_its_tolerance_is_reported() {
+    let (dir, mut plan) = planned_s_hook("no-tolerance");
+    plan["input"]["tolerance"] = Value::Null;
+    let path = dir.join("plan.json");
+    std::fs::write(&path, serde_json::to_string(&plan).unwrap()).unwrap();
+    let c = wirebend(&["check", path.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(
+        stdout(&c).contains("records no tolerance"),
+        "{}",
+        stdout(&c)
+    );
+}

@@ -60,8 +60,8 @@ pub fn run(args: Args) -> Result<ExitCode> {
 
 fn law_text(spec: &LawSpec) -> String {
     match spec {
-        LawSpec::None => "none (keeps the wound angle)".into(),
-        LawSpec::Physics => {
+        LawSpec::None {} => "none (keeps the wound angle)".into(),
+        LawSpec::Physics {} => {
             "physics (elastic unloading of an elastic–plastic round section)".into()
         }
         LawSpec::Linear { gain, offset_deg } => {

@@ -16,7 +16,7 @@ pub fn machine_program(plan: &Plan) -> String {
         "# wirebend machine program, format 3 ({})",
         plan.generator
     );
-    let _ = writeln!(out, "# source: {}", plan.input.source);
+    let _ = writeln!(out, "# source: {}", super::program_text(&plan.input.source));
     let _ = writeln!(
         out,
         "# Angles in degrees: punch angle in the bender frame, from the die roller, counter-clockwise seen from above."
@@ -39,7 +39,9 @@ pub fn machine_program(plan: &Plan) -> String {
         "# Material: {}. bend_angle is the angle the wire keeps once released; commanded_angle is the over-bent angle the punch winds (the wire's turn from start to end), compensating the springback.",
         plan.material
             .as_ref()
-            .map_or("none (no springback compensation)", |m| m.name.as_str())
+            .map_or("none (no springback compensation)".to_string(), |m| {
+                super::program_text(&m.name)
+            })
     );
     let _ = writeln!(out, "ZERO angle={:.3} steps=0", m.punch.zero_deg);
     let speed = m.drive.punch_speed_deg_per_s;

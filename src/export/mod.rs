@@ -23,8 +23,44 @@ pub fn bends_csv(plan: &Plan) -> String {
 }
 
 /// Text made safe inside XML or HTML (the SVG figures, the viewer page's title).
+/// A name or path as it may appear in a program's comment line: quoted, with every
+/// control or line-breaking character written as an escape, so no text from a file name
+/// or a material file can start a line of its own in URScript or machine.txt.
+pub fn program_text(s: &str) -> String {
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push('"');
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if c.is_control() || matches!(c, '\u{2028}' | '\u{2029}' | '\u{85}') => {
+                out.push_str(&format!("\\u{{{:x}}}", c as u32));
+            }
+            c => out.push(c),
+        }
+    }
+    out.push('"');
+    out
+}
+
 pub fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
         .replace('>', "&gt;")
+}
+
+#[cfg(test)]
+mod text_tests {
+    #[test]
+    fn program_text_is_one_quoted_line() {
+        let hostile = "part.csv\npowerdown()\r\nSTEP 1 angle=90\u{2028}\"x\\";
+        let t = super::program_text(hostile);
+        assert!(
+            !t.contains('\n') && !t.contains('\r') && !t.contains('\u{2028}'),
+            "{t}"
+        );
+        assert!(t.starts_with('"') && t.ends_with('"'), "{t}");
+        assert_eq!(t.matches('"').count(), 3, "{t}");
+        assert_eq!(super::program_text("plain name"), "\"plain name\"");
+    }
 }

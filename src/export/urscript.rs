@@ -385,7 +385,7 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
 
     let mut o = String::new();
     let _ = writeln!(o, "# wirebend robot program, format 2 ({})", plan.generator);
-    let _ = writeln!(o, "# source: {}", plan.input.source);
+    let _ = writeln!(o, "# source: {}", super::program_text(&plan.input.source));
     let _ = writeln!(o, "# Motion mode: {mode} ({}).", mode_text(mode));
     let _ = writeln!(
         o,

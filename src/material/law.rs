@@ -9,10 +9,10 @@ use serde::{Deserialize, Serialize};
 #[serde(tag = "law", rename_all = "lowercase", deny_unknown_fields)]
 pub enum LawSpec {
     /// No springback: the wire keeps the wound angle.
-    None,
+    None {},
     /// Elastic unloading of an elastic–perfectly-plastic round section, from the
     /// material's E and yield stress at the machine's bend radius (`physics.rs`).
-    Physics,
+    Physics {},
     /// released = gain · commanded − offset_deg.
     Linear { gain: f64, offset_deg: f64 },
     /// Measured (commanded, released) pairs in degrees, both increasing; interpolated
@@ -81,8 +81,8 @@ impl Law {
         physics_gain: impl FnOnce() -> Result<f64, String>,
     ) -> Result<Law, String> {
         match spec {
-            LawSpec::None => Ok(Law::Exact),
-            LawSpec::Physics => Ok(Law::Linear {
+            LawSpec::None {} => Ok(Law::Exact),
+            LawSpec::Physics {} => Ok(Law::Linear {
                 gain: physics_gain()?,
                 offset: 0.0,
             }),
@@ -348,5 +348,28 @@ mod tests {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod key_tests {
+    use super::LawSpec;
+
+    #[derive(serde::Deserialize, Debug)]
+    struct Holder {
+        #[allow(dead_code)]
+        positive: LawSpec,
+    }
+
+    #[test]
+    fn a_law_refuses_the_keys_of_another_law() {
+        for text in [
+            "[positive]\nlaw = \"physics\"\ngain = 1.05\n",
+            "[positive]\nlaw = \"none\"\noffset_deg = 1.0\n",
+        ] {
+            let e = toml::from_str::<Holder>(text).unwrap_err().to_string();
+            assert!(e.contains("unknown field"), "{text}: {e}");
+        }
+        assert!(toml::from_str::<Holder>("[positive]\nlaw = \"physics\"\n").is_ok());
     }
 }

@@ -459,7 +459,7 @@ mod tests {
     #[test]
     fn one_law_per_direction_or_one_for_both() {
         let mut m = Material::named(DEFAULT_MATERIAL).unwrap();
-        m.springback.positive = Some(LawSpec::None);
+        m.springback.positive = Some(LawSpec::None {});
         assert!(m.check("x").is_err());
         m.springback.both = None;
         m.springback.negative = Some(LawSpec::Linear {

@@ -75,6 +75,25 @@ fn same_points(a: &[[f64; 3]], b: &[[f64; 3]], tolerance: f64) -> bool {
             .all(|(p, q)| vec3(p).distance(vec3(q)) <= tolerance)
 }
 
+/// How far the gripper's frame may be turned from where a grasp puts it (rad): the
+/// planner's IK lands within a microradian, and a roll of 0.01° moves a wire end 150 mm
+/// away by 0.03 mm.
+const ATTITUDE_TOLERANCE: f64 = 0.01 * std::f64::consts::PI / 180.0;
+
+/// The angle of the rotation taking `a` to `b` (rad), accurate near zero.
+fn rotation_between(a: &crate::geom::Mat3, b: &crate::geom::Mat3) -> f64 {
+    let d = a.transpose() * *b;
+    let sin = 0.5
+        * Vec3::new(
+            d.y_axis.z - d.z_axis.y,
+            d.z_axis.x - d.x_axis.z,
+            d.x_axis.y - d.y_axis.x,
+        )
+        .length();
+    let cos = 0.5 * (d.x_axis.x + d.y_axis.y + d.z_axis.z - 1.0);
+    sin.atan2(cos)
+}
+
 fn frames_close(a: &Frame, b: &Frame) -> bool {
     a.pos.distance(b.pos) < POSE_TOLERANCE
         && (a.rot - b.rot)
@@ -311,6 +330,11 @@ pub fn verify(plan: &Plan) -> Report {
                 vs * 1e3
             ));
         }
+    }
+    if plan.input.tolerance.is_none() && !plan.input.polyline.is_empty() {
+        r.violations.push(
+            "input: the plan was fitted to a curve (input.polyline) but records no tolerance (input.tolerance is null): its shape cannot be judged".into(),
+        );
     }
     match plan.input.tolerance {
         Some(tolerance) if plan.status == Status::Planned => {
@@ -652,10 +676,14 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
         }
         for (q, want) in anchors {
             let tcp = cell.tcp(q);
-            if tcp.pos.distance(want.pos) > 1e-6 {
+            let turned = rotation_between(&tcp.rot, &want.rot);
+            if tcp.pos.distance(want.pos) > 1e-6 || turned > ATTITUDE_TOLERANCE {
                 r.violations.push(format!(
-                    "{label}: the gripper is {:.4} mm from where the wire's placement puts the grasp",
-                    tcp.pos.distance(want.pos) * 1e3
+                    "{label}: the gripper is {:.4} mm and {:.4}° from where the wire's placement puts the grasp (tolerances {:.4} mm and {:.4}°)",
+                    tcp.pos.distance(want.pos) * 1e3,
+                    turned.to_degrees(),
+                    1e-6 * 1e3,
+                    ATTITUDE_TOLERANCE.to_degrees()
                 ));
             }
         }
