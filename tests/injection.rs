@@ -60,7 +60,7 @@ fn names_with_newlines_add_no_program_lines() {
         "{machine}"
     );
     assert!(
-        !machine.lines().any(|l| l.contains("angle=170.000 steps=1")),
+        !machine.lines().any(|l| l.starts_with("STEP 1 angle=170")),
         "{machine}"
     );
 }
