@@ -95,10 +95,12 @@ impl ScriptHooks {
         if self.machine_port == 0 {
             return Err("machine_port must be 1 to 65535".into());
         }
-        for (key, v, max) in [("machine_timeout", self.machine_timeout, 3600.0)] {
-            if !(v.is_finite() && v > 0.0 && v <= max) {
+        // The script writes it with one decimal, and a UR controller reads a timeout
+        // of 0 as "wait forever": anything that would round to 0 is refused.
+        for (key, v, min, max) in [("machine_timeout", self.machine_timeout, 0.1, 3600.0)] {
+            if !(v.is_finite() && v >= min && v <= max) {
                 return Err(format!(
-                    "{key} must be a positive number up to {max}, got {v}"
+                    "{key} must be a number of seconds from {min} to {max}, got {v}"
                 ));
             }
         }
@@ -459,6 +461,7 @@ mod hook_tests {
             ("gripper_close = \"rq_close(); halt\"", "gripper_close"),
             ("gripper_close = \"rq_move(\\\"x\\\")\"", "gripper_close"),
             ("machine_timeout = -1.0", "machine_timeout"),
+            ("machine_timeout = 0.04", "machine_timeout"),
             ("gripper_detected = \"x\"", "gripper_detected"),
             ("machine_port = 0", "machine_port"),
         ];

@@ -98,6 +98,9 @@ pub enum PartShape {
     },
 }
 
+/// How far from the machine's origin a body part may reach (mm).
+const MAX_REACH_MM: f64 = 5000.0;
+
 impl PartShape {
     /// The part's shape in SI units, in the bender frame (the file's numbers are
     /// millimetres).
@@ -134,8 +137,22 @@ impl PartShape {
                 z_max_mm,
             } => centre_mm.iter().all(|v| v.is_finite()) && *radius_mm > 0.0 && z_min_mm < z_max_mm,
         };
-        (!ok).then_some(
-            "a box needs min_mm < max_mm on every axis, a cylinder a positive radius_mm and z_min_mm < z_max_mm",
+        if !ok {
+            return Some(
+                "a box needs min_mm < max_mm on every axis, a cylinder a positive radius_mm and z_min_mm < z_max_mm",
+            );
+        }
+        let numbers: Vec<f64> = match self {
+            PartShape::Box { min_mm, max_mm } => min_mm.iter().chain(max_mm).copied().collect(),
+            PartShape::Cylinder {
+                centre_mm,
+                radius_mm,
+                z_min_mm,
+                z_max_mm,
+            } => vec![centre_mm[0], centre_mm[1], *radius_mm, *z_min_mm, *z_max_mm],
+        };
+        numbers.iter().any(|v| v.abs() > MAX_REACH_MM).then_some(
+            "every coordinate and size must lie within ±5000 mm (5 m) of the machine's origin",
         )
     }
 }
@@ -332,16 +349,32 @@ impl Machine {
                 p.clearance_deg
             ));
         }
-        let lengths = [
-            ("rollers.centre_radius_mm", r.centre_radius_mm),
-            ("rollers.side_radius_mm", r.side_radius_mm),
-            ("rollers.centre_distance_mm", r.centre_distance_mm),
-            ("rollers.height_mm", r.height_mm),
-            ("rollers.plane_height_mm", r.plane_height_mm),
+        // Physical ranges: a number outside is a typo or a unit slip, not a machine.
+        let ranges = [
+            ("rollers.centre_radius_mm", r.centre_radius_mm, 1.0, 100.0),
+            ("rollers.side_radius_mm", r.side_radius_mm, 1.0, 100.0),
+            (
+                "rollers.centre_distance_mm",
+                r.centre_distance_mm,
+                2.0,
+                400.0,
+            ),
+            ("rollers.height_mm", r.height_mm, 5.0, 200.0),
+            ("rollers.plane_height_mm", r.plane_height_mm, 1.0, 2000.0),
+            (
+                "drive.punch_speed_deg_per_s",
+                d.punch_speed_deg_per_s,
+                0.1,
+                3600.0,
+            ),
+            ("drive.motor_torque_nm", d.motor_torque_nm, 0.001, 1000.0),
+            ("drive.gear_ratio", d.gear_ratio, 0.01, 1e5),
         ];
-        for (key, v) in lengths {
-            if v > 10_000.0 {
-                return Err(format!("{key} ({v}) must be at most 10 m"));
+        for (key, v, lo, hi) in ranges {
+            if !(lo..=hi).contains(&v) {
+                return Err(format!(
+                    "{key} = {v} is outside its physical range {lo} to {hi}"
+                ));
             }
         }
         for (i, part) in self.body.iter().enumerate() {

@@ -287,6 +287,19 @@ impl Material {
                 return Err(format!("{key} must be a positive number, got {v}"));
             }
         }
+        // Physical ranges: every wire a bender bends lies well inside them.
+        for (key, v, lo, hi) in [
+            ("youngs_modulus_gpa", self.youngs_modulus_gpa, 1.0, 1000.0),
+            ("yield_stress_mpa", self.yield_stress_mpa, 1.0, 5000.0),
+            ("density_kg_per_m3", self.density_kg_per_m3, 100.0, 25_000.0),
+            ("nominal_diameter_mm", self.nominal_diameter_mm, 0.05, 50.0),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(format!(
+                    "{key} = {v} is outside its physical range {lo} to {hi}"
+                ));
+            }
+        }
         if !(self.angle_sigma_deg.is_finite()
             && self.angle_sigma_deg >= 0.0
             && self.angle_sigma_deg < 45.0)

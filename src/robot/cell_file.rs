@@ -116,6 +116,18 @@ impl CellFile {
                     "{key}: position_mm and yaw_deg must be finite"
                 )));
             }
+            if p.position_mm.iter().any(|v| v.abs() > 5000.0) {
+                return Err(bad(format!(
+                    "{key}.position_mm = {:?} lies beyond 5000 mm (5 m) of the world's origin: a cell is smaller",
+                    p.position_mm
+                )));
+            }
+            if !(p.yaw_deg > -360.0 && p.yaw_deg <= 360.0) {
+                return Err(bad(format!(
+                    "{key}.yaw_deg = {} must lie in (−360, 360]",
+                    p.yaw_deg
+                )));
+            }
         }
         let arm = Arm::by_name(&f.robot).expect("checked above");
         let home = f.home();
