@@ -142,9 +142,16 @@ fn points(w: &WireState) -> Vec<[f32; 3]> {
 }
 
 fn lerp_q(t: &[f64], q: &[[f64; 6]], at: f64) -> Joints {
+    // A tampered plan may hold more times than positions (check reports it); draw
+    // what both have.
+    let n = t.len().min(q.len());
+    let Some(&first) = q.first() else {
+        return [0.0; 6];
+    };
+    let t = &t[..n];
     let k = t.partition_point(|&x| x <= at).clamp(1, t.len().max(2) - 1);
     if t.len() < 2 {
-        return q[0];
+        return first;
     }
     let (t0, t1) = (t[k - 1], t[k]);
     let u = if t1 > t0 {
