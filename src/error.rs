@@ -32,14 +32,27 @@ pub type Result<T> = std::result::Result<T, Error>;
 pub const MAX_INPUT_BYTES: u64 = 512 << 20;
 
 /// The text of a file people give (curves, machines, cells, scans); the error names the
-/// path. At most [`MAX_INPUT_BYTES`] are read, so `/dev/zero` or a runaway file is an
-/// error, not an exhausted memory.
+/// path. Only regular files are read (a FIFO would block), and at most
+/// [`MAX_INPUT_BYTES`], so a runaway file is an error, not an exhausted memory.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
     use std::io::Read;
     let io = |cause| Error::Io {
         path: path.display().to_string(),
         cause,
     };
+    // A FIFO, socket or terminal would block the open or the read for ever; /dev/zero
+    // and its kind are character devices too. Only regular files are inputs.
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if !meta.is_file() {
+        return Err(Error::Input {
+            file: path.display().to_string(),
+            message: if meta.is_dir() {
+                "is a folder, not a file".into()
+            } else {
+                "is not a regular file (a pipe, socket or device): give a file".into()
+            },
+        });
+    }
     let file = std::fs::File::open(path).map_err(io)?;
     let mut bytes = Vec::new();
     file.take(MAX_INPUT_BYTES + 1)

@@ -35,7 +35,15 @@ fn numbers_and_files_past_the_edge_are_refused() {
         "wirebend plans parts of up to 20 m of wire",
     );
     if std::path::Path::new("/dev/zero").exists() {
-        refused(&["bendset", "/dev/zero"], "is larger than 512 MiB");
+        refused(&["bendset", "/dev/zero"], "is not a regular file");
+    }
+    // A FIFO nobody writes to would block the read for ever.
+    let fifo = std::env::temp_dir().join(format!("wirebend-fifo-{}.csv", std::process::id()));
+    let _ = std::fs::remove_file(&fifo);
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if made.is_ok_and(|s| s.success()) {
+        refused(&["plan", fifo.to_str().unwrap()], "is not a regular file");
+        let _ = std::fs::remove_file(&fifo);
     }
     refused(
         &["search", "examples/square.csv", "--time-limit", "1e300"],
@@ -74,7 +82,7 @@ fn numbers_and_files_past_the_edge_are_refused() {
 }
 
 #[test]
-fn a_failed_run_leaves_no_programs_of_an_earlier_plan() {
+fn a_failed_run_keeps_a_good_plan_and_leaves_no_stale_programs() {
     let dir = std::env::temp_dir().join(format!("wirebend-limits-{}-outputs", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     let out = dir.to_str().unwrap();
@@ -101,6 +109,32 @@ fn a_failed_run_leaves_no_programs_of_an_earlier_plan() {
         "closed-pentagon.csv",
         "0,0\n50,0\n65.45085,47.552826\n25,76.942088\n-15.45085,47.552826\n-0.927051,2.85317\n",
     );
+    // Into the folder with the good plan: the plan and its programs stay byte for byte,
+    // the failed run's report goes beside them.
+    let before: Vec<Vec<u8>> = ["plan.json", "machine.txt", "robot.script"]
+        .iter()
+        .map(|f| std::fs::read(dir.join(f)).unwrap())
+        .collect();
+    let o = wirebend(&["plan", closed.to_str().unwrap(), "-o", out]);
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    for (f, b) in ["plan.json", "machine.txt", "robot.script"]
+        .iter()
+        .zip(&before)
+    {
+        assert_eq!(&std::fs::read(dir.join(f)).unwrap(), b, "{f} kept");
+    }
+    assert!(stdout(&o).contains("plan.failed.json"), "{}", stdout(&o));
+    let failed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("plan.failed.json")).unwrap())
+            .unwrap();
+    assert_eq!(failed["status"], "no_plan");
+    // Into a folder whose plan is itself a failed one, the new report replaces it and
+    // no programs are left.
+    std::fs::write(
+        dir.join("plan.json"),
+        std::fs::read(dir.join("plan.failed.json")).unwrap(),
+    )
+    .unwrap();
     let o = wirebend(&["plan", closed.to_str().unwrap(), "-o", out]);
     assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
     let plan: serde_json::Value =

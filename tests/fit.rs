@@ -204,7 +204,7 @@ fn a_squares_corners_keep_their_vertices_and_report_their_rounding() {
     let text = stdout(&out);
     assert!(text.contains("3 bends:"), "{text}");
     assert!(
-        text.contains("within 0.000 mm of the curve away from its sharp corners"),
+        text.contains("within 0.000 mm of each other away from its sharp corners"),
         "{text}"
     );
     assert_eq!(

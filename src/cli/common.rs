@@ -173,7 +173,7 @@ pub fn fit_line(fc: &FromCurve) -> String {
     let bends = fc.built.bend_set.bends.len();
     match f.method {
         FitMethod::Minimax => format!(
-            "fit: {} (minimax fit; RDP at the same tolerance: {}); the bent wire is within {:.3} mm of the curve{} (tolerance {:.3} mm)",
+            "fit: {} (minimax fit; RDP at the same tolerance: {}); the bent wire and the curve are within {:.3} mm of each other{} (tolerance {:.3} mm)",
             count(bends, "bend"),
             count(f.rdp_bends, "bend"),
             f.outside_corners * 1e3,
@@ -185,7 +185,7 @@ pub fn fit_line(fc: &FromCurve) -> String {
             f.tolerance * 1e3
         ),
         FitMethod::Rdp => format!(
-            "fit: {} (RDP: the polyline is within {:.4} mm of the curve, tolerance {:.3} mm); the bent wire is within {:.3} mm{}",
+            "fit: {} (RDP: the polyline is within {:.4} mm of the curve, tolerance {:.3} mm); the bent wire and the curve are within {:.3} mm of each other{}",
             count(bends, "bend"),
             f.fit_error * 1e3,
             f.tolerance * 1e3,

@@ -245,7 +245,20 @@ pub fn settings(
 /// machine.txt and robot.script; any other (no plan, time limit, rejected) gets
 /// plan.json with the reasons, bends.csv and plan.html, and the programs an earlier run
 /// left in the directory are removed, so no program stands next to a plan it is not from.
+/// Whether `dir` holds a plan that was planned (a good plan a failed run must keep).
+fn holds_a_plan(dir: &Path) -> bool {
+    std::fs::read_to_string(dir.join("plan.json"))
+        .ok()
+        .and_then(|text| wirebend::plan::verify::parse(&text, "plan.json").ok())
+        .is_some_and(|p| p.status == Status::Planned)
+}
+
 pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec<&'static str>> {
+    // A run that found no plan never replaces one that did: its report goes beside it.
+    if plan.status != Status::Planned && holds_a_plan(dir) {
+        write_file(&dir.join("plan.failed.json"), &plan_json(plan))?;
+        return Ok(vec!["plan.failed.json"]);
+    }
     let mut files = vec![
         ("plan.json", plan_json(plan)),
         ("bends.csv", bends_csv(plan)),
@@ -561,6 +574,9 @@ fn print_summary(
             "plan.html" => "a 3D viewer of the plan: open it in a web browser".into(),
             "machine.txt" => "the bending machine's program".into(),
             "robot.script" => "the robot's URScript program (docs/robot-program.md)".into(),
+            "plan.failed.json" => {
+                "this run's report: no plan was found, so the plan already in this folder and its programs were left as they were".into()
+            }
             other => other.to_string(),
         };
         println!("  {name:<13} {what}");

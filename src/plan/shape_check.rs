@@ -8,7 +8,7 @@ use crate::geom::{Chain, Vec3, point_segment_distance};
 
 /// Samples along both curves are this fraction of the tolerance apart.
 const SPACING_SHARE: f64 = 1.0 / 40.0;
-/// Fewest and most samples along the longer curve.
+/// Most samples along the longer curve (spacing grows beyond).
 const MAX_SAMPLES: f64 = 400_000.0;
 /// Consecutive segments per box of the nearest-segment search.
 const CHUNK: usize = 32;
