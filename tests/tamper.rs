@@ -389,3 +389,48 @@ fn a_curve_plan_without_its_tolerance_is_reported() {
         stdout(&c)
     );
 }
+
+/// `check` says what it verified against; `--strict` refuses the plan's own copies.
+#[test]
+fn strict_check_needs_the_cells_own_files() {
+    let (dir, _) = planned_s_hook("strict");
+    let plan = dir.join("plan.json");
+    let c = wirebend(&["check", plan.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+    assert!(
+        stdout(&c).contains("verifying against the plan's own copy of its machine, cell, material")
+    );
+    let c = wirebend(&["check", plan.to_str().unwrap(), "--strict"]);
+    assert_eq!(c.status.code(), Some(1), "{}", stdout(&c));
+    assert!(stderr(&c).contains("--strict: the machine, cell, material must be given"));
+    let (machine, cell, material) = (dir.join("m.toml"), dir.join("c.toml"), dir.join("w.toml"));
+    assert!(
+        wirebend(&["machine", "--dump", machine.to_str().unwrap()])
+            .status
+            .success()
+    );
+    assert!(
+        wirebend(&["reach", "--dump-cell", cell.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let dumped = wirebend(&[
+        "material",
+        "--dump",
+        "galvanised-steel-1.6",
+        material.to_str().unwrap(),
+    ]);
+    assert!(dumped.status.success());
+    let c = wirebend(&[
+        "check",
+        plan.to_str().unwrap(),
+        "--strict",
+        "--machine",
+        machine.to_str().unwrap(),
+        "--cell",
+        cell.to_str().unwrap(),
+        "--material",
+        material.to_str().unwrap(),
+    ]);
+    assert_eq!(c.status.code(), Some(0), "{}{}", stdout(&c), stderr(&c));
+}

@@ -31,6 +31,11 @@ pub struct Args {
     /// final shape must lie within it plus the bend radius's corner rounding.
     #[arg(long, value_name = "MM")]
     pub tolerance: Option<f64>,
+    /// Refuse to verify against the plan's own copies only: the machine, cell and
+    /// material must be given (--machine, --cell, --material) and the curve file must
+    /// be there, or the check is an error.
+    #[arg(long)]
+    pub strict: bool,
 }
 
 fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
@@ -42,6 +47,33 @@ fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
 /// cannot be read or was rejected by the planner's own verification.
 pub fn run(args: Args) -> Result<ExitCode> {
     let mut plan = super::common::read_plan(&args.plan)?;
+    // Say what the plan is verified against: the cell's own files, or the plan's copies.
+    let embedded: Vec<&str> = [
+        (args.machine.is_none(), "machine"),
+        (args.cell.is_none(), "cell"),
+        (args.material.is_none(), "material"),
+    ]
+    .iter()
+    .filter(|(e, _)| *e)
+    .map(|(_, what)| *what)
+    .collect();
+    if !embedded.is_empty() {
+        println!(
+            "verifying against the plan's own copy of its {} (give the cell's files with {} to check against them)",
+            embedded.join(", "),
+            embedded
+                .iter()
+                .map(|w| format!("--{w}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        if args.strict {
+            anyhow::bail!(
+                "--strict: the {} must be given, not taken from the plan",
+                embedded.join(", ")
+            );
+        }
+    }
     if let Some(given) = super::common::material_arg(args.material.as_deref())? {
         let name = |m: &Option<wirebend::material::Material>| {
             m.as_ref().map_or("none".to_string(), |m| m.name.clone())
@@ -123,6 +155,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 println!("curve: {} re-read", path.display());
                 plan.input.desired = desired.iter().map(|p| p.to_array()).collect();
             }
+            None if args.strict => anyhow::bail!(
+                "--strict: the curve {} the plan names is not here; give --curve FILE",
+                plan.input.source
+            ),
             None => println!(
                 "warning: the curve {} the plan names is not here: the final shape is checked against the plan's own embedded copy; give --curve FILE to check against the curve the part must match",
                 plan.input.source

@@ -22,7 +22,6 @@ pub fn bends_csv(plan: &Plan) -> String {
     crate::bend::lra_csv(&plan.bend_set)
 }
 
-/// Text made safe inside XML or HTML (the SVG figures, the viewer page's title).
 /// A name or path as it may appear in a program's comment line: quoted, with every
 /// control or line-breaking character written as an escape, so no text from a file name
 /// or a material file can start a line of its own in URScript or machine.txt.
@@ -43,6 +42,7 @@ pub fn program_text(s: &str) -> String {
     out
 }
 
+/// Text made safe inside XML or HTML (the SVG figures, the viewer page's title).
 pub fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;")
         .replace('<', "&lt;")
