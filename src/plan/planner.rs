@@ -119,8 +119,8 @@ impl Settings {
         let checks = [
             (
                 Setting::Tolerance,
-                self.tolerance.is_finite() && self.tolerance > 0.0,
-                "the tolerance must be a positive length",
+                crate::bend::fit::tolerance::TOLERANCE_RANGE.contains(&self.tolerance),
+                "the tolerance must be from 0.001 to 100 mm",
             ),
             (
                 Setting::GripAllowance,

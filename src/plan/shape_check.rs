@@ -10,7 +10,8 @@ use crate::geom::{Chain, Vec3, point_segment_distance};
 const SPACING_SHARE: f64 = 1.0 / 40.0;
 /// Most samples along the longer curve (spacing grows beyond).
 const MAX_SAMPLES: f64 = 400_000.0;
-/// Consecutive segments per box of the nearest-segment search.
+/// Fewest consecutive segments per box of the nearest-segment search (a long polyline
+/// gets about √n per box, so a query looks at about √n boxes and a few runs).
 const CHUNK: usize = 32;
 
 /// What `check` found (m).
@@ -37,14 +38,16 @@ impl ShapeFinding {
 struct Segments {
     points: Vec<Vec3>,
     boxes: Vec<(Vec3, Vec3, usize)>,
+    chunk: usize,
 }
 
 impl Segments {
     fn new(points: Vec<Vec3>) -> Segments {
         let mut boxes = Vec::new();
         let segments = points.len().saturating_sub(1).max(1);
-        for start in (0..segments).step_by(CHUNK) {
-            let end = (start + CHUNK).min(points.len() - 1);
+        let chunk = CHUNK.max((segments as f64).sqrt() as usize);
+        for start in (0..segments).step_by(chunk) {
+            let end = (start + chunk).min(points.len() - 1);
             let run = &points[start..=end];
             let lo = run
                 .iter()
@@ -56,7 +59,11 @@ impl Segments {
                 .fold(Vec3::splat(f64::NEG_INFINITY), Vec3::max);
             boxes.push((lo, hi, start));
         }
-        Segments { points, boxes }
+        Segments {
+            points,
+            boxes,
+            chunk,
+        }
     }
 
     /// Distance from `p` to the polyline, and the index of the nearer end of the
@@ -76,7 +83,7 @@ impl Segments {
             if bound > best {
                 break;
             }
-            let end = (start + CHUNK).min(self.points.len() - 1);
+            let end = (start + self.chunk).min(self.points.len() - 1);
             if end == start {
                 let d = p.distance(self.points[start]);
                 if d < best {

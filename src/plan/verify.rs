@@ -374,6 +374,15 @@ fn check_shape(
     r: &mut Report,
 ) {
     let set = &plan.bend_set;
+    let finite = desired.iter().all(|p| p.is_finite());
+    let distinct = desired.windows(2).any(|w| w[0] != w[1]);
+    let plausible = crate::bend::fit::tolerance::TOLERANCE_RANGE.contains(&tolerance);
+    if !(finite && distinct && plausible) {
+        r.violations.push(
+            "final shape: the drawn curve (input.desired) needs two or more distinct finite points, and the tolerance must be from 0.001 to 100 mm, to be measured".into(),
+        );
+        return;
+    }
     let params = tooling.bend_params(set.grip_allowance, plan.input.merge_short);
     let corners = crate::bend::fit::drawn_corners(desired, tolerance, &params);
     let span = (set.grip_allowance, set.stock_length - set.trim_allowance);

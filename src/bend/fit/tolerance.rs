@@ -12,6 +12,10 @@ use super::cumulative_length;
 use crate::geom::{Chain, PolylineDistance, Vec3, simplify};
 use serde::{Deserialize, Serialize};
 
+/// The tolerances a part can be planned and measured at (m): a micrometre is below any
+/// wire's own roughness, 100 mm above any part's need.
+pub const TOLERANCE_RANGE: std::ops::RangeInclusive<f64> = 1e-6..=0.1;
+
 /// Share of the drawn length a part may differ by beyond the tolerance: a wire that
 /// weaves about a smooth curve within the tolerance band is a few tenths of a percent
 /// longer or shorter than the curve, however it is laid out.
