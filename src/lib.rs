@@ -1,7 +1,7 @@
 //! wirebend: plans how a collaborative robot arm and a rotary bending machine bend
 //! stiff metal wire into a desired 3D curve.
 //!
-//! Modules follow the dependency order of `DESIGN.md`: `geom` uses nothing, each later
+//! Modules follow the dependency order of docs/design.md: `geom` uses nothing, each later
 //! module may use the earlier ones only. Units inside are SI (m, rad, s).
 
 pub mod bend;

@@ -312,7 +312,7 @@ fn a_spring_with_a_lead_plans_and_checks() {
     assert!(plan.sequence.len() >= 10, "{} bends", plan.sequence.len());
 }
 
-/// The letter S (issue 13's first part: two 270° arcs of r 20 mm turning opposite ways)
+/// The letter S (two 270° arcs of r 20 mm turning opposite ways)
 /// plans with every default and passes check. Its bends lie in one plane, and exactly
 /// one of them, where the S turns the other way, rotates the wire by half a turn.
 #[test]

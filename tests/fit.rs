@@ -16,7 +16,7 @@ fn csv(points: impl Iterator<Item = [f64; 3]>) -> String {
         .collect()
 }
 
-/// The 1.5-turn helix of issue 18: radius 15 mm, pitch 12 mm (mm).
+/// A 1.5-turn helix: radius 15 mm, pitch 12 mm (mm).
 fn helix_csv() -> String {
     csv((0..=3000).map(|i| {
         let a = i as f64 / 3000.0 * 1.5 * TAU;

@@ -1,5 +1,6 @@
 //! The rotary bending machine as data: roller geometry, punch range, drive, body.
-//! Defaults are the paper's machine (REFERENCE.md §1); a TOML file can replace any part.
+//! Defaults are the machine of Liu et al. (docs/simulator.md); a TOML file can replace
+//! any part.
 
 mod derived;
 mod file;

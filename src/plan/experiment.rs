@@ -1,4 +1,4 @@
-//! The paper's sequence experiment (§V-A; REFERENCE.md §4): random bend sets and the
+//! The paper's sequence experiment (§V-A of Liu et al.; docs/search.md): random bend sets and the
 //! rule that regenerates sets with an adjacent pair that no order can bend.
 
 use super::TaskChecker;

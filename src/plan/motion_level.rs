@@ -10,7 +10,7 @@
 //! gripper lets go, moves to another grasp on the wire's current shape and closes, and
 //! the machine releases. The grasps held one after another are the plan's *segments*.
 //!
-//! Completeness (REFERENCE.md §4): a prefix is invalid only when *no* grasp can do it.
+//! Completeness: a prefix is invalid only when *no* grasp can do it.
 //! Grasps are tracked as (grasp, arm posture at the first placement). Each track's legs
 //! (the motion into each placement) are planned lazily and cached by (track, prefix), so
 //! the first track that works costs one leg per prefix; a track that fails is dropped

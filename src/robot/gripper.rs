@@ -1,6 +1,6 @@
 //! The Robotiq Hand-E parallel gripper as boxes and a cylinder, in the flange frame.
 //!
-//! Vendor figures (REFERENCE.md §6): 11 mm coupler on the flange, body ≈ a cylinder of
+//! Vendor figures (Robotiq Hand-E datasheet, docs/robot.md): 11 mm coupler on the flange, body ≈ a cylinder of
 //! radius 37.5 mm reaching 99 mm past the coupler to the finger base plane, fingers
 //! protruding 47.6 mm with 21 × 21 mm pads, stroke 50 mm (0–25 mm per finger), tool centre
 //! point 156.5 mm from the flange.
