@@ -398,9 +398,6 @@ pub struct FitSummary {
     pub fit_error: f64,
     /// The wire's (straights and released arcs) deviation from every input point.
     pub wire: Deviation,
-    /// The part's largest deviation from the curve either way, outside the sharp
-    /// corners' allowance (`measure.worst()`).
-    pub outside_corners: f64,
     /// The part against the drawn curve, both ways (the one definition of within).
     pub measure: ShapeMeasure,
     /// The input's sharp corners and the wire's distance from each.
@@ -440,7 +437,7 @@ impl FromCurve {
                 t.radius * 1e3,
                 line(t.index),
                 t.wire_radius * 1e3,
-                f.outside_corners * 1e3
+                f.measure.worst() * 1e3
             ));
         }
         if b.straight_vertices > 0 {
@@ -817,7 +814,6 @@ fn summary(
         tolerance,
         fit_error,
         wire: dev,
-        outside_corners: measure.worst(),
         corners: measure
             .corners
             .iter()

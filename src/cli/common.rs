@@ -176,7 +176,7 @@ pub fn fit_line(fc: &FromCurve) -> String {
             "fit: {} (minimax fit; RDP at the same tolerance: {}); the bent wire and the curve are within {:.3} mm of each other{} (tolerance {:.3} mm)",
             count(bends, "bend"),
             count(f.rdp_bends, "bend"),
-            f.outside_corners * 1e3,
+            f.measure.worst() * 1e3,
             if f.corners.iter().any(|c| c.rounding > f.tolerance) {
                 " away from its sharp corners"
             } else {
@@ -189,7 +189,7 @@ pub fn fit_line(fc: &FromCurve) -> String {
             count(bends, "bend"),
             f.fit_error * 1e3,
             f.tolerance * 1e3,
-            f.outside_corners * 1e3,
+            f.measure.worst() * 1e3,
             if f.corners.iter().any(|c| c.rounding > f.tolerance) {
                 " away from its sharp corners"
             } else {

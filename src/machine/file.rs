@@ -266,22 +266,37 @@ impl Machine {
 
     fn validate(&self) -> std::result::Result<(), String> {
         let r = &self.rollers;
-        let positive = [
-            ("rollers.centre_radius_mm", r.centre_radius_mm),
-            ("rollers.side_radius_mm", r.side_radius_mm),
-            ("rollers.centre_distance_mm", r.centre_distance_mm),
-            ("rollers.height_mm", r.height_mm),
-            ("rollers.plane_height_mm", r.plane_height_mm),
-            ("drive.gear_ratio", self.drive.gear_ratio),
+        let d = &self.drive;
+        // Physical ranges: a number outside is a typo or a unit slip, not a machine.
+        let ranges = [
+            ("rollers.centre_radius_mm", r.centre_radius_mm, 1.0, 100.0),
+            ("rollers.side_radius_mm", r.side_radius_mm, 1.0, 100.0),
+            (
+                "rollers.centre_distance_mm",
+                r.centre_distance_mm,
+                2.0,
+                400.0,
+            ),
+            ("rollers.height_mm", r.height_mm, 5.0, 200.0),
+            ("rollers.plane_height_mm", r.plane_height_mm, 1.0, 2000.0),
             (
                 "drive.punch_speed_deg_per_s",
-                self.drive.punch_speed_deg_per_s,
+                d.punch_speed_deg_per_s,
+                0.1,
+                3600.0,
             ),
-            ("drive.motor_torque_nm", self.drive.motor_torque_nm),
+            ("drive.motor_torque_nm", d.motor_torque_nm, 0.001, 1000.0),
+            // Its upper bound, 1e5, is checked with the microsteps per turn below.
+            ("drive.gear_ratio", d.gear_ratio, 0.01, f64::INFINITY),
         ];
-        for (key, v) in positive {
+        for (key, v, lo, hi) in ranges {
             if !(v.is_finite() && v > 0.0) {
                 return Err(format!("{key} must be a positive number, got {v}"));
+            }
+            if !(lo..=hi).contains(&v) {
+                return Err(format!(
+                    "{key} = {v} is outside its physical range {lo} to {hi}"
+                ));
             }
         }
         let eta = self.drive.gear_efficiency;
@@ -301,16 +316,12 @@ impl Machine {
                 0.5 * thinnest
             ));
         }
-        let d = &self.drive;
         let per_turn = d.steps_per_revolution as f64 * d.microsteps as f64 * d.gear_ratio;
         if !(per_turn.is_finite() && per_turn <= 1e12 && d.gear_ratio <= 1e5) {
             return Err(format!(
                 "drive: {} steps × {} microsteps × gear ratio {} = {per_turn:.3e} microsteps per punch turn; at most 1e12 (and a ratio up to 1e5) keep motor positions exact",
                 d.steps_per_revolution, d.microsteps, d.gear_ratio
             ));
-        }
-        if d.punch_speed_deg_per_s > 3600.0 {
-            return Err("drive.punch_speed_deg_per_s must be at most 3600".into());
         }
         if r.centre_distance_mm <= r.centre_radius_mm + r.side_radius_mm {
             return Err(format!(
@@ -348,34 +359,6 @@ impl Machine {
                 "punch.clearance_deg must be from 0 to 45 (it parks the punch that far back from the wire, never past its travel), got {}",
                 p.clearance_deg
             ));
-        }
-        // Physical ranges: a number outside is a typo or a unit slip, not a machine.
-        let ranges = [
-            ("rollers.centre_radius_mm", r.centre_radius_mm, 1.0, 100.0),
-            ("rollers.side_radius_mm", r.side_radius_mm, 1.0, 100.0),
-            (
-                "rollers.centre_distance_mm",
-                r.centre_distance_mm,
-                2.0,
-                400.0,
-            ),
-            ("rollers.height_mm", r.height_mm, 5.0, 200.0),
-            ("rollers.plane_height_mm", r.plane_height_mm, 1.0, 2000.0),
-            (
-                "drive.punch_speed_deg_per_s",
-                d.punch_speed_deg_per_s,
-                0.1,
-                3600.0,
-            ),
-            ("drive.motor_torque_nm", d.motor_torque_nm, 0.001, 1000.0),
-            ("drive.gear_ratio", d.gear_ratio, 0.01, 1e5),
-        ];
-        for (key, v, lo, hi) in ranges {
-            if !(lo..=hi).contains(&v) {
-                return Err(format!(
-                    "{key} = {v} is outside its physical range {lo} to {hi}"
-                ));
-            }
         }
         for (i, part) in self.body.iter().enumerate() {
             if let Some(problem) = part.shape.problem() {

@@ -33,7 +33,7 @@ fn run(curve: &Curve, tolerance: f64, params: &BendParams, method: FitMethod) ->
     let fc = bend_set_from_curve(curve, tolerance, params, &options).ok()?;
     Some(Outcome {
         bends: fc.built.bend_set.bends.len(),
-        wire: fc.fit.outside_corners,
+        wire: fc.fit.measure.worst(),
         seconds: t.elapsed().as_secs_f64(),
     })
 }

@@ -242,17 +242,20 @@ fn short_straights(corners: &[SharpCorner], length: &[f64], n: usize) -> Vec<Sho
     out
 }
 
+/// The rules at a 1 mm tolerance, without merging, for unit tests.
+#[cfg(test)]
+pub(super) fn test_rules(r: &dyn Fn(f64) -> Option<f64>) -> CornerRules<'_> {
+    CornerRules {
+        tolerance: 1e-3,
+        released_radius: r,
+        merge_short: false,
+    }
+}
+
 #[cfg(test)]
 mod tests {
+    use super::test_rules as rules;
     use super::*;
-
-    fn rules(r: &dyn Fn(f64) -> Option<f64>) -> CornerRules<'_> {
-        CornerRules {
-            tolerance: 1e-3,
-            released_radius: r,
-            merge_short: false,
-        }
-    }
 
     fn corners_of(points: &[[f64; 2]]) -> (Vec<SharpCorner>, Vec<ShortStraight>) {
         let p: Vec<Vec3> = points

@@ -140,9 +140,7 @@ pub fn cumulative_turning(points: &[Vec3]) -> Vec<f64> {
     let mut out = vec![0.0; points.len()];
     for j in 1..points.len() {
         let turn = if j + 1 < points.len() {
-            let (u, v) = (points[j] - points[j - 1], points[j + 1] - points[j]);
-            let (u, v) = (u.normalize(), v.normalize());
-            u.cross(v).length().atan2(u.dot(v))
+            super::corners::turning(points, j)
         } else {
             0.0
         };
@@ -169,15 +167,8 @@ pub fn at_equal_turning(turning: &[f64], delta: f64) -> Vec<usize> {
 
 #[cfg(test)]
 mod tests {
+    use super::super::corners::test_rules as rules;
     use super::*;
-
-    fn rules(r: &dyn Fn(f64) -> Option<f64>) -> CornerRules<'_> {
-        CornerRules {
-            tolerance: 1e-3,
-            released_radius: r,
-            merge_short: false,
-        }
-    }
 
     fn square() -> Vec<Vec3> {
         let corners = [
