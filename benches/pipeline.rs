@@ -77,6 +77,7 @@ fn read_rdp_bendset_1m_helix(bencher: divan::Bencher) {
             min_flange: 15e-3,
             free_end_margin: 2e-3,
             merge_short: false,
+            tight_turns: false,
             springback: Default::default(),
         };
         build_bend_set(&poly, &params, None).unwrap()

@@ -240,12 +240,13 @@ fn a_curve_tighter_than_the_wire_is_refused_with_where_and_made_when_allowed() {
     let err = stderr(&out);
     assert!(err.contains("radius of about 6.0"), "{err}");
     assert!(err.contains("--allow-radius-change"), "{err}");
+    // Kept at 180°, the turn needs its legs 2R' = 22.6 mm apart; they are 12 mm.
     let out = wirebend(&["bendset", clip.to_str().unwrap(), "--allow-radius-change"]);
-    assert!(out.status.success(), "{}", stderr(&out));
-    let text = stdout(&out);
+    assert_eq!(out.status.code(), Some(1), "{}", stdout(&out));
+    let err = stderr(&out);
     assert!(
-        text.contains("the nearest shape the wire can take"),
-        "{text}"
+        err.contains("turns 180.0°") && err.contains("drawing gives 12.0"),
+        "{err}"
     );
 }
 

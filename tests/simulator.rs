@@ -147,6 +147,7 @@ fn a_leg_bent_down_hits_the_body_in_one_order_but_not_the_other() {
         min_flange: 15e-3,
         free_end_margin: 0.0,
         merge_short: false,
+        tight_turns: false,
         springback: Default::default(),
     };
     let set = build_bend_set(&pts, &params, None).unwrap().bend_set;

@@ -26,6 +26,9 @@ pub struct BendParams {
     pub free_end_margin: f64,
     /// Merge two bends whose straight cannot hold both setbacks, instead of failing.
     pub merge_short: bool,
+    /// Make turns drawn tighter than the wire's radius as corners of their turning
+    /// (`--allow-radius-change`, when the fit needed it).
+    pub tight_turns: bool,
     /// How the material springs back: each bend is laid out with its commanded angle
     /// and released radius.
     pub springback: Springback,
@@ -406,8 +409,9 @@ pub struct FitSummary {
     pub rdp_bends: usize,
     /// Vertices the minimax search started from (RDP's, at the tolerance).
     pub started_from: usize,
-    /// Where the wire was allowed beyond the tolerance (`--allow-radius-change`).
-    pub radius_change: Option<TightSpot>,
+    /// The turns drawn tighter than the wire's radius that were made as corners of their
+    /// drawn turning (`--allow-radius-change`).
+    pub radius_change: Vec<TightSpot>,
 }
 
 impl FromCurve {
@@ -423,7 +427,12 @@ impl FromCurve {
                 delta.to_degrees()
             ));
         }
-        for c in f.corners.iter().filter(|c| c.rounding > f.tolerance) {
+        let tight = |i: usize| f.radius_change.iter().any(|t| t.index == i);
+        for c in f
+            .corners
+            .iter()
+            .filter(|c| c.rounding > f.tolerance && !tight(c.index))
+        {
             notes.push(format!(
                 "sharp corner at input line {} ({:.1}°): the bend radius rounds it, so the wire passes {:.3} mm from the corner (outside the tolerance, unavoidable)",
                 line(c.index),
@@ -431,13 +440,25 @@ impl FromCurve {
                 c.rounding * 1e3
             ));
         }
-        if let Some(t) = &f.radius_change {
+        for t in &f.radius_change {
+            let cut = f
+                .measure
+                .corners
+                .iter()
+                .find(|c| c.index == t.index)
+                .map_or(0.0, |c| c.cut);
+            let angle = f
+                .corners
+                .iter()
+                .find(|c| c.index == t.index)
+                .map_or(0.0, |c| c.angle);
             notes.push(format!(
-                "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire's {:.2} mm; as allowed (--allow-radius-change), this is the nearest shape the wire can take, {:.3} mm from the curve",
+                "the curve turns {:.1}° with a radius of about {:.2} mm near input line {}, tighter than the wire's {:.2} mm: as allowed (--allow-radius-change) it is made as a bend of the same turning, and the part stands up to {:.3} mm off the drawn turn there",
+                angle.to_degrees(),
                 t.radius * 1e3,
                 line(t.index),
                 t.wire_radius * 1e3,
-                f.measure.worst() * 1e3
+                cut * 1e3
             ));
         }
         if b.straight_vertices > 0 {
@@ -494,6 +515,7 @@ pub fn bend_set_from_curve(
         tolerance,
         released_radius: &radius,
         merge_short: params.merge_short,
+        tight_turns: params.tight_turns,
     };
     let spacing = super::fit::work_spacing(&curve.points, tolerance);
     let work = work_curve(&curve.points, tolerance, spacing, &rules, true);
@@ -517,73 +539,257 @@ pub fn bend_set_from_curve(
             size_warning: size_warning(curve, params),
         });
     }
-    if let Some(short) = work.short_straights.first() {
-        return Err(tight_run(curve, &work, params)
-            .unwrap_or_else(|| short_straight_error(curve, &work, short, params)));
+    match fit_within(curve, &work, tolerance, params, options, spacing) {
+        Ok(mut fc) => {
+            fc.size_warning = size_warning(curve, params);
+            Ok(fc)
+        }
+        Err(refused) if refused.tight && options.allow_radius_change => {
+            let mut fc = with_tight_turns(curve, tolerance, params, options, spacing)?;
+            fc.size_warning = size_warning(curve, params);
+            Ok(fc)
+        }
+        Err(refused) => Err(refused.error),
     }
-    let mut best = minimax_attempts(curve, &work, tolerance, params, options)?;
+}
+
+/// Why the minimax fit refused a curve, and whether because it turns tighter than the
+/// wire can follow (what `--allow-radius-change` may make as corners instead).
+struct Refusal {
+    error: Error,
+    tight: bool,
+}
+
+/// The fit again with the curve's tight turns made as corners of their drawn turning
+/// (`--allow-radius-change`): only the wider radius moves the part, each turn's
+/// standing-off reported.
+fn with_tight_turns(
+    curve: &crate::shape::Curve,
+    tolerance: f64,
+    params: &BendParams,
+    options: &FitOptions,
+    spacing: f64,
+) -> Result<FromCurve> {
+    let params = BendParams {
+        tight_turns: true,
+        ..params.clone()
+    };
+    let corners = super::fit::drawn_corners(&curve.points, tolerance, &params);
+    if let Some(e) = split_turn_too_tight(curve, &corners, &params) {
+        return Err(e);
+    }
+    let cornered = with_corners_drawn(curve, &corners);
+    let strict = BendParams {
+        tight_turns: false,
+        ..params.clone()
+    };
+    let even = |r: Refusal| {
+        Error::Invalid(format!(
+            "even with its tight turns made as corners of the same turning (--allow-radius-change): {}",
+            r.error.to_string().trim_start_matches("invalid input: ")
+        ))
+    };
+    let radius = |a: f64| released_radius(&strict, a);
+    let rules = CornerRules {
+        tolerance,
+        released_radius: &radius,
+        merge_short: params.merge_short,
+        tight_turns: false,
+    };
+    let work = work_curve(&cornered.points, tolerance, spacing, &rules, true);
+    let mut fc =
+        fit_within(&cornered, &work, tolerance, &strict, options, spacing).map_err(even)?;
+    // Measured against the curve as drawn, each tight turn's standing-off allowed.
+    let fit = summary(
+        curve,
+        &fc.built.bend_set,
+        &corners,
+        fc.fit.method,
+        tolerance,
+        0.0,
+        fc.fit.rdp_bends,
+        fc.fit.started_from,
+    );
+    if let Some(why) = fit
+        .measure
+        .problem(&|i| curve.lines[i.min(curve.lines.len() - 1)])
+    {
+        return Err(even(Refusal {
+            error: Error::Invalid(why),
+            tight: true,
+        }));
+    }
+    fc.fit = FitSummary {
+        fit_error: fit.measure.worst(),
+        ..fit
+    };
+    let wire_radius =
+        released_radius(&params, std::f64::consts::FRAC_PI_2).unwrap_or(params.bend_radius);
+    let length = cumulative_length(&curve.points);
+    fc.fit.radius_change = corners
+        .iter()
+        .filter(|c| c.tight_turn)
+        .map(|c| {
+            let run =
+                (0..curve.points.len()).filter(|&i| length[i] >= c.zone.0 && length[i] <= c.zone.1);
+            TightSpot {
+                index: c.index,
+                radius: tightest_circle(&curve.points, run, c.index).0,
+                wire_radius,
+            }
+        })
+        .collect();
+    Ok(fc)
+}
+
+/// A tight turn beyond what one bend makes is made as two or more: the refusal when
+/// the straights between them cannot hold their setbacks.
+fn split_turn_too_tight(
+    curve: &crate::shape::Curve,
+    corners: &[SharpCorner],
+    params: &BendParams,
+) -> Option<Error> {
+    let w = corners.windows(2).find(|w| {
+        w[0].tight_turn
+            && w[1].tight_turn
+            && w[0].vertex.distance(w[1].vertex) < w[0].setback + w[1].setback - 1e-9
+    })?;
+    let (a, b) = (&w[0], &w[1]);
+    let needed = a.setback + b.setback;
+    let available = a.vertex.distance(b.vertex);
+    let turned = a.angle + b.angle;
+    let why = if turned > super::fit::corners::MAX_TURN {
+        "more than one bend can (175°)"
+    } else {
+        "in two turns tighter than the wire"
+    };
+    Some(Error::Invalid(
+        format!(
+            "even with --allow-radius-change: the curve turns {:.1}° from input line {} to input line {}, {why}; \
+             as bends of {:.1}° and {:.1}° it needs {:.3} mm of straight between them at the wire's R' = {:.2} mm, and the drawing gives {:.3} mm: \
+             draw that turn {:.3} mm longer (a U-turn's legs that much farther apart), or use a smaller centre roller or a thinner wire",
+            turned.to_degrees(),
+            curve.lines[a.first],
+            curve.lines[b.last],
+            a.angle.to_degrees(),
+            b.angle.to_degrees(),
+            needed * 1e3,
+            released_radius(params, std::f64::consts::FRAC_PI_2).unwrap_or(params.bend_radius) * 1e3,
+            available * 1e3,
+            (needed - available) * 1e3,
+        )
+        .replace("  ", " "),
+    ))
+}
+
+/// `curve` with each tight turn among `corners` drawn as its corner: the legs into and
+/// out of the turn meeting at the corner's point.
+fn with_corners_drawn(curve: &crate::shape::Curve, corners: &[SharpCorner]) -> crate::shape::Curve {
+    let mut out = crate::shape::Curve {
+        points: Vec::new(),
+        lines: Vec::new(),
+        ..curve.clone()
+    };
+    let mut next = 0;
+    for c in corners.iter().filter(|c| c.tight_turn) {
+        out.points.extend_from_slice(&curve.points[next..=c.first]);
+        out.lines.extend_from_slice(&curve.lines[next..=c.first]);
+        out.points.push(c.vertex);
+        out.lines.push(curve.lines[c.index]);
+        next = c.last;
+    }
+    out.points.extend_from_slice(&curve.points[next..]);
+    out.lines.extend_from_slice(&curve.lines[next..]);
+    out
+}
+
+/// The minimax fit of `work`, within the tolerance both ways, or why not.
+fn fit_within(
+    curve: &crate::shape::Curve,
+    work: &WorkCurve,
+    tolerance: f64,
+    params: &BendParams,
+    options: &FitOptions,
+    spacing: f64,
+) -> std::result::Result<FromCurve, Refusal> {
+    if let Some(short) = work.short_straights.first() {
+        return Err(match tight_run(curve, work, params) {
+            Some(error) => Refusal { error, tight: true },
+            None => Refusal {
+                error: short_straight_error(curve, work, short, params),
+                tight: false,
+            },
+        });
+    }
+    let plain = |error| Refusal {
+        error,
+        tight: false,
+    };
+    let mut best = minimax_attempts(curve, work, tolerance, params, options).map_err(plain)?;
     if !best.fit.measure.within() && work.plane.is_some() {
         // Flat within the tolerance but not flat enough to fit in one plane.
+        let radius = |a: f64| released_radius(params, a);
+        let rules = CornerRules {
+            tolerance,
+            released_radius: &radius,
+            merge_short: params.merge_short,
+            tight_turns: params.tight_turns,
+        };
         let free = work_curve(&curve.points, tolerance, spacing, &rules, false);
-        let other = minimax_attempts(curve, &free, tolerance, params, options)?;
+        let other = minimax_attempts(curve, &free, tolerance, params, options).map_err(plain)?;
         if other.fit.measure.worst() < best.fit.measure.worst() {
             best = other;
         }
     }
-    best.size_warning = size_warning(curve, params);
     if best.fit.measure.within() {
         return Ok(best);
     }
     let at = best.fit.measure.worst_index;
-    let spot = tight_spot(curve, at, params, &work.corners);
     let line = |i: usize| curve.lines[i.min(curve.lines.len() - 1)];
-    match spot {
-        Some(t) if options.allow_radius_change => {
-            best.fit.radius_change = Some(t);
-            Ok(best)
-        }
-        Some(t) => Err(Error::Invalid(
-            format!(
-                "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire can follow: \
-                 the machine bends at R = {:.2} mm and the wire springs back to about {:.2} mm, so the wire stays {:.3} mm from the curve there \
-                 (tolerance {:.3} mm). Use a smaller centre roller or a thinner wire, loosen the tolerance, \
-                 or accept the nearest shape the wire can take with --allow-radius-change",
-                t.radius * 1e3,
-                curve.lines[t.index],
-                params.bend_radius * 1e3,
-                t.wire_radius * 1e3,
-                best.fit.measure.worst() * 1e3,
-                tolerance * 1e3
-            )
-            .replace("  ", " "),
-        )),
-        None => {
-            let length = cumulative_length(&curve.points);
-            let s_at = length[at.min(length.len() - 1)];
-            let corner = work
-                .corners
-                .iter()
-                .find(|c| (c.zone.0..=c.zone.1).contains(&s_at))
-                .map(|c| {
-                    format!(
-                        ", beyond what the bend radius must round off the {:.0}° corner at input line {}",
-                        c.angle.to_degrees(),
-                        curve.lines[c.index]
-                    )
-                })
-                .unwrap_or_default();
-            let why = best
-                .fit
-                .measure
-                .problem(&line)
-                .unwrap_or_else(|| "it is out of tolerance".into());
-            Err(Error::Invalid(format!(
-                "the fit could not bring the part within {:.3} mm of the curve: {why}{corner}; \
-                 loosen the tolerance, or try --fit rdp",
-                tolerance * 1e3,
-            )))
-        }
+    if let Some(t) = tight_spot(curve, at, params, &work.corners) {
+        return Err(Refusal {
+            error: Error::Invalid(
+                format!(
+                    "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire can follow: \
+                     the machine bends at R = {:.2} mm and the wire springs back to about {:.2} mm, so the wire stays {:.3} mm from the curve there \
+                     (tolerance {:.3} mm). Use a smaller centre roller or a thinner wire, loosen the tolerance, \
+                     or make the turn as a bend of the same angle with --allow-radius-change",
+                    t.radius * 1e3,
+                    curve.lines[t.index],
+                    params.bend_radius * 1e3,
+                    t.wire_radius * 1e3,
+                    best.fit.measure.worst() * 1e3,
+                    tolerance * 1e3
+                )
+                .replace("  ", " "),
+            ),
+            tight: true,
+        });
     }
+    let length = cumulative_length(&curve.points);
+    let s_at = length[at.min(length.len() - 1)];
+    let corner = work
+        .corners
+        .iter()
+        .find(|c| (c.zone.0..=c.zone.1).contains(&s_at))
+        .map(|c| {
+            format!(
+                ", beyond what the bend radius must round off the {:.0}° corner at input line {}",
+                c.angle.to_degrees(),
+                curve.lines[c.index]
+            )
+        })
+        .unwrap_or_default();
+    let why = best
+        .fit
+        .measure
+        .problem(&line)
+        .unwrap_or_else(|| "it is out of tolerance".into());
+    Err(plain(Error::Invalid(format!(
+        "the fit could not bring the part within {:.3} mm of the curve: {why}{corner}; \
+         loosen the tolerance, or try --fit rdp",
+        tolerance * 1e3,
+    ))))
 }
 
 /// The minimax fit on `work`, measured exactly, and fitted once more aiming lower when
@@ -710,7 +916,7 @@ fn tight_run(curve: &crate::shape::Curve, work: &WorkCurve, params: &BendParams)
             "the curve turns with a radius of about {:.2} mm near input line {}, tighter than the wire can follow: \
              the machine bends at R = {:.2} mm and the wire springs back to about {:.2} mm, so the straights between its points \
              cannot hold their bends' setbacks. Use a smaller centre roller or a thinner wire, loosen the tolerance, \
-             or draw the turn wider",
+             draw the turn wider, or make it as a bend of the same angle with --allow-radius-change",
             radius * 1e3,
             curve.lines[at],
             params.bend_radius * 1e3,
@@ -826,7 +1032,7 @@ fn summary(
         measure,
         rdp_bends,
         started_from,
-        radius_change: None,
+        radius_change: Vec::new(),
     }
 }
 

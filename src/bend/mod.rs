@@ -99,6 +99,7 @@ pub(crate) fn test_params() -> BendParams {
         min_flange: 15e-3,
         free_end_margin: 0.0,
         merge_short: false,
+        tight_turns: false,
         springback: Default::default(),
     }
 }

@@ -614,20 +614,17 @@ fn shape_sentence(
             .map(|l| format!("; {side} near input line {l}"))
             .unwrap_or_default()
     );
-    if let Some(largest) = m
-        .corners
-        .iter()
-        .max_by(|a, b| a.allowed.total_cmp(&b.allowed))
-    {
+    if let Some(largest) = m.corners.iter().max_by(|a, b| a.cut.total_cmp(&b.cut)) {
+        let many = if m.corners.len() == 1 { "" } else { "s" };
+        let kind = if plan.input.tight_turns {
+            format!("corner{many} (drawn sharp, or turned tighter than the wire)")
+        } else {
+            format!("sharp corner{many}")
+        };
         s += &format!(
-            ", except that the bend radius rounds its {} sharp {} by up to {:.3} mm",
+            ", except that the bend radius rounds its {} {kind} by up to {:.3} mm",
             m.corners.len(),
-            if m.corners.len() == 1 {
-                "corner"
-            } else {
-                "corners"
-            },
-            largest.allowed * 1e3
+            largest.cut * 1e3
         );
     }
     let set = &plan.bend_set;

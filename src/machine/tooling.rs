@@ -147,6 +147,7 @@ impl Tooling {
             min_flange: self.min_flange,
             free_end_margin: FREE_END_MARGIN,
             merge_short,
+            tight_turns: false,
             springback: self.springback.clone(),
         }
     }

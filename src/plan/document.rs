@@ -120,6 +120,11 @@ pub struct Input {
     /// (`--merge-short`): the shape tolerance then allows the merged corner's rounding.
     #[serde(default)]
     pub merge_short: bool,
+    /// Whether turns drawn tighter than the wire's radius were made as corners of their
+    /// drawn turning (`--allow-radius-change`, when the fit needed it): the shape
+    /// tolerance then allows each such turn's standing-off as a corner's rounding.
+    #[serde(default)]
+    pub tight_turns: bool,
     /// What was done to turn the curve into bends that the user should know: a
     /// tightened tolerance, merged bends, extrapolated springback.
     #[serde(default)]
@@ -150,6 +155,7 @@ impl Input {
             polyline: Vec::new(),
             desired,
             merge_short: false,
+            tight_turns: false,
             notes: Vec::new(),
         }
     }

@@ -411,6 +411,7 @@ fn plan_holding(
         "simplifying and building the bend set (holding the {end} end)"
     ));
     let fc = bend_set_from_curve(&oriented, settings.tolerance, &params, &settings.fit)?;
+    let tight_turns = !fc.fit.radius_change.is_empty();
     let corners_only = fc.fit.corners.len() >= fc.built.bend_set.bends.len();
     let desired = thin(&oriented.points, DESIRED_POINTS);
     let mut notes = fc.notes(&oriented.lines);
@@ -432,6 +433,7 @@ fn plan_holding(
                 &lifted,
                 &chain,
                 settings.merge_short,
+                tight_turns,
             );
             if m.within() {
                 lifted
@@ -457,6 +459,7 @@ fn plan_holding(
         polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
         desired: desired.iter().map(|&p| arr(p)).collect(),
         merge_short: settings.merge_short,
+        tight_turns,
         notes,
     };
     // The fit's time counts against the limit: the whole command keeps its promise.
@@ -931,8 +934,12 @@ pub fn shape_measure(
     set: &BendSet,
     chain: &crate::geom::Chain,
     merge_short: bool,
+    tight_turns: bool,
 ) -> crate::bend::fit::ShapeMeasure {
-    let params = tooling.bend_params(set.grip_allowance, merge_short);
+    let params = crate::bend::BendParams {
+        tight_turns,
+        ..tooling.bend_params(set.grip_allowance, merge_short)
+    };
     let corners = crate::bend::fit::drawn_corners(desired, tolerance, &params);
     let length = crate::geom::polyline_length(desired);
     let spacing = crate::bend::fit::tolerance::sample_spacing(length, tolerance);
@@ -1065,6 +1072,7 @@ fn assemble(
             set,
             &final_wire.chain,
             input.merge_short,
+            input.tight_turns,
         )
     });
     let pulls = motions.iter().filter(|m| m.kind == LegKind::Pull).count();

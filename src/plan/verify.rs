@@ -383,7 +383,10 @@ fn check_shape(
         );
         return;
     }
-    let params = tooling.bend_params(set.grip_allowance, plan.input.merge_short);
+    let params = crate::bend::BendParams {
+        tight_turns: plan.input.tight_turns,
+        ..tooling.bend_params(set.grip_allowance, plan.input.merge_short)
+    };
     let corners = crate::bend::fit::drawn_corners(desired, tolerance, &params);
     let span = (set.grip_allowance, set.stock_length - set.trim_allowance);
     let found = super::shape_check::measure(desired, &corners, chain, span, tolerance);
@@ -440,6 +443,7 @@ fn check_shape(
         set,
         chain,
         plan.input.merge_short,
+        plan.input.tight_turns,
     );
     match &plan.final_shape.measure {
         None => r

@@ -23,6 +23,9 @@ pub struct SharpCorner {
     pub zone: (f64, f64),
     /// R'·(sec(θ/2) − 1): how far the released arc lies inside the corner (m).
     pub rounding: f64,
+    /// A turn drawn round but tighter than the wire's radius, made as a corner
+    /// (`--allow-radius-change`), not a corner drawn sharp.
+    pub tight_turn: bool,
     /// How much shorter the part is than the drawn curve here: the corner's two
     /// setbacks less the arc (m).
     pub shortening: f64,
@@ -63,6 +66,9 @@ pub struct CornerRules<'a> {
     /// Merge neighbouring corners whose straight is too short into one bend even when
     /// the drawn curve there is farther than the tolerance from their merged corner.
     pub merge_short: bool,
+    /// Turns drawn tighter than the wire's radius are corners too: the part keeps their
+    /// turning and may stand off the drawn turn by the corner's rounding.
+    pub tight_turns: bool,
 }
 
 /// The sharp corners of the polyline `input` through its vertices `thin` (indices into
@@ -85,25 +91,33 @@ pub fn sharp_corners(
         return (Vec::new(), Vec::new());
     }
     let s: Vec<f64> = thin.iter().map(|&i| length[i]).collect();
+    let runs = if rules.tight_turns {
+        tight_runs(&p, rules)
+    } else {
+        Vec::new()
+    };
+    let in_run = |k: usize| runs.iter().any(|&(a, b)| (a..=b).contains(&k));
     let sharp: Vec<usize> = (1..p.len() - 1)
-        .filter(|&k| is_sharp(turning(&p, k), rules))
+        .filter(|&k| !in_run(k) && is_sharp(turning(&p, k), rules))
         .collect();
-    let mut clusters: Vec<(usize, usize)> = Vec::new();
+    let mut clusters: Vec<(usize, usize, bool)> = Vec::new();
     for &k in &sharp {
-        if let Some(&mut (first, ref mut last)) = clusters.last_mut()
+        if let Some(&mut (first, ref mut last, _)) = clusters.last_mut()
             && *last + 1 == k
             && p[*last].distance(p[k])
                 < single_setback(&p, *last, rules) + single_setback(&p, k, rules)
-            && merged(&p, first, k, rules).is_some()
+            && merged(&p, first, k, rules, false).is_some()
         {
             *last = k;
             continue;
         }
-        clusters.push((k, k));
+        clusters.push((k, k, false));
     }
+    clusters.extend(runs.iter().map(|&(a, b)| (a, b, true)));
+    clusters.sort_by_key(|c| c.0);
     let corners: Vec<SharpCorner> = clusters
         .iter()
-        .filter_map(|&(first, last)| corner(&p, &s, thin, first, last, rules))
+        .filter_map(|&(first, last, tight)| corner(&p, &s, thin, first, last, rules, tight))
         .collect();
     let short = short_straights(&corners, length, input.len());
     (corners, short)
@@ -123,7 +137,13 @@ fn single_setback(p: &[Vec3], k: usize, rules: &CornerRules) -> f64 {
 
 /// The meeting point of the legs into vertex `first` and out of vertex `last` and
 /// their turning, when the two can be one bend.
-fn merged(p: &[Vec3], first: usize, last: usize, rules: &CornerRules) -> Option<(Vec3, f64)> {
+fn merged(
+    p: &[Vec3],
+    first: usize,
+    last: usize,
+    rules: &CornerRules,
+    tight: bool,
+) -> Option<(Vec3, f64)> {
     let u = (p[first] - p[first - 1]).normalize();
     let v = (p[last + 1] - p[last]).normalize();
     let angle = u.cross(v).length().atan2(u.dot(v));
@@ -132,10 +152,12 @@ fn merged(p: &[Vec3], first: usize, last: usize, rules: &CornerRules) -> Option<
     }
     let vertex = if first == last {
         p[first]
+    } else if tight {
+        legs_nearest(p[first], u, p[last], v)?
     } else {
         legs_meet(p[first], u, p[last], v)?
     };
-    if first == last || rules.merge_short {
+    if first == last || rules.merge_short || tight {
         return Some((vertex, angle));
     }
     // The drawn path between must lie within the tolerance of the merged corner, and
@@ -170,6 +192,81 @@ fn legs_meet(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<Vec3> {
     (t >= -1e-12 && r <= 1e-12 && pa.distance(pb) <= 1e-6).then(|| (pa + pb) * 0.5)
 }
 
+/// The midpoint of the closest points of the line through `a` along `u` (ahead of `a`)
+/// and the line through `b` along `v` (behind `b`): where a turn that does not lie in
+/// one plane is made as one bend.
+fn legs_nearest(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<Vec3> {
+    let w = a - b;
+    let (c, d, e) = (u.dot(v), u.dot(w), v.dot(w));
+    let denom = 1.0 - c * c;
+    if denom < 1e-9 {
+        return None;
+    }
+    let t = (c * e - d) / denom;
+    let r = (e - c * d) / denom;
+    (t >= -1e-12 && r <= 1e-12).then(|| (a + u * t + b + v * r) * 0.5)
+}
+
+/// Largest turning of one piece of a tight turn made as corners (rad): a turn beyond
+/// what one bend makes is split into pieces of equal turning.
+const TIGHT_PIECE: f64 = MAX_TURN;
+
+/// Runs of vertices of `p` (first and last interior vertex) where the polyline turns
+/// with a radius below the wire's released radius, each split into pieces of at most
+/// [`TIGHT_PIECE`] turning. A run reaches out to the neighbours that still curve (a
+/// radius within three times the wire's), so its legs are the straights beside it.
+fn tight_runs(p: &[Vec3], rules: &CornerRules) -> Vec<(usize, usize)> {
+    let wire = (rules.released_radius)(std::f64::consts::FRAC_PI_2);
+    let Some(wire) = wire else {
+        return Vec::new();
+    };
+    let n = p.len();
+    let radius = |k: usize| {
+        let a = turning(p, k);
+        let chord = p[k].distance(p[k - 1]).min(p[k + 1].distance(p[k]));
+        if a > 1e-6 { chord / a } else { f64::INFINITY }
+    };
+    let mut runs = Vec::new();
+    let mut k = 1;
+    while k + 1 < n {
+        if radius(k) >= wire {
+            k += 1;
+            continue;
+        }
+        let (mut first, mut last) = (k, k);
+        while last + 2 < n && radius(last + 1) < wire {
+            last += 1;
+        }
+        while first > 1 && radius(first - 1) < 3.0 * wire {
+            first -= 1;
+        }
+        while last + 2 < n && radius(last + 1) < 3.0 * wire {
+            last += 1;
+        }
+        runs.extend(pieces(p, first, last));
+        k = last + 1;
+    }
+    runs
+}
+
+/// The run `first..=last` of `p` in pieces of equal turning up to [`TIGHT_PIECE`].
+fn pieces(p: &[Vec3], first: usize, last: usize) -> Vec<(usize, usize)> {
+    let total: f64 = (first..=last).map(|k| turning(p, k)).sum();
+    let count = (total / TIGHT_PIECE).ceil().max(1.0);
+    let share = total / count;
+    let mut out = Vec::new();
+    let (mut start, mut turned) = (first, 0.0);
+    for k in first..=last {
+        turned += turning(p, k);
+        if k == last || (turned >= share - 1e-9 && out.len() + 1 < count as usize) {
+            out.push((start, k));
+            start = k + 1;
+            turned = 0.0;
+        }
+    }
+    out
+}
+
 fn corner(
     p: &[Vec3],
     s: &[f64],
@@ -177,8 +274,9 @@ fn corner(
     first: usize,
     last: usize,
     rules: &CornerRules,
+    tight: bool,
 ) -> Option<SharpCorner> {
-    let (vertex, angle) = merged(p, first, last, rules).or_else(|| {
+    let (vertex, angle) = merged(p, first, last, rules, tight).or_else(|| {
         // A lone vertex beyond what any bend makes: its setback is unbounded, so the
         // straights beside it are reported too short.
         (first == last).then(|| (p[first], turning(p, first)))
@@ -208,6 +306,7 @@ fn corner(
             s[last] - trail + setback.min(1e3),
         ),
         rounding,
+        tight_turn: tight,
         shortening: 2.0 * setback.min(1e3) - arc - cut,
     })
 }
@@ -249,6 +348,7 @@ pub(super) fn test_rules(r: &dyn Fn(f64) -> Option<f64>) -> CornerRules<'_> {
         tolerance: 1e-3,
         released_radius: r,
         merge_short: false,
+        tight_turns: false,
     }
 }
 

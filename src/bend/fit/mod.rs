@@ -117,6 +117,7 @@ pub fn drawn_corners(points: &[Vec3], tolerance: f64, params: &BendParams) -> Ve
         tolerance,
         released_radius: &radius,
         merge_short: params.merge_short,
+        tight_turns: params.tight_turns,
     };
     let thin = simplify(points, 0.02 * tolerance).indices;
     sharp_corners(points, &thin, &cumulative_length(points), &rules).0
