@@ -180,22 +180,19 @@ fn merged(
 /// Where the line through `a` along `u` meets the line through `b` along `v`: ahead of
 /// `a`'s leg and behind `b`'s, and within a millimetre's thousandth of both lines.
 fn legs_meet(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<Vec3> {
-    let w = a - b;
-    let (c, d, e) = (u.dot(v), u.dot(w), v.dot(w));
-    let denom = 1.0 - c * c;
-    if denom < 1e-9 {
-        return None;
-    }
-    let t = (c * e - d) / denom;
-    let r = (e - c * d) / denom;
-    let (pa, pb) = (a + u * t, b + v * r);
-    (t >= -1e-12 && r <= 1e-12 && pa.distance(pb) <= 1e-6).then(|| (pa + pb) * 0.5)
+    let (pa, pb) = closest_on_legs(a, u, b, v)?;
+    (pa.distance(pb) <= 1e-6).then(|| (pa + pb) * 0.5)
 }
 
-/// The midpoint of the closest points of the line through `a` along `u` (ahead of `a`)
-/// and the line through `b` along `v` (behind `b`): where a turn that does not lie in
-/// one plane is made as one bend.
+/// The midpoint of the closest points of the two legs (see [`closest_on_legs`]): where
+/// a turn that does not lie in one plane is made as one bend.
 fn legs_nearest(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<Vec3> {
+    closest_on_legs(a, u, b, v).map(|(pa, pb)| (pa + pb) * 0.5)
+}
+
+/// The closest points of the line through `a` along `u` (ahead of `a`) and the line
+/// through `b` along `v` (behind `b`); `None` for parallel lines or points not so.
+fn closest_on_legs(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<(Vec3, Vec3)> {
     let w = a - b;
     let (c, d, e) = (u.dot(v), u.dot(w), v.dot(w));
     let denom = 1.0 - c * c;
@@ -204,7 +201,7 @@ fn legs_nearest(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<Vec3> {
     }
     let t = (c * e - d) / denom;
     let r = (e - c * d) / denom;
-    (t >= -1e-12 && r <= 1e-12).then(|| (a + u * t + b + v * r) * 0.5)
+    (t >= -1e-12 && r <= 1e-12).then(|| (a + u * t, b + v * r))
 }
 
 /// Largest turning of one piece of a tight turn made as corners (rad): a turn beyond
