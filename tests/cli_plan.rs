@@ -243,10 +243,10 @@ fn hooks_and_frames_plan_and_check() {
 fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     let curve = "examples/parts/helix_r25_1_5turn.csv";
     let plan = plan_and_check_with(curve, "refined-helix", &["--tolerance", "2"]);
-    assert_eq!(
-        plan.input.tolerance,
-        Some(1e-3),
-        "planned at half the tolerance"
+    let planned = plan.input.tolerance.expect("a curve plan");
+    assert!(
+        (planned - 1.6e-3).abs() < 1e-12,
+        "planned at 0.8 of the tolerance: {planned}"
     );
     let note = plan
         .input
@@ -277,31 +277,20 @@ fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     assert!(stdout(&s).contains("no order exists"), "{}", stdout(&s));
 }
 
-/// The bundled 2-turn helix (r 25 mm, pitch 15 mm): its 1 mm fit has no order; the
-/// 0.5 mm fit's pick-and-places put coils where the punch waited before it turned away,
-/// so they plan only because each leg meets the punch where the program has it.
+/// The bundled 2-turn helix (r 25 mm, pitch 15 mm): its 1 mm fit (13 bends) coils into
+/// the centre roller in every order; the planner fits it again at 0.8 mm (14 bends),
+/// which plans and checks.
 #[test]
 fn the_bundled_two_turn_helix_plans_and_checks() {
-    // Under the two-sided shape tolerance the 0.5 mm refit has 21 bends, and their
-    // search may reach the default time limit: then the run says so (exit 3) and the
-    // plan is not run. A plan it does find must check.
     let dir = out_dir("bundled-helix");
     let o = wirebend(&["plan", "examples/helix.xyz", "-o", dir.to_str().unwrap()]);
-    match o.status.code() {
-        Some(0) => {
-            let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
-            assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
-            let plan = read_plan(&dir);
-            assert_eq!(plan.input.tolerance, Some(0.5e-3), "refined once");
-            assert!(plan.sequence.len() >= 16, "{} bends", plan.sequence.len());
-        }
-        Some(3) => assert!(
-            stdout(&o).contains("a finer fit than asked") || stdout(&o).contains("time limit"),
-            "{}",
-            stdout(&o)
-        ),
-        other => panic!("exit {other:?}: {}{}", stdout(&o), stderr(&o)),
-    }
+    assert_eq!(o.status.code(), Some(0), "{}{}", stdout(&o), stderr(&o));
+    let c = wirebend(&["check", dir.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+    let plan = read_plan(&dir);
+    let planned = plan.input.tolerance.expect("a curve plan");
+    assert!((planned - 0.8e-3).abs() < 1e-12, "refined once: {planned}");
+    assert_eq!(plan.sequence.len(), 14);
 }
 
 /// A compression spring (2 coils of r 20 mm, pitch 50 mm, a 40 mm lead): coils stack

@@ -55,7 +55,7 @@ pub struct Settings {
     /// Let the robot regrasp where no held grasp can make the next bend.
     pub regrasp: bool,
     /// Where the fit at the tolerance has no plan (a proof, not a time limit), fit again
-    /// at half the tolerance, up to [`REFINE_LEVELS`] times: shorter straights and
+    /// at [`REFINE_FACTOR`] of the tolerance, up to [`REFINE_LEVELS`] times: shorter straights and
     /// gentler bends keep a coil clear of the machine where long ones hit it.
     pub refine_fit: bool,
     /// Make every bend in this punch direction (calibration coupons); `None`: either.
@@ -246,7 +246,7 @@ pub fn plan(
     let mut fit_seconds = 0.0;
     let mut refinable = true;
     for level in 0..=levels {
-        let tolerance = settings.tolerance / f64::from(1u32 << level);
+        let tolerance = settings.tolerance * REFINE_FACTOR.powi(level as i32);
         let mut proofs = 0;
         let mut finer_limit: Option<Plan> = None;
         for (k, &end) in ends.iter().enumerate() {
@@ -355,8 +355,12 @@ pub fn plan(
     Ok(p)
 }
 
-/// How many times a fit with no plan is refined (the tolerance halved each time).
-pub const REFINE_LEVELS: u32 = 2;
+/// How many times a fit with no plan is refined, and by what the tolerance is multiplied
+/// each time: six steps of 0.8 reach a quarter of it, and a fit that coils into the
+/// machine at one tolerance is tried at the nearest ones that may not (the bundled 2-turn
+/// helix: 13 bends at 1 mm have no order, 14 at 0.8 mm plan in about 2 s).
+pub const REFINE_LEVELS: u32 = 6;
+pub const REFINE_FACTOR: f64 = 0.8;
 
 /// With `--best`: how many of the search's last improvements (of the fewest regrasps
 /// and pick-and-places) get their transits planned, to keep the shortest cycle.

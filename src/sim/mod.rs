@@ -9,9 +9,11 @@
 
 mod contact;
 mod reason;
+mod tilted;
 
 pub use contact::{Arc2, first_contact, first_contact_with_arcs};
 pub use reason::{Infeasible, Phase};
+pub use tilted::{TiltedArc, first_contact_tilted};
 
 use crate::bend::{BendSet, Winding, arc_piece, twisted_frame};
 use crate::collide::{Part, PartId, Shape};
@@ -106,6 +108,32 @@ fn moved(segments: &[Segment], f: &Frame) -> Vec<Segment> {
             ..*g
         })
         .collect()
+}
+
+/// What a roller can meet of a stretch of wire, projected on the bending plane.
+struct Profile {
+    segments: Vec<[Vec2; 2]>,
+    arcs: Vec<Arc2>,
+    tilted: Vec<TiltedArc>,
+}
+
+impl Profile {
+    /// Travel at which a point on the circle of radius `c`, from angle `a0` in
+    /// direction `dir`, first comes within `rho` of the profile (`Some(0.0)` when it
+    /// starts there).
+    fn first_contact(&self, c: f64, a0: f64, dir: f64, max_travel: f64, rho: f64) -> Option<f64> {
+        let mut best =
+            first_contact_with_arcs(c, a0, dir, max_travel, &self.segments, &self.arcs, rho);
+        for arc in &self.tilted {
+            let bound = best.unwrap_or(max_travel);
+            if let Some(u) = first_contact_tilted(c, a0, dir, bound, arc, rho)
+                && best.is_none_or(|b| u < b)
+            {
+                best = Some(u);
+            }
+        }
+        best
+    }
 }
 
 /// Segments in the slab |z| ≤ h (where the rollers are), projected on the bending plane.
@@ -248,29 +276,39 @@ impl Simulator {
         Ok(())
     }
 
-    /// What the punch can meet of the wire beyond `from` (segments of `segments`, which
-    /// follow `chain`), placed by `frame`, in the rollers' slab and projected on the
-    /// bending plane: the wire's arcs that lie in that plane exactly (circles about a
-    /// vertical axis), the rest as its collision segments.
-    fn free_profile(
+    /// What a roller can meet of the wire between arc lengths `from` and `to`
+    /// (segments of `segments`, which follow `chain`), placed by `frame`, in the
+    /// rollers' slab and projected on the bending plane: its arcs exactly (circles about
+    /// a vertical axis in closed form, the others converged on), its straights as
+    /// segments.
+    fn profile(
         &self,
         segments: &[Segment],
         chain: &Chain,
-        from: f64,
+        (from, to): (f64, f64),
         frame: &Frame,
-    ) -> (Vec<[Vec2; 2]>, Vec<Arc2>) {
-        let total = chain.length();
+    ) -> Profile {
         let mut arcs = Vec::new();
+        let mut tilted = Vec::new();
         let mut spans: Vec<(f64, f64)> = Vec::new();
         for piece in &chain.pieces {
-            let Some(p) = piece.clipped(from, total) else {
+            let Some(p) = piece.clipped(from, to) else {
                 continue;
             };
             let Some(screw) = p.screw else { continue };
             let p = p.transformed(frame);
             let screw = p.screw.unwrap_or(screw);
+            spans.push((p.s0, p.s0 + p.length));
             let planar = screw.axis.z.abs() > 1.0 - 1e-12 && screw.advance.abs() < 1e-12;
-            if !planar || p.start.pos.z.abs() > self.half_height || screw.rate <= 0.0 {
+            if screw.rate <= 0.0 {
+                spans.pop();
+                continue;
+            }
+            if !planar {
+                tilted.extend(TiltedArc::new(p, self.half_height));
+                continue;
+            }
+            if p.start.pos.z.abs() > self.half_height {
                 continue;
             }
             let centre = screw.axis_point.truncate();
@@ -281,7 +319,6 @@ impl Simulator {
                 start: v.y.atan2(v.x),
                 sweep: screw.axis.z.signum() * screw.rate * p.length,
             });
-            spans.push((p.s0, p.s0 + p.length));
         }
         // Segments and spans both run along the wire: one pass over each.
         let mut next = 0;
@@ -293,7 +330,11 @@ impl Simulator {
                 .get(next)
                 .is_some_and(|&(a, b)| g.s0 >= a - 1e-12 && g.s1 <= b + 1e-12)
         });
-        (in_slab(rest, frame, self.half_height), arcs)
+        Profile {
+            segments: in_slab(rest, frame, self.half_height),
+            arcs,
+            tilted,
+        }
     }
 
     /// Punch travel limits in the canonical frame for a direction (rad).
@@ -356,7 +397,9 @@ impl Simulator {
 
         // Plate angle: the die, seen from the turning wire, moves clockwise.
         let held0 = in_slab(before.held.iter(), &unrotated, self.half_height);
-        let plate = first_contact(self.c, 0.0, -1.0, PI / 2.0, &held0, self.rho)
+        let plate = self
+            .profile(&before.held, &state.chain, (0.0, s), &unrotated)
+            .first_contact(self.c, 0.0, -1.0, PI / 2.0, self.rho)
             .ok_or(Infeasible::NoDieContact)?;
         if plate == 0.0 {
             return Err(Infeasible::Collision {
@@ -372,7 +415,12 @@ impl Simulator {
 
         // Punch: from its lowest position, counter-clockwise to the free part.
         let (lo, hi) = self.canonical_limits(direction);
-        let (free0, arcs0) = self.free_profile(&before.free, &state.chain, s, &canonical);
+        let free0 = self.profile(
+            &before.free,
+            &state.chain,
+            (s, state.chain.length()),
+            &canonical,
+        );
         // Turning about the centre axis keeps heights: the held part's slab is the
         // one found for the plate angle, turned by it.
         let turn = Vec2::from_angle(plate);
@@ -380,7 +428,8 @@ impl Simulator {
             .iter()
             .map(|[a, b]| [turn.rotate(*a), turn.rotate(*b)])
             .collect();
-        let u_free = first_contact_with_arcs(self.c, lo, 1.0, hi - lo, &free0, &arcs0, self.rho)
+        let u_free = free0
+            .first_contact(self.c, lo, 1.0, hi - lo, self.rho)
             .ok_or(Infeasible::FlangeTooShort {
                 after_bending: false,
             })?;
@@ -408,19 +457,17 @@ impl Simulator {
         debug_assert!(bent.segments[..moved_start] == before.held[..]);
         let arc_segments = &bent.segments[moved_start..far_start];
         let far_bent = &bent.segments[far_start..];
-        let (free1, arcs1) = self.free_profile(far_bent, &bent.chain, s + arc_len, &canonical);
-        let u_end = first_contact_with_arcs(
-            self.c,
-            punch_start,
-            1.0,
-            TAU - punch_start,
-            &free1,
-            &arcs1,
-            self.rho,
-        )
-        .ok_or(Infeasible::FlangeTooShort {
-            after_bending: true,
-        })?;
+        let free1 = self.profile(
+            far_bent,
+            &bent.chain,
+            (s + arc_len, bent.chain.length()),
+            &canonical,
+        );
+        let u_end = free1
+            .first_contact(self.c, punch_start, 1.0, TAU - punch_start, self.rho)
+            .ok_or(Infeasible::FlangeTooShort {
+                after_bending: true,
+            })?;
         let punch_end = punch_start + u_end;
         if punch_end > hi {
             return Err(Infeasible::PunchRange {
