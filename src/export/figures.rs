@@ -415,9 +415,30 @@ fn held_end_mark(s: &mut String, panel: &Panel, at: Vec3, labels: &mut Labels, t
 
 /// The desired curve (grey) and the fitted bend vertices (blue), bends numbered as in
 /// the bend table, in the views the shape needs.
+/// The predicted part between the first and last drawn point: the final shape with the
+/// grip allowance and the trim left off.
+fn drawn_span(plan: &Plan) -> Vec<Vec3> {
+    let set = &plan.bend_set;
+    let (from, to) = (set.grip_allowance, set.stock_length - set.trim_allowance);
+    let mut s = 0.0;
+    let mut out = Vec::new();
+    let mut previous: Option<Vec3> = None;
+    for p in plan.final_shape.points.iter().map(vec3) {
+        if let Some(q) = previous {
+            s += q.distance(p);
+        }
+        previous = Some(p);
+        if s >= from - 1e-9 && s <= to + 1e-9 {
+            out.push(p);
+        }
+    }
+    out
+}
+
 pub fn curve_figure(plan: &Plan) -> String {
     let desired: Vec<Vec3> = plan.input.desired.iter().map(vec3).collect();
     let poly: Vec<Vec3> = plan.input.polyline.iter().map(vec3).collect();
+    let part = drawn_span(plan);
     let all: Vec<Vec3> = desired.iter().chain(&poly).copied().collect();
     let (projs, cols) = views_for(&all);
     let (w, h) = if cols == 1 {
@@ -439,8 +460,12 @@ pub fn curve_figure(plan: &Plan) -> String {
     )];
     lines.extend(wrap(
         &format!(
-            "Grey: the curve ({} points); {fit}; bends numbered from the held end as in bends.csv. Units: mm.",
-            plan.input.point_count
+            "Grey: the curve ({} points); {fit}; green: the finished part as the plan predicts it{}; bends numbered from the held end as in bends.csv. Units: mm.",
+            plan.input.point_count,
+            plan.final_shape.measure.as_ref().map_or(String::new(), |m| format!(
+                ", within {:.3} mm of the curve both ways beyond each sharp corner's rounding",
+                m.worst() * 1e3
+            ))
         ),
         width - 20.0,
     ));
@@ -456,6 +481,13 @@ pub fn curve_figure(plan: &Plan) -> String {
             "<path d=\"{}\" fill=\"none\" stroke=\"#aaa\" stroke-width=\"3\"/>",
             panel.path(&desired)
         );
+        if part.len() > 1 {
+            let _ = writeln!(
+                s,
+                "<path d=\"{}\" fill=\"none\" stroke=\"#1a9641\" stroke-width=\"1.5\"/>",
+                panel.path(&part)
+            );
+        }
         let _ = writeln!(
             s,
             "<path d=\"{}\" fill=\"none\" stroke=\"#1f5fbf\" stroke-width=\"1.2\" stroke-dasharray=\"5 3\"/>",
