@@ -613,13 +613,24 @@ fn corrupted_plans_are_reported_not_panicked_on() {
 /// random transit is in them). Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test cli_plan` after a
 /// deliberate change, and review the diff. The robot programs' snapshots are in
 /// `every_robot_motion_mode_checks_and_matches_its_snapshot`.
+/// A program with its plan's id (a hash that includes the run's timings) written as
+/// `<plan id>`, so snapshots compare what the program does.
+fn without_plan_id(text: &str, plan: &wirebend::plan::document::Plan) -> String {
+    let id = plan.id.as_deref().expect("a written plan has an id");
+    assert_eq!(id.len(), 16);
+    text.replace(id, "<plan id>")
+}
+
 #[test]
 fn the_pentagon_machine_program_matches_its_snapshot() {
     let dir = out_dir("snapshot");
     let o = wirebend(&["plan", "examples/pentagon.csv", "-o", dir.to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(0));
     let (file, snap) = ("machine.txt", "tests/snapshots/pentagon.machine.txt");
-    let got = std::fs::read_to_string(dir.join(file)).unwrap();
+    let got = without_plan_id(
+        &std::fs::read_to_string(dir.join(file)).unwrap(),
+        &read_plan(&dir),
+    );
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(snap);
     if std::env::var_os("UPDATE_SNAPSHOTS").is_some() {
         std::fs::write(&path, &got).unwrap();
@@ -862,7 +873,10 @@ fn every_robot_motion_mode_checks_and_matches_its_snapshot() {
         assert_eq!(c.status.code(), Some(0), "{mode}: {}", stdout(&c));
         let plan = read_plan(&dir);
         assert_eq!(plan.robot_motion.to_string(), mode);
-        let script = std::fs::read_to_string(dir.join("robot.script")).unwrap();
+        let script = without_plan_id(
+            &std::fs::read_to_string(dir.join("robot.script")).unwrap(),
+            &plan,
+        );
         script_is_sound(&script).unwrap_or_else(|e| panic!("{mode}: {e}"));
         assert!(script.contains(&format!("# Motion mode: {mode} ")));
         counts.push(move_count(&script));

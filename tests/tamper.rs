@@ -189,8 +189,9 @@ fn every_edit_of_what_a_cell_executes_is_reported() {
             };
             *leaf = new;
             edits += 1;
-            if class.starts_with("input.") {
-                // The curve is compared with the file it names: `check` as a user runs it.
+            if class.starts_with("input.") || class.starts_with("hooks.") {
+                // The curve is compared with the file it names, the hooks with the
+                // robot.script beside it: `check` as a user runs it.
                 let f = dir.join("edited.json");
                 std::fs::write(&f, v.to_string()).unwrap();
                 let c = wirebend(&["check", f.to_str().unwrap()]);
@@ -236,6 +237,7 @@ fn embedded_inputs_are_checked_against_the_cells_files() {
     let cell = dir.join("cell.toml");
     let r = wirebend(&["reach", "--dump-cell", cell.to_str().unwrap()]);
     assert_eq!(r.status.code(), Some(0), "{}", stderr(&r));
+    // plan.json alone: the edit itself is what its id would report.
     let c = wirebend(&[
         "check",
         f.to_str().unwrap(),
@@ -243,6 +245,7 @@ fn embedded_inputs_are_checked_against_the_cells_files() {
         cell.to_str().unwrap(),
         "--tolerance",
         "1",
+        "--plan-only",
     ]);
     let text = stdout(&c);
     assert!(text.contains("the plan embeds another"), "{text}");

@@ -36,6 +36,10 @@ pub struct Args {
     /// be there, or the check is an error.
     #[arg(long)]
     pub strict: bool,
+    /// Check plan.json alone: not its id, nor the machine.txt, robot.script and
+    /// bends.csv beside it (by default each must be what plan.json writes).
+    #[arg(long)]
+    pub plan_only: bool,
 }
 
 fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
@@ -47,6 +51,7 @@ fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
 /// cannot be read or was rejected by the planner's own verification.
 pub fn run(args: Args) -> Result<ExitCode> {
     let mut plan = super::common::read_plan(&args.plan)?;
+    let as_written = (!args.plan_only).then(|| plan.clone());
     // Say what the plan is verified against: the cell's own files, or the plan's copies.
     let embedded: Vec<&str> = [
         (args.machine.is_none(), "machine"),
@@ -168,6 +173,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let t = std::time::Instant::now();
     let mut report = verify(&plan);
     report.violations.splice(0..0, curve_problems);
+    if let Some(written) = &as_written {
+        let dir = super::common::folder_of(&args.plan);
+        let sound = report.violations.is_empty();
+        report
+            .violations
+            .extend(wirebend::export::set_check::set_violations(
+                written,
+                sound,
+                &|name| std::fs::read_to_string(dir.join(name)).ok(),
+            ));
+    }
     println!(
         "checked {}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape within {:.3} mm of the drawn curve both ways beyond its sharp corners' rounding ({:.0} ms)",
         args.plan.display(),

@@ -354,6 +354,11 @@ pub fn count(n: usize, noun: &str) -> String {
 pub struct ExitCodeAndWhy(pub String);
 
 /// A plan.json, parsed and version-checked; errors name the file (and line).
+/// The folder a plan.json stands in (its set's folder).
+pub fn folder_of(plan: &Path) -> std::path::PathBuf {
+    plan.parent().map(Path::to_path_buf).unwrap_or_default()
+}
+
 pub fn read_plan(path: &Path) -> Result<wirebend::plan::document::Plan> {
     let text = wirebend::error::read_text(path)?;
     Ok(wirebend::plan::verify::parse(

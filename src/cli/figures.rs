@@ -21,12 +21,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
             return Ok(ExitCode::from(2));
         }
     };
-    let dir = args.output.unwrap_or_else(|| {
-        args.plan
-            .parent()
-            .map(|p| p.to_path_buf())
-            .unwrap_or_default()
-    });
+    let dir = args
+        .output
+        .unwrap_or_else(|| super::common::folder_of(&args.plan));
     std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
     write_file(&dir.join("curve.svg"), &curve_figure(&plan))?;
     write_file(&dir.join("sequence.svg"), &sequence_figure(&plan))?;

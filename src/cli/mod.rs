@@ -10,6 +10,7 @@ mod check;
 mod common;
 mod coupons;
 mod demo;
+mod export;
 mod figures;
 mod machine;
 mod material;
@@ -67,6 +68,9 @@ enum Command {
     Demo(demo::Args),
     /// Re-validate a plan.json independently: bends, trajectories, limits, final shape.
     Check(check::Args),
+    /// Write a verified plan's set again (plan.json, bends.csv, plan.html, machine.txt,
+    /// robot.script), byte for byte as `plan` wrote it, or with other hooks.
+    Export(export::Args),
     /// Write SVG figures of a plan: the curve with its bends, the wire after each bend,
     /// and the bend table as a shop sheet.
     Figures(figures::Args),
@@ -121,6 +125,7 @@ pub fn run() -> ExitCode {
         Command::Check(args) => check::run(args),
         Command::View(args) => view::run(args),
         Command::Figures(args) => figures::run(args),
+        Command::Export(args) => export::run(args),
     };
     match result {
         Ok(code) => code,

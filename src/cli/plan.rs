@@ -254,6 +254,8 @@ fn holds_a_plan(dir: &Path) -> bool {
 }
 
 pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec<&'static str>> {
+    let named = plan.clone().named(hooks);
+    let plan = &named;
     // A run that found no plan never replaces one that did: its report goes beside it.
     if plan.status != Status::Planned && holds_a_plan(dir) {
         write_file(&dir.join("plan.failed.json"), &plan_json(plan))?;

@@ -13,9 +13,15 @@ pub fn machine_program(plan: &Plan) -> String {
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "# wirebend machine program, format 3 ({})",
+        "# wirebend machine program, format 4 ({})",
         plan.generator
     );
+    if let Some(id) = super::plan_id(plan) {
+        let _ = writeln!(
+            out,
+            "# plan {id}: the robot program asks for this id (PLAN {id}) before it moves."
+        );
+    }
     let _ = writeln!(out, "# source: {}", super::program_text(&plan.input.source));
     let _ = writeln!(
         out,
@@ -43,6 +49,9 @@ pub fn machine_program(plan: &Plan) -> String {
                 super::program_text(&m.name)
             })
     );
+    if let Some(id) = super::plan_id(plan) {
+        let _ = writeln!(out, "PLAN id={id}");
+    }
     let _ = writeln!(out, "ZERO angle={:.3} steps=0", m.punch.zero_deg);
     let speed = m.drive.punch_speed_deg_per_s;
     for (k, s) in plan.sequence.iter().enumerate() {

@@ -3,6 +3,7 @@
 
 pub mod figures;
 pub mod machine_program;
+pub mod set_check;
 pub mod urscript;
 pub mod viewer;
 
@@ -19,7 +20,19 @@ pub fn plan_json(plan: &Plan) -> String {
 
 /// The bend table (bends.csv) of the plan's bend set.
 pub fn bends_csv(plan: &Plan) -> String {
-    crate::bend::lra_csv(&plan.bend_set)
+    let mut text = crate::bend::lra_csv(&plan.bend_set);
+    if let Some(id) = plan_id(plan) {
+        text += &format!("# plan {id}\n");
+    }
+    text
+}
+
+/// The plan's id when it is one (16 lowercase hex digits), for the programs; anything
+/// else in that field (a hand edit) never reaches a program: `check` names it.
+pub fn plan_id(plan: &Plan) -> Option<&str> {
+    plan.id
+        .as_deref()
+        .filter(|id| id.len() == 16 && id.chars().all(|c| matches!(c, '0'..='9' | 'a'..='f')))
 }
 
 /// A name or path as it may appear in a program's comment line: quoted, with every

@@ -22,6 +22,12 @@ pub struct Plan {
     pub format: u32,
     /// The wirebend version that wrote it.
     pub generator: String,
+    /// The plan's content id: the first 16 hex digits of the SHA-256 of this plan.json
+    /// written with `id` null ([`Plan::content_id`]). machine.txt, robot.script and
+    /// bends.csv carry it too, and the robot program asks the machine controller for it
+    /// before it moves. `None` until the plan is written.
+    #[serde(default)]
+    pub id: Option<String>,
     pub status: Status,
     pub input: Input,
     pub machine: Machine,
@@ -45,6 +51,11 @@ pub struct Plan {
     /// verifies what this mode executes.
     #[serde(default)]
     pub robot_motion: super::program::RobotMotion,
+    /// The hooks robot.script was written with (its gripper calls and the machine's
+    /// socket), so the program can be rendered again from this file. `None` until the
+    /// plan is written.
+    #[serde(default)]
+    pub hooks: Option<super::hooks::ScriptHooks>,
     /// The wire after the last bend made.
     pub final_shape: FinalShape,
     /// For a failed plan: the bend that blocked the longest feasible start of the
@@ -62,6 +73,32 @@ pub enum Status {
     /// The planner found a plan that failed its own verification (a bug in wirebend):
     /// kept for the bug report, never to be run. `blocked.reason` lists the violations.
     Rejected,
+}
+
+impl Plan {
+    /// The content id of this plan: the first 16 hex digits of the SHA-256 of its
+    /// pretty-printed JSON (as plan.json holds it, newline-terminated) with `id` null.
+    pub fn content_id(&self) -> String {
+        use sha2::{Digest, Sha256};
+        let unnamed = Plan {
+            id: None,
+            ..self.clone()
+        };
+        let text = serde_json::to_string_pretty(&unnamed).expect("a plan serialises") + "\n";
+        Sha256::digest(text.as_bytes())
+            .iter()
+            .take(8)
+            .map(|b| format!("{b:02x}"))
+            .collect()
+    }
+
+    /// This plan with its hooks recorded and its content id set.
+    pub fn named(mut self, hooks: &super::hooks::ScriptHooks) -> Plan {
+        self.hooks = Some(hooks.clone());
+        self.id = None;
+        self.id = Some(self.content_id());
+        self
+    }
 }
 
 impl std::fmt::Display for Status {

@@ -6,6 +6,7 @@ pub mod document;
 pub mod envelope;
 pub mod experiment;
 pub mod home;
+pub mod hooks;
 pub mod leg_cache;
 pub mod motion_level;
 pub mod planner;

@@ -1093,6 +1093,7 @@ fn assemble(
     Plan {
         format: PLAN_FORMAT,
         generator: format!("wirebend {}", env!("CARGO_PKG_VERSION")),
+        id: None,
         status,
         input,
         machine: tooling.machine.clone(),
@@ -1119,6 +1120,7 @@ fn assemble(
         blocked,
         home: None,
         robot_motion: Default::default(),
+        hooks: None,
         stats: PlanStats {
             prefixes: 0,
             checks: 0,

@@ -1,0 +1,59 @@
+use anyhow::Result;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use wirebend::export::ScriptHooks;
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A plan written by `wirebend plan` (plan.json); it must pass `check`.
+    pub plan: PathBuf,
+    /// Output directory (default: the plan's own): plan.json, bends.csv, plan.html,
+    /// machine.txt and robot.script.
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// Write robot.script with these hooks (TOML, docs/machine-protocol.md) instead of
+    /// the ones the plan records: the plan then gets a new id, in every file.
+    #[arg(long)]
+    pub hooks: Option<PathBuf>,
+}
+
+/// Writes a verified plan's whole set again: the same files `plan` wrote, byte for
+/// byte when the hooks are the plan's own.
+pub fn run(args: Args) -> Result<ExitCode> {
+    let plan = match super::common::read_verified_plan(&args.plan)? {
+        Ok(plan) => plan,
+        Err(why) => {
+            eprintln!("error: {}", why.0);
+            return Ok(ExitCode::from(2));
+        }
+    };
+    let hooks = match (&args.hooks, &plan.hooks) {
+        (Some(path), _) => {
+            let text = wirebend::error::read_text(path)?;
+            ScriptHooks::from_toml(&text, &path.display().to_string())?
+        }
+        (None, Some(h)) => h.clone(),
+        (None, None) => anyhow::bail!(
+            "{} records no hooks for its robot program: give them with --hooks FILE",
+            args.plan.display()
+        ),
+    };
+    let before = plan.id.clone();
+    if before.as_deref().is_some_and(|id| id != plan.content_id()) {
+        println!(
+            "note: {} changed after it was written (its content no longer gives its id); it passes check, so it is written again with a new id",
+            args.plan.display()
+        );
+    }
+    let dir = args
+        .output
+        .unwrap_or_else(|| super::common::folder_of(&args.plan));
+    let written = super::plan::write_outputs(&plan, &hooks, &dir)?;
+    let id = plan.named(&hooks).id.unwrap_or_default();
+    println!(
+        "wrote plan {id} to {}: {}",
+        dir.display(),
+        written.join(", ")
+    );
+    Ok(ExitCode::SUCCESS)
+}
