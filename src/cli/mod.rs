@@ -13,6 +13,7 @@ mod demo;
 mod export;
 mod figures;
 mod machine;
+mod machine_serve;
 mod material;
 mod measure;
 mod plan;
@@ -68,6 +69,9 @@ enum Command {
     Demo(demo::Args),
     /// Re-validate a plan.json independently: bends, trajectories, limits, final shape.
     Check(check::Args),
+    /// Run a machine.txt behind the robot program's socket protocol: the reference
+    /// machine controller, for dry runs from URSim or a test.
+    MachineServe(machine_serve::Args),
     /// Write a verified plan's set again (plan.json, bends.csv, plan.html, machine.txt,
     /// robot.script), byte for byte as `plan` wrote it, or with other hooks.
     Export(export::Args),
@@ -126,6 +130,7 @@ pub fn run() -> ExitCode {
         Command::View(args) => view::run(args),
         Command::Figures(args) => figures::run(args),
         Command::Export(args) => export::run(args),
+        Command::MachineServe(args) => machine_serve::run(args),
     };
     match result {
         Ok(code) => code,

@@ -2,6 +2,7 @@
 //! Defaults are the machine of Liu et al. (docs/simulator.md); a TOML file can replace
 //! any part.
 
+pub mod controller;
 mod derived;
 mod file;
 mod tooling;
