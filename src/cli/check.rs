@@ -50,6 +50,9 @@ fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
 /// records no plan (as `plan` exits), 3 for one stopped by its time limit, 1 when it
 /// cannot be read or was rejected by the planner's own verification.
 pub fn run(args: Args) -> Result<ExitCode> {
+    if let Some(note) = super::set_writer::settle(&super::common::folder_of(&args.plan)) {
+        println!("note: {note}");
+    }
     let mut plan = super::common::read_plan(&args.plan)?;
     let as_written = (!args.plan_only).then(|| plan.clone());
     // Say what the plan is verified against: the cell's own files, or the plan's copies.

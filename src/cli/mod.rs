@@ -19,6 +19,7 @@ mod measure;
 mod plan;
 mod reach;
 mod search;
+mod set_writer;
 mod simulate;
 mod view;
 

@@ -1,4 +1,4 @@
-use super::common::{CurveArgs, print_curve, write_file};
+use super::common::{CurveArgs, print_curve};
 use anyhow::{Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::IsTerminal;
@@ -258,7 +258,7 @@ pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec
     let plan = &named;
     // A run that found no plan never replaces one that did: its report goes beside it.
     if plan.status != Status::Planned && holds_a_plan(dir) {
-        write_file(&dir.join("plan.failed.json"), &plan_json(plan))?;
+        super::set_writer::write_set(dir, &[("plan.failed.json", plan_json(plan))], &[])?;
         return Ok(vec!["plan.failed.json"]);
     }
     let mut files = vec![
@@ -267,25 +267,15 @@ pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec
         ("plan.html", viewer_html(plan)?),
     ];
     let programs = ["machine.txt", "robot.script"];
+    let mut remove: Vec<&str> = vec!["plan.failed.json"];
     if plan.status == Status::Planned {
         files.push(("machine.txt", machine_program(plan)));
         files.push(("robot.script", urscript(plan, hooks)?));
+    } else {
+        remove.extend(programs);
     }
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-    if plan.status != Status::Planned {
-        for name in programs {
-            let path = dir.join(name);
-            if path.exists() {
-                std::fs::remove_file(&path)
-                    .with_context(|| format!("cannot remove the earlier {}", path.display()))?;
-            }
-        }
-    }
-    let names = files.iter().map(|f| f.0).collect();
-    for (name, text) in files {
-        write_file(&dir.join(name), &text)?;
-    }
-    Ok(names)
+    super::set_writer::write_set(dir, &files, &remove)?;
+    Ok(files.iter().map(|f| f.0).collect())
 }
 
 fn print_summary(
