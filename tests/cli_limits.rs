@@ -171,3 +171,42 @@ fn a_huge_field_is_named_not_echoed() {
     );
     assert!(err.len() < 500, "{} bytes of error", err.len());
 }
+
+/// The time limit bounds the whole run, ranking grasps and the failure report
+/// included: a 10-coil helix of 20,000 points fitted at 0.05 mm (703 bends) stops near
+/// its limit, with its report written, where the report alone once took minutes. The
+/// bound is loose (the fit and grasp ranking run before any limit can stop them, about
+/// 5 s here; docs/planner.md gives the measured figure), so a slow machine passes.
+#[test]
+fn the_time_limit_bounds_a_run_that_cannot_finish() {
+    let points: String = (0..20_000)
+        .map(|i| {
+            let t = 10.0 * std::f64::consts::TAU * i as f64 / 19_999.0;
+            format!(
+                "{:.6},{:.6},{:.6}\n",
+                25.0 * t.cos(),
+                25.0 * t.sin(),
+                15.0 * t / std::f64::consts::TAU
+            )
+        })
+        .collect();
+    let f = temp_file("helix10.csv", &points);
+    let dir = std::env::temp_dir().join(format!("wirebend-limit-{}", std::process::id()));
+    let started = std::time::Instant::now();
+    let o = wirebend(&[
+        "plan",
+        f.to_str().unwrap(),
+        "--tolerance",
+        "0.05",
+        "--time-limit",
+        "2",
+        "-o",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    let took = started.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(3), "{}{}", stdout(&o), stderr(&o));
+    assert!(took < 40.0, "took {took:.1} s with a 2 s limit");
+    let plan = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+    assert!(plan.contains("\"status\": \"limit_reached\""));
+}

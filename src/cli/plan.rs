@@ -264,8 +264,12 @@ pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec
     let mut files = vec![
         ("plan.json", plan_json(plan)),
         ("bends.csv", bends_csv(plan)),
-        ("plan.html", viewer_html(plan)?),
     ];
+    // A plan too large for a page is still written, and the run's report with it.
+    match viewer_html(plan) {
+        Ok(page) => files.push(("plan.html", page)),
+        Err(e) => println!("note: plan.html is not written: {e}"),
+    }
     let programs = ["machine.txt", "robot.script"];
     let mut remove: Vec<&str> = vec!["plan.failed.json"];
     if plan.status == Status::Planned {

@@ -355,6 +355,10 @@ pub fn plan(
     Ok(p)
 }
 
+/// How long past the time limit a failed search may spend finding the longest start of
+/// the free-end-first order for its report.
+const REPORT_SLACK: Duration = Duration::from_millis(500);
+
 /// How many times a fit with no plan is refined, and by what the tolerance is multiplied
 /// each time: six steps of 0.8 reach a quarter of it, and a fit that coils into the
 /// machine at one tolerance is tried at the nearest ones that may not (the bundled 2-turn
@@ -498,6 +502,8 @@ pub fn plan_bend_set(
     let machine = &tooling.machine;
     let mut phases = BTreeMap::new();
     let t = Instant::now();
+    // The time limit counts from here: ranking grasps spends it too.
+    let deadline = t + settings.time_limit;
     let sim = Simulator::new(tooling.clone());
     let cell = cell_file.build(machine);
     let gripper = HandE::closed_on(d);
@@ -505,7 +511,7 @@ pub fn plan_bend_set(
         rrt: default_rrt(&cell, settings.seed),
         motion_attempts: settings.motion_attempts.max(1),
         regrasp: settings.regrasp,
-        deadline: Some(Instant::now() + settings.time_limit),
+        deadline: Some(deadline),
         grasp_spacing: settings.grasp_spacing,
         roll_step: settings.roll_step,
         directions: match settings.direction {
@@ -528,7 +534,6 @@ pub fn plan_bend_set(
     ));
     // Lazy motion: the search plans pick-and-place transits only for a complete order;
     // a transit that fails is cached as a failure and the search runs again.
-    let deadline = Instant::now() + settings.time_limit;
     let mut trie = PrefixTrie::default();
     // The task level first: it is the motion level's relaxation, about fifty times
     // cheaper a prefix, so its "no order" is the plan's too (and says the same as
@@ -723,7 +728,7 @@ pub fn plan_bend_set(
             (Status::Planned, state, Some(legs), None)
         }
         Answer::NoOrder { blocked, examples } => {
-            let (state, bend, reason) = longest_start(&checker);
+            let (state, bend, reason) = longest_start(&checker, deadline + REPORT_SLACK);
             let counts = blocked
                 .iter()
                 .map(|m| m.iter().map(|(k, v)| ((*k).to_string(), *v)).collect())
@@ -744,7 +749,7 @@ pub fn plan_bend_set(
             )
         }
         Answer::LimitReached => {
-            let (state, bend, reason) = longest_start(&checker);
+            let (state, bend, reason) = longest_start(&checker, deadline + REPORT_SLACK);
             (
                 Status::LimitReached,
                 state,
@@ -884,11 +889,16 @@ fn waypoint_index(path: &[crate::robot::Joints], timed: &[[f64; 6]], i: usize) -
 
 /// Greedy: from the straight wire, keep making the first feasible bend in free-end-first
 /// order. The state reached, the first bend it cannot make next, and why.
-fn longest_start(checker: &PlanChecker) -> (PlanState, usize, Option<Blocked>) {
+fn longest_start(checker: &PlanChecker, deadline: Instant) -> (PlanState, usize, Option<Blocked>) {
     let n = checker.bend_count();
     let mut state = checker.initial();
     let mut done = vec![false; n];
     loop {
+        // Past the command's time limit the start found so far is the report's.
+        if Instant::now() >= deadline {
+            let next = (0..n).rev().find(|&b| !done[b]).unwrap_or(0);
+            return (state, next, None);
+        }
         let mut first_failure: Option<(usize, Blocked)> = None;
         let mut advanced = false;
         for b in (0..n).rev().filter(|&b| !done[b]) {

@@ -305,7 +305,17 @@ impl Simulator {
                 continue;
             }
             if !planar {
-                tilted.extend(TiltedArc::new(p, self.half_height));
+                // Every point of the arc lies within half its length of its middle: an
+                // arc that cannot come within reach of the rollers' circle is skipped.
+                let mid = p.frame_at(p.length / 2.0).pos;
+                let r = mid.x.hypot(mid.y);
+                let half = p.length / 2.0;
+                let reachable = r - half <= self.c + self.rho
+                    && r + half >= self.c - self.rho
+                    && mid.z.abs() - half <= self.half_height;
+                if reachable {
+                    tilted.extend(TiltedArc::new(p, self.half_height));
+                }
                 continue;
             }
             if p.start.pos.z.abs() > self.half_height {
