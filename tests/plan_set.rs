@@ -153,3 +153,25 @@ fn export_writes_the_set_again_byte_for_byte() {
         assert!(read(&dir, name) == read(&copy, name), "{name} differs");
     }
 }
+
+#[test]
+fn export_in_another_motion_mode_is_verified_and_named_anew() {
+    let dir = planned("examples/square.csv", "mode");
+    let copy = dir.join("movej");
+    let e = wirebend(&[
+        "export",
+        dir.join("plan.json").to_str().unwrap(),
+        "-o",
+        copy.to_str().unwrap(),
+        "--robot-motion",
+        "movej",
+    ]);
+    assert_eq!(e.status.code(), Some(0), "{}", stdout(&e));
+    assert!(read(&copy, "robot.script").contains("# Motion mode: movej "));
+    let (old, _) = id_of(&read(&dir, "plan.json"));
+    let (new, computed) = id_of(&read(&copy, "plan.json"));
+    assert_ne!(old, new);
+    assert_eq!(new, computed);
+    let c = wirebend(&["check", copy.join("plan.json").to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
+}

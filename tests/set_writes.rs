@@ -7,6 +7,15 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::Duration;
 
+/// Trials per test: `WIREBEND_SET_TRIALS` overrides the default (docs/plan-format.md
+/// gives a run of 200).
+fn trials(default: usize) -> usize {
+    std::env::var("WIREBEND_SET_TRIALS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
+
 fn plan_into(dir: &Path, curve: &str) -> std::process::Child {
     Command::new(env!("CARGO_BIN_EXE_wirebend"))
         .args(["plan", curve, "-o", dir.to_str().unwrap(), "--quiet"])
@@ -42,7 +51,7 @@ fn runs_killed_at_random_moments_leave_one_whole_set() {
     let _ = std::fs::remove_dir_all(&dir);
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(31);
     // Square and pentagon alternate, so a mix of two runs would show.
-    for k in 0..24 {
+    for k in 0..trials(24) {
         let curve = if k % 2 == 0 {
             "examples/square.csv"
         } else {
@@ -60,7 +69,7 @@ fn runs_killed_at_random_moments_leave_one_whole_set() {
 fn runs_racing_into_one_folder_leave_one_whole_set() {
     let dir = std::env::temp_dir().join(format!("wirebend-race-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    for k in 0..8 {
+    for k in 0..trials(8) {
         let a = plan_into(&dir, "examples/square.csv");
         let b = plan_into(&dir, "examples/pentagon.csv");
         for child in [a, b] {

@@ -15,18 +15,42 @@ pub struct Args {
     /// the ones the plan records: the plan then gets a new id, in every file.
     #[arg(long)]
     pub hooks: Option<PathBuf>,
+    /// Write robot.script in this motion mode instead of the plan's: the plan is
+    /// verified again as that mode executes it, and gets a new id.
+    #[arg(long, value_enum)]
+    pub robot_motion: Option<super::plan::MotionMode>,
 }
 
 /// Writes a verified plan's whole set again: the same files `plan` wrote, byte for
 /// byte when the hooks are the plan's own.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let plan = match super::common::read_verified_plan(&args.plan)? {
+    let mut plan = match super::common::read_verified_plan(&args.plan)? {
         Ok(plan) => plan,
         Err(why) => {
             eprintln!("error: {}", why.0);
             return Ok(ExitCode::from(2));
         }
     };
+    let before = plan.id.clone();
+    if before.as_deref().is_some_and(|id| id != plan.content_id()) {
+        println!(
+            "note: {} changed after it was written (its content no longer gives its id); it passes check, so it is written again with a new id",
+            args.plan.display()
+        );
+    }
+    if let Some(mode) = args.robot_motion {
+        plan.robot_motion = mode.into();
+        let report = wirebend::plan::verify::verify(&plan);
+        if !report.violations.is_empty() {
+            eprintln!(
+                "error: executed in {} mode, the plan fails check: {}; plan again with --robot-motion {}",
+                plan.robot_motion,
+                report.violations.join("; "),
+                plan.robot_motion
+            );
+            return Ok(ExitCode::from(2));
+        }
+    }
     let hooks = match (&args.hooks, &plan.hooks) {
         (Some(path), _) => {
             let text = wirebend::error::read_text(path)?;
@@ -38,13 +62,6 @@ pub fn run(args: Args) -> Result<ExitCode> {
             args.plan.display()
         ),
     };
-    let before = plan.id.clone();
-    if before.as_deref().is_some_and(|id| id != plan.content_id()) {
-        println!(
-            "note: {} changed after it was written (its content no longer gives its id); it passes check, so it is written again with a new id",
-            args.plan.display()
-        );
-    }
     let dir = args
         .output
         .unwrap_or_else(|| super::common::folder_of(&args.plan));

@@ -80,6 +80,16 @@ pub struct PlanOptions {
     pub output: PathBuf,
 }
 
+impl From<MotionMode> for RobotMotion {
+    fn from(m: MotionMode) -> RobotMotion {
+        match m {
+            MotionMode::Movel => RobotMotion::Movel,
+            MotionMode::Movej => RobotMotion::Movej,
+            MotionMode::Servoj => RobotMotion::Servoj,
+        }
+    }
+}
+
 #[derive(clap::ValueEnum, Clone, Copy, Debug)]
 pub enum MotionMode {
     Movel,
@@ -217,11 +227,7 @@ pub fn settings(
         regrasp: !o.no_regrasp,
         refine_fit: !o.no_refine,
         direction: None,
-        robot_motion: match o.robot_motion {
-            MotionMode::Movel => RobotMotion::Movel,
-            MotionMode::Movej => RobotMotion::Movej,
-            MotionMode::Servoj => RobotMotion::Servoj,
-        },
+        robot_motion: o.robot_motion.into(),
         progress: None,
         ..Settings::default()
     };
