@@ -131,3 +131,35 @@ fn absurd_numbers_are_refused_and_the_rest_plans_and_checks() {
     println!("{refused} refused, {planned} planned");
     assert!(refused > planned, "{refused} refused, {planned} planned");
 }
+
+/// A machine whose rollers hold the wire so close that the punch would have to start
+/// inside the die to meet it (a 15 mm centre roller at the 23.5 mm centre distance) is
+/// refused when it is loaded, with the angles, not planned into "no order exists".
+#[test]
+fn a_machine_whose_punch_cannot_reach_the_wire_is_refused_with_why() {
+    let dir = std::env::temp_dir().join(format!("wirebend-reach-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let dump = dir.join("machine.toml");
+    let o = wirebend(&["machine", "--dump", dump.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let text = std::fs::read_to_string(&dump).unwrap();
+    let big = text.replace("centre_radius_mm = 10.0", "centre_radius_mm = 15.0");
+    assert_ne!(big, text);
+    std::fs::write(&dump, big).unwrap();
+    let o = wirebend(&[
+        "plan",
+        "examples/square.csv",
+        "--machine",
+        dump.to_str().unwrap(),
+        "-o",
+        dir.join("out").to_str().unwrap(),
+    ]);
+    let err = common::stderr(&o);
+    assert_eq!(o.status.code(), Some(1), "{}{err}", stdout(&o));
+    // acos((15 + 6.5 + 1.6) / 23.5) = 10.586°, twice that where the punch meets the wire.
+    assert!(err.contains("cannot reach a 1.600 mm wire"), "{err}");
+    assert!(
+        err.contains("21.173°") && err.contains("inside the die's 32.114°"),
+        "{err}"
+    );
+}

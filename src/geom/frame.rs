@@ -74,6 +74,7 @@ impl Frame {
 
 /// JSON form: position in metres and the rotation matrix as rows.
 #[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 struct FrameJson {
     position: [f64; 3],
     rotation: [[f64; 3]; 3],

@@ -96,6 +96,31 @@ impl Tooling {
                 gap * 1e3
             )));
         }
+        // The punch meets a straight free flange at twice the plate angle (either
+        // direction): a travel that starts past it can make no bend.
+        let contact = 2.0 * super::punch_home_angle(r_c, r_s, c2c, d).to_degrees();
+        let p = &machine.punch;
+        if p.min_deg >= contact || p.max_deg <= 360.0 - contact {
+            let die = machine.die_clearance_angle().to_degrees();
+            let fix = if die >= contact {
+                format!(
+                    "the punch cannot start there, inside the die's {die:.3}°: use a smaller centre roller, smaller side rollers or a larger centre distance"
+                )
+            } else {
+                format!(
+                    "lower punch.min_deg below {contact:.3} and raise punch.max_deg above {:.3}",
+                    360.0 - contact
+                )
+            };
+            return Err(Error::Invalid(format!(
+                "the punch of \"{}\" cannot reach a {:.3} mm wire: it meets a straight flange at {contact:.3}° (or {:.3}° the other way), but its travel is {:.3}°..{:.3}°; {fix}",
+                machine.name,
+                d * 1e3,
+                360.0 - contact,
+                p.min_deg,
+                p.max_deg,
+            )));
+        }
         let bend_radius = super::bend_radius(r_c, d);
         let springback = match &material {
             None => Springback::default(),

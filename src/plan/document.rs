@@ -26,13 +26,14 @@ pub struct Plan {
     /// written with `id` null ([`Plan::content_id`]). machine.txt, robot.script and
     /// bends.csv carry it too, and the robot program asks the machine controller for it
     /// before it moves. `None` until the plan is written.
-    #[serde(default)]
+    #[serde(deserialize_with = "present")]
     pub id: Option<String>,
     pub status: Status,
     pub input: Input,
     pub machine: Machine,
     /// The wire's material (its springback compensates every bend); `None`: planned
     /// with `--material none`, uncompensated.
+    #[serde(deserialize_with = "present")]
     pub material: Option<Material>,
     pub cell: CellFile,
     pub bend_set: BendSet,
@@ -45,21 +46,21 @@ pub struct Plan {
     /// (a regrasp before some), the retreat.
     pub motions: Vec<Motion>,
     /// From the cell's home to the load pose and back (absent when no plan was found).
-    #[serde(default)]
+    #[serde(deserialize_with = "present")]
     pub home: Option<HomeMoves>,
     /// How the robot program executes the motions (docs/robot-program.md); `check`
     /// verifies what this mode executes.
-    #[serde(default)]
     pub robot_motion: super::program::RobotMotion,
     /// The hooks robot.script was written with (its gripper calls and the machine's
     /// socket), so the program can be rendered again from this file. `None` until the
     /// plan is written.
-    #[serde(default)]
+    #[serde(deserialize_with = "present")]
     pub hooks: Option<super::hooks::ScriptHooks>,
     /// The wire after the last bend made.
     pub final_shape: FinalShape,
     /// For a failed plan: the bend that blocked the longest feasible start of the
     /// free-end-first order, and how often each reason blocked each bend.
+    #[serde(deserialize_with = "present")]
     pub blocked: Option<BlockedReport>,
     pub stats: PlanStats,
 }
@@ -136,17 +137,16 @@ pub struct Input {
     /// The curve file as given.
     pub source: String,
     /// The length unit its points were read in (`check` re-reads it so).
-    #[serde(default)]
     pub units: crate::shape::Units,
     pub point_count: usize,
     /// The fit's tolerance (m) and what it bounded: for the minimax fit the wire's
     /// largest deviation from the input outside sharp corners, for RDP the simplified
     /// polyline's. `None` for a bend set planned directly: its desired shape is its own
     /// forward model, so there is no tolerance to allow.
+    #[serde(deserialize_with = "present")]
     pub tolerance: Option<f64>,
     pub fit_error: f64,
-    /// How the curve became bends (plans before format 4 used RDP).
-    #[serde(default = "rdp")]
+    /// How the curve became bends.
     pub fit: FitMethod,
     pub held_end: HeldEnd,
     /// The simplified polyline (curve coordinates = wire coordinates, m).
@@ -155,21 +155,24 @@ pub struct Input {
     pub desired: Vec<[f64; 3]>,
     /// Whether corners too close for their setbacks were merged into one bend
     /// (`--merge-short`): the shape tolerance then allows the merged corner's rounding.
-    #[serde(default)]
     pub merge_short: bool,
     /// Whether turns drawn tighter than the wire's radius were made as corners of their
     /// drawn turning (`--allow-radius-change`, when the fit needed it): the shape
     /// tolerance then allows each such turn's standing-off as a corner's rounding.
-    #[serde(default)]
     pub tight_turns: bool,
     /// What was done to turn the curve into bends that the user should know: a
     /// tightened tolerance, merged bends, extrapolated springback.
-    #[serde(default)]
     pub notes: Vec<String>,
 }
 
-fn rdp() -> FitMethod {
-    FitMethod::Rdp
+/// An optional field that must still be written (as `null` when absent): a plan with
+/// a field deleted is refused with its name, never read with a default.
+fn present<'de, D, T>(d: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    Option::<T>::deserialize(d)
 }
 
 impl Input {
@@ -293,9 +296,11 @@ pub struct Motion {
     /// Bends already made while the robot moves (the held wire's shape).
     pub bends_done: usize,
     /// The step this motion leads into (absent for the retreat).
+    #[serde(deserialize_with = "present")]
     pub into_step: Option<usize>,
     /// The waypoint after which the punch moves to where the next bend starts (the wire
     /// is out of the machine, or already pulled into place); absent for the retreat.
+    #[serde(deserialize_with = "present")]
     pub punch_ready_at: Option<usize>,
     /// Times (s, from the motion's start) and joint positions (rad).
     pub t: Vec<f64>,
@@ -334,15 +339,16 @@ pub struct FinalShape {
     pub corner_rounding: f64,
     /// Simulated wire vs the bend set's exact forward model (m): the simulator's
     /// fidelity; absent when not every bend was made.
+    #[serde(deserialize_with = "present")]
     pub vs_bend_set: Option<f64>,
     /// The part against the drawn curve both ways, with the sharp corners' allowance
     /// and the length (docs/fit.md); absent for a bend set planned directly.
-    #[serde(default)]
+    #[serde(deserialize_with = "present")]
     pub measure: Option<crate::bend::fit::ShapeMeasure>,
     /// How far a real part may come from this shape, from the material's angle scatter;
     /// absent without a material or when not every bend was made. Informative: `check`
     /// does not re-derive it.
-    #[serde(default)]
+    #[serde(deserialize_with = "present")]
     pub envelope: Option<Envelope>,
 }
 

@@ -73,6 +73,7 @@ impl Default for FitOptions {
 
 /// A sharp corner of the input and how far the wire passes from it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CornerReport {
     /// Index of the input point at the corner.
     pub index: usize,
