@@ -437,3 +437,42 @@ fn strict_check_needs_the_cells_own_files() {
     ]);
     assert_eq!(c.status.code(), Some(0), "{}{}", stdout(&c), stderr(&c));
 }
+
+/// `view` verifies as `check` does: on one edit of every field class it exits with
+/// `check`'s code, and it never panics (it draws what it can of a failing plan).
+#[test]
+fn view_exits_as_check_does_on_every_edit() {
+    let (dir, pristine) = planned_s_hook("view");
+    let mut all = Vec::new();
+    leaves(&pristine, &mut Vec::new(), &mut all);
+    let mut seen = std::collections::BTreeSet::new();
+    let mut compared = 0;
+    for (path, _) in &all {
+        let class = class_of(path);
+        if informative(&class) || !seen.insert(class.clone()) {
+            continue;
+        }
+        let mut v = pristine.clone();
+        let leaf = at(&mut v, path);
+        let Some(new) = edited(leaf, &class) else {
+            continue;
+        };
+        *leaf = new;
+        let f = dir.join("plan.json");
+        std::fs::write(&f, serde_json::to_string_pretty(&v).unwrap() + "\n").unwrap();
+        let c = wirebend(&["check", f.to_str().unwrap()]);
+        let page = dir.join("view.html");
+        let w = wirebend(&["view", f.to_str().unwrap(), "-o", page.to_str().unwrap()]);
+        assert!(!stderr(&w).contains("panicked"), "{class}: {}", stderr(&w));
+        assert_eq!(
+            w.status.code(),
+            c.status.code(),
+            "{class}: view {}{} / check {}",
+            stdout(&w),
+            stderr(&w),
+            stdout(&c)
+        );
+        compared += 1;
+    }
+    assert!(compared > 30, "only {compared} classes edited");
+}

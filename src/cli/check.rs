@@ -49,9 +49,36 @@ fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
 /// Exit 0 only for a complete plan without violations; 2 for violations or a plan that
 /// records no plan (as `plan` exits), 3 for one stopped by its time limit, 1 when it
 /// cannot be read or was rejected by the planner's own verification.
-pub fn run(args: Args) -> Result<ExitCode> {
+/// A plan as `check` verified it: the plan with what the user gave in place of its
+/// copies, and the report (the set's violations included).
+pub struct Examined {
+    pub plan: wirebend::plan::document::Plan,
+    pub report: wirebend::plan::verify::Report,
+    pub elapsed: std::time::Duration,
+}
+
+impl Args {
+    /// `check PLAN` with every default: what `view`, `figures` and `export` verify.
+    pub fn of(plan: &std::path::Path) -> Args {
+        Args {
+            plan: plan.to_path_buf(),
+            material: None,
+            machine: None,
+            cell: None,
+            curve: None,
+            units: None,
+            tolerance: None,
+            strict: false,
+            plan_only: false,
+        }
+    }
+}
+
+/// The plan at `args.plan` verified as `check` does, each note (what it verified
+/// against, the curve re-read) given to `say`.
+pub fn examine(args: &Args, say: &mut dyn FnMut(String)) -> Result<Examined> {
     if let Some(note) = super::set_writer::settle(&super::common::folder_of(&args.plan)) {
-        println!("note: {note}");
+        say(format!("note: {note}"));
     }
     let mut plan = super::common::read_plan(&args.plan)?;
     let as_written = (!args.plan_only).then(|| plan.clone());
@@ -66,7 +93,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     .map(|(_, what)| *what)
     .collect();
     if !embedded.is_empty() {
-        println!(
+        say(format!(
             "verifying against the plan's own copy of its {} (give the cell's files with {} to check against them)",
             embedded.join(", "),
             embedded
@@ -74,7 +101,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 .map(|w| format!("--{w}"))
                 .collect::<Vec<_>>()
                 .join(", ")
-        );
+        ));
         if args.strict {
             anyhow::bail!(
                 "--strict: the {} must be given, not taken from the plan",
@@ -87,31 +114,31 @@ pub fn run(args: Args) -> Result<ExitCode> {
             m.as_ref().map_or("none".to_string(), |m| m.name.clone())
         };
         if given != plan.material {
-            println!(
+            say(format!(
                 "checking against material {} (the plan was made for {})",
                 name(&given),
                 name(&plan.material)
-            );
+            ));
         }
         plan.material = given;
     }
     if let Some(path) = &args.machine {
         let m = wirebend::machine::Machine::load(Some(path))?;
         if m != plan.machine {
-            println!(
+            say(format!(
                 "checking against the machine in {} (the plan embeds another)",
                 path.display()
-            );
+            ));
         }
         plan.machine = m;
     }
     if let Some(path) = &args.cell {
         let c = wirebend::robot::CellFile::load(Some(path))?;
         if c != plan.cell {
-            println!(
+            say(format!(
                 "checking against the cell in {} (the plan embeds another)",
                 path.display()
-            );
+            ));
         }
         plan.cell = c;
     }
@@ -120,12 +147,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
             anyhow::bail!("--tolerance must be a positive length in mm");
         }
         if plan.input.tolerance != Some(mm * 1e-3) {
-            println!(
+            say(format!(
                 "checking against a tolerance of {mm} mm (the plan records {})",
                 plan.input
                     .tolerance
                     .map_or("none".to_string(), |t| format!("{} mm", t * 1e3))
-            );
+            ));
         }
         plan.input.tolerance = Some(mm * 1e-3);
     }
@@ -160,17 +187,17 @@ pub fn run(args: Args) -> Result<ExitCode> {
                         path.display()
                     ));
                 }
-                println!("curve: {} re-read", path.display());
+                say(format!("curve: {} re-read", path.display()));
                 plan.input.desired = desired.iter().map(|p| p.to_array()).collect();
             }
             None if args.strict => anyhow::bail!(
                 "--strict: the curve {} the plan names is not here; give --curve FILE",
                 plan.input.source
             ),
-            None => println!(
+            None => say(format!(
                 "warning: the curve {} the plan names is not here: the final shape is checked against the plan's own embedded copy; give --curve FILE to check against the curve the part must match",
                 plan.input.source
-            ),
+            )),
         }
     }
     let t = std::time::Instant::now();
@@ -187,6 +214,19 @@ pub fn run(args: Args) -> Result<ExitCode> {
                 &|name| std::fs::read_to_string(dir.join(name)).ok(),
             ));
     }
+    Ok(Examined {
+        plan,
+        report,
+        elapsed: t.elapsed(),
+    })
+}
+
+pub fn run(args: Args) -> Result<ExitCode> {
+    let Examined {
+        plan,
+        report,
+        elapsed,
+    } = examine(&args, &mut |line| println!("{line}"))?;
     println!(
         "checked {}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape within {:.3} mm of the drawn curve both ways beyond its sharp corners' rounding ({:.0} ms)",
         args.plan.display(),
@@ -195,23 +235,12 @@ pub fn run(args: Args) -> Result<ExitCode> {
         report.configurations_checked,
         CHECK_RESOLUTION * 1e3,
         report.shape_worst * 1e3,
-        t.elapsed().as_secs_f64() * 1e3
+        elapsed.as_secs_f64() * 1e3
     );
     for v in &report.violations {
         println!("violation: {v}");
     }
-    let incomplete = match plan.status {
-        Status::Planned => None,
-        Status::NoPlan => Some(("no plan exists for this part: nothing to run", 2)),
-        Status::LimitReached => Some((
-            "the planner stopped at its time limit: nothing to run",
-            super::search::EXIT_LIMIT,
-        )),
-        Status::Rejected => Some((
-            "the planner rejected this plan (it failed its own verification): never run it",
-            1,
-        )),
-    };
+    let incomplete = incomplete(plan.status);
     if let Some((why, code)) = incomplete {
         println!(
             "not a plan to run: {why}{}",
@@ -235,4 +264,46 @@ pub fn run(args: Args) -> Result<ExitCode> {
         super::common::count(report.violations.len(), "violation")
     );
     Ok(ExitCode::from(2))
+}
+
+/// A plan.json that passes `check` (its set included unless `plan_only`), for the
+/// commands that draw or export it: a page, figure or program is never made from a plan
+/// that does not verify (its violations are printed instead, and the command exits 2).
+/// A plan recording no solution is drawn as what it is, if what it holds verifies.
+pub fn verified_plan(
+    path: &std::path::Path,
+    plan_only: bool,
+) -> Result<std::result::Result<wirebend::plan::document::Plan, String>> {
+    let args = Args {
+        plan_only,
+        ..Args::of(path)
+    };
+    let e = examine(&args, &mut |line| eprintln!("{line}"))?;
+    if e.report.violations.is_empty() {
+        return Ok(Ok(e.plan));
+    }
+    for v in e.report.violations.iter().take(10) {
+        eprintln!("violation: {v}");
+    }
+    Ok(Err(format!(
+        "{} does not verify ({}; run `wirebend check` on it): nothing written",
+        path.display(),
+        super::common::count(e.report.violations.len(), "violation")
+    )))
+}
+
+/// Why a plan of this status is not one to run, and `check`'s exit code for it.
+pub fn incomplete(status: Status) -> Option<(&'static str, u8)> {
+    match status {
+        Status::Planned => None,
+        Status::NoPlan => Some(("no plan exists for this part: nothing to run", 2)),
+        Status::LimitReached => Some((
+            "the planner stopped at its time limit: nothing to run",
+            super::search::EXIT_LIMIT,
+        )),
+        Status::Rejected => Some((
+            "the planner rejected this plan (it failed its own verification): never run it",
+            1,
+        )),
+    }
 }

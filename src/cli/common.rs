@@ -323,35 +323,10 @@ pub fn write_file(path: &Path, text: &str) -> Result<()> {
     })
 }
 
-/// A plan.json that passes `check`'s verification, for the commands that draw it: a
-/// page or figure is never made from a plan that does not verify (its violations are
-/// printed instead, and the command exits 2). A plan recording no solution (no plan,
-/// limit reached) is drawn as what it is, if what it holds verifies.
-pub fn read_verified_plan(
-    path: &Path,
-) -> Result<std::result::Result<wirebend::plan::document::Plan, ExitCodeAndWhy>> {
-    let plan = read_plan(path)?;
-    let report = wirebend::plan::verify::verify(&plan);
-    if report.violations.is_empty() {
-        return Ok(Ok(plan));
-    }
-    for v in report.violations.iter().take(10) {
-        eprintln!("violation: {v}");
-    }
-    Ok(Err(ExitCodeAndWhy(format!(
-        "{} does not verify ({}; run `wirebend check` on it): nothing drawn",
-        path.display(),
-        count(report.violations.len(), "violation")
-    ))))
-}
-
 /// "1 violation", "3 violations".
 pub fn count(n: usize, noun: &str) -> String {
     format!("{n} {noun}{}", if n == 1 { "" } else { "s" })
 }
-
-/// Why a command stops with exit code 2 after printing the violations.
-pub struct ExitCodeAndWhy(pub String);
 
 /// A plan.json, parsed and version-checked; errors name the file (and line).
 /// The folder a plan.json stands in (its set's folder).

@@ -24,10 +24,11 @@ pub struct Args {
 /// Writes a verified plan's whole set again: the same files `plan` wrote, byte for
 /// byte when the hooks are the plan's own.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let mut plan = match super::common::read_verified_plan(&args.plan)? {
+    // The set is what export writes again: only plan.json must verify.
+    let mut plan = match super::check::verified_plan(&args.plan, true)? {
         Ok(plan) => plan,
         Err(why) => {
-            eprintln!("error: {}", why.0);
+            eprintln!("error: {why}");
             return Ok(ExitCode::from(2));
         }
     };

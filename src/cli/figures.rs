@@ -14,10 +14,10 @@ pub struct Args {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
-    let plan = match super::common::read_verified_plan(&args.plan)? {
+    let plan = match super::check::verified_plan(&args.plan, false)? {
         Ok(plan) => plan,
         Err(why) => {
-            eprintln!("error: {}", why.0);
+            eprintln!("error: {why}");
             return Ok(ExitCode::from(2));
         }
     };

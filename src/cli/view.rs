@@ -1,4 +1,4 @@
-use super::common::{count, read_plan, write_file};
+use super::common::{count, write_file};
 use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -17,21 +17,43 @@ pub struct Args {
 /// gets its page too, with every violation listed in red, ticked on the timeline and
 /// marked in the scene, opening at the first, and the command exits 2.
 pub fn run(args: Args) -> Result<ExitCode> {
-    let plan = read_plan(&args.plan)?;
-    let report = wirebend::plan::verify::verify(&plan);
+    // Verified as `check` verifies it: the curve re-read, the set compared.
+    let super::check::Examined { plan, report, .. } =
+        super::check::examine(&super::check::Args::of(&args.plan), &mut |line| {
+            eprintln!("{line}")
+        })?;
     let out = args
         .output
         .unwrap_or_else(|| args.plan.with_file_name("plan.html"));
-    write_file(
-        &out,
-        &viewer_page(&plan, &report.marks, &report.violations)?,
-    )?;
+    let page = match viewer_page(&plan, &report.marks, &report.violations) {
+        Ok(page) => page,
+        // A plan broken past drawing still exits as `check` does, with its violations.
+        Err(e) if !report.violations.is_empty() => {
+            for v in report.violations.iter().take(10) {
+                println!("violation: {v}");
+            }
+            println!(
+                "no page written: the plan fails check ({}) and cannot be drawn: {e}",
+                count(report.violations.len(), "violation")
+            );
+            return Ok(ExitCode::from(2));
+        }
+        Err(e) => return Err(e.into()),
+    };
+    write_file(&out, &page)?;
     if report.violations.is_empty() {
         println!(
             "wrote {} (open it in a browser; it works offline)",
             out.display()
         );
-        return Ok(ExitCode::SUCCESS);
+        // A plan that records no solution exits as `check` exits on it.
+        return Ok(match super::check::incomplete(plan.status) {
+            Some((why, code)) => {
+                println!("not a plan to run: {why}");
+                ExitCode::from(code)
+            }
+            None => ExitCode::SUCCESS,
+        });
     }
     for v in report.violations.iter().take(10) {
         println!("violation: {v}");
