@@ -75,7 +75,7 @@ fn coupons_calibrate_a_law_that_plans_parts_within_a_third_of_a_degree() {
         }
         filled.push('\n');
     }
-    assert_eq!(row, 10, "5 angles × 2 directions");
+    assert_eq!(row, 30, "5 angles × 2 directions × 3 coupons");
     let measured = temp_file("coupons-measured.csv", &filled);
     let cal = temp_file("calibrated.toml", "");
     let svg = temp_file("calibration.svg", "");
@@ -174,4 +174,62 @@ fn measuring_one_part_updates_the_material_for_the_next() {
     assert!(bend_errors(&next) < 0.3, "{}", bend_errors(&next));
     let e1 = next.final_shape.envelope.as_ref().unwrap().deviation;
     assert!(e1 < e0 / 3.0, "envelope {e1} m after, {e0} m before");
+}
+
+/// Two directions whose laws differ by 2–3° at 90°, σ 0.15°, and one reading 3–6° off:
+/// 200 seeded trials of the default coupons (3 × 5 angles per direction). The laws are
+/// never merged, each direction's law is within 0.4° of its truth at 90°, and the
+/// reported 95 % interval of σ holds the true 0.15° in at least 90 % of the fits.
+#[test]
+fn calibration_never_merges_directions_that_differ() {
+    use rand::Rng;
+    use wirebend::material::Measurement;
+    use wirebend::material::calibration::refit;
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(32);
+    let (gain, sigma) = (0.955, 0.15);
+    let mut covered = 0;
+    let mut fits = 0;
+    for trial in 0..200 {
+        let apart = rng.random_range(2.0..3.0);
+        let offsets = [1.0, 1.0 + apart];
+        let mut m = Material::named(wirebend::material::DEFAULT_MATERIAL).unwrap();
+        for (k, direction) in Direction::BOTH.into_iter().enumerate() {
+            for _coupon in 0..3 {
+                for c in [32.0, 63.0, 95.0, 126.0, 158.0] {
+                    m.measurements.push(Measurement {
+                        commanded_deg: c,
+                        released_deg: gain * c - offsets[k] + sigma * gauss(&mut rng),
+                        direction,
+                        part: 0,
+                        batch: None,
+                    });
+                }
+            }
+        }
+        let wrong = rng.random_range(0..m.measurements.len());
+        let size = rng.random_range(3.0..6.0);
+        m.measurements[wrong].released_deg += if rng.random_bool(0.5) { size } else { -size };
+        let r = refit(&mut m).unwrap();
+        assert!(
+            m.springback.both.is_none(),
+            "trial {trial}: merged ({:?})",
+            r.notes
+        );
+        for (k, fit) in r.fits.iter().enumerate() {
+            let (f, _) = fit.as_ref().expect("both directions fitted");
+            let at = (90.0 + offsets[k]) / gain;
+            let error = f.released(at) - 90.0;
+            assert!(
+                error.abs() < 0.4,
+                "trial {trial}, direction {k}: {error:.3}° off at 90°"
+            );
+            fits += 1;
+            if (f.sigma_interval.0..=f.sigma_interval.1).contains(&sigma) {
+                covered += 1;
+            }
+        }
+    }
+    let share = covered as f64 / fits as f64;
+    eprintln!("σ interval holds the true σ in {covered} of {fits} fits");
+    assert!(share >= 0.9, "{share}");
 }

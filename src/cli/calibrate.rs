@@ -93,10 +93,12 @@ pub fn print_report(material: &Material, report: &Refit, first_new: usize) {
             names[0]
         };
         println!(
-            "{label}: released = {:.5} × commanded − {:.3}° (residual σ {:.3}°, {} bends){}",
+            "{label}: released = {:.5} × commanded − {:.3}° (residual σ {:.3}°, 95 % within {:.3}–{:.3}°, {} bends){}",
             fit.gain,
             fit.offset_deg,
             fit.sigma_deg,
+            fit.sigma_interval.0,
+            fit.sigma_interval.1,
             idx.len(),
             if fit.table.is_some() {
                 "; written as a monotone table of the median at each angle"
@@ -129,7 +131,7 @@ pub fn print_report(material: &Material, report: &Refit, first_new: usize) {
                     m.released_deg,
                     fit.residuals[j],
                     if distrusted {
-                        "  distrusted (more than 4 robust σ off): not used"
+                        "  distrusted (more than 4 robust σ and 0.5° off): not used"
                     } else {
                         ""
                     }
@@ -138,7 +140,7 @@ pub fn print_report(material: &Material, report: &Refit, first_new: usize) {
         }
     }
     println!(
-        "angle uncertainty for the predicted error envelope: {:.3}° (1σ)",
+        "angle uncertainty for the predicted error envelope: {:.3}° (1σ, the upper 95 % bound of the residual spread)",
         material.angle_sigma_deg
     );
 }

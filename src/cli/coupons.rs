@@ -16,6 +16,11 @@ pub struct Args {
     /// Angles the wire should keep (deg), one bend each per direction.
     #[arg(long, value_delimiter = ',', default_value = "30,60,90,120,150")]
     pub angles: Vec<f64>,
+    /// Coupons per direction, each with every angle: calibration merges the two
+    /// directions' laws only on five or more trusted readings each, and repeats make
+    /// one wrong reading harmless (docs/calibration.md).
+    #[arg(long, default_value_t = 3)]
+    pub repeats: usize,
     /// The material whose law commands the coupons (NAME|FILE|none).
     #[arg(long, value_name = "NAME|FILE")]
     pub material: Option<String>,
@@ -73,6 +78,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
     {
         anyhow::bail!("--angles must be angles between 0 and 180°, e.g. 30,60,90,120,150");
     }
+    if !(1..=20).contains(&args.repeats) {
+        anyhow::bail!("--repeats must be 1 to 20 coupons per direction");
+    }
     if !(args.spacing.is_finite() && (1.0..=500.0).contains(&args.spacing)) {
         anyhow::bail!("--spacing must be between 1 and 500 mm");
     }
@@ -84,10 +92,11 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let tooling = tooling_for(Machine::load(args.machine.as_deref())?, named, d)?;
     let cell = CellFile::load(args.cell.as_deref())?;
     println!(
-        "coupons for {} ({:.2} mm wire): {} angles × 2 directions",
+        "coupons for {} ({:.2} mm wire): {} angles × 2 directions × {} repeats",
         tooling.material_name(),
         d * 1e3,
-        args.angles.len()
+        args.angles.len(),
+        args.repeats
     );
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("cannot create {}", args.output.display()))?;
@@ -97,7 +106,10 @@ pub fn run(args: Args) -> Result<ExitCode> {
          coupon,bend,commanded_deg,released_deg,direction\n",
     );
     let mut count = 0;
-    for direction in Direction::BOTH {
+    for direction in Direction::BOTH
+        .into_iter()
+        .flat_map(|d| std::iter::repeat_n(d, args.repeats))
+    {
         // As many coupons as needed: a set that cannot be planned is split in halves.
         let mut queue = vec![args.angles.clone()];
         while let Some(angles) = queue.pop() {

@@ -146,12 +146,31 @@ fn max_difference(a: &Fit, b: &Fit, measurements: &[Measurement]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Whether the directions' laws differ by more than their fits can tell apart: four
-/// times the larger residual spread (a line through five points is uncertain by about
-/// σ at its ends, so two of them by about 1.4σ; a real asymmetry of the machine is
-/// half a degree or more), and at least 0.15°.
-fn differ(a: &Fit, b: &Fit, measurements: &[Measurement]) -> bool {
-    max_difference(a, b, measurements) > (4.0 * a.sigma_deg.max(b.sigma_deg)).max(0.15)
+/// Fewest trusted readings a direction needs before its law may be merged with the
+/// other's: fewer cannot show their own spread.
+pub const MERGE_MIN_TRUSTED: usize = 5;
+
+/// Whether the two directions' laws may be one: each rests on at least
+/// [`MERGE_MIN_TRUSTED`] trusted readings, and they differ nowhere over the measured
+/// angles by more than three standard errors of their difference (a fitted line is
+/// uncertain by about 2σ/√n at the ends of its range), and at most 0.15° where that is
+/// smaller. The spreads are the trusted readings' own: an outlier cannot widen them.
+fn may_merge(a: &Fit, b: &Fit, measurements: &[Measurement]) -> std::result::Result<(), String> {
+    if a.trusted < MERGE_MIN_TRUSTED || b.trusted < MERGE_MIN_TRUSTED {
+        return Err(format!(
+            "the directions rest on {} and {} trusted readings; {MERGE_MIN_TRUSTED} each are needed before they may share one law",
+            a.trusted, b.trusted
+        ));
+    }
+    let se = |f: &Fit| 2.0 * f.sigma_deg / (f.trusted as f64).sqrt();
+    let allowed = (3.0 * se(a).hypot(se(b))).max(0.15);
+    let apart = max_difference(a, b, measurements);
+    if apart > allowed {
+        return Err(format!(
+            "the directions' laws are up to {apart:.3}° apart, more than their noise allows ({allowed:.3}°)"
+        ));
+    }
+    Ok(())
 }
 
 /// A refit: the law of each direction and the pairs it rests on.
@@ -205,8 +224,15 @@ pub fn refit(material: &mut Material) -> Result<Refit> {
             offset_deg: f.offset_deg,
         },
     };
+    let merge = match (&fits[0], &fits[1]) {
+        (Some((p, _)), Some((n, _))) => may_merge(p, n, &material.measurements),
+        _ => Err(String::new()),
+    };
+    if let (Err(why), Some(_), Some(_)) = (&merge, &fits[0], &fits[1]) {
+        notes.push(format!("one law per direction: {why}"));
+    }
     let spec = match (&fits[0], &fits[1]) {
-        (Some((p, _)), Some((n, _))) if !differ(p, n, &material.measurements) => {
+        (Some((p, _)), Some((n, _))) if merge.is_ok() => {
             // The directions agree within their noise: one law from all the pairs, so
             // a bend's wound length does not depend on the direction chosen.
             let pairs: Vec<Pair> = material
@@ -253,10 +279,12 @@ pub fn refit(material: &mut Material) -> Result<Refit> {
         }
     };
     material.springback = spec;
+    // The envelope scatters bends by the spread's upper 95 % bound: a few readings'
+    // spread is likely below the true one.
     material.angle_sigma_deg = fits
         .iter()
         .flatten()
-        .map(|(f, _)| f.sigma_deg)
+        .map(|(f, _)| f.sigma_interval.1)
         .fold(0.05, f64::max);
     material.check("the calibrated material")?;
     Ok(Refit { fits, notes })
@@ -313,7 +341,7 @@ mod tests {
         let mut m = Material::named(super::super::DEFAULT_MATERIAL).unwrap();
         // Part 0 says 0.95·c; part 3 (three parts later) says 0.93·c.
         for (part, gain) in [(0u32, 0.95), (3, 0.93)] {
-            for c in [30.0, 60.0, 90.0, 120.0] {
+            for c in [30.0, 60.0, 90.0, 120.0, 150.0] {
                 for direction in Direction::BOTH {
                     m.measurements.push(Measurement {
                         commanded_deg: c,

@@ -3,8 +3,10 @@
 //!
 //! The line comes from Theil–Sen (the weighted median of pairwise slopes, then the
 //! weighted median intercept), which ignores up to ~29 % of gross errors; residuals
-//! beyond 4 robust standard deviations (1.4826 · median |r|, at least 0.05°) are
-//! distrusted, and the law is the weighted least-squares line through the rest. With
+//! beyond 4 robust standard deviations (1.4826 · median |r|) and at least 0.5° off the
+//! line are distrusted, and the law is the weighted least-squares line through the
+//! rest. Its residual spread σ comes with a 95 % confidence interval (chi-square, n − 2
+//! degrees of freedom), never from a floor. With
 //! at least five distinct commanded angles a monotone table is also made: the weighted
 //! median of the trusted points at each angle, made increasing by pooling adjacent
 //! violators. Angles in degrees here, as people measure them.
@@ -27,8 +29,12 @@ pub struct Fit {
     pub residuals: Vec<f64>,
     /// Indices of the pairs the fit distrusted (not used for the line).
     pub outliers: Vec<usize>,
-    /// Standard deviation of the trusted residuals (degrees).
+    /// Standard deviation of the trusted residuals (degrees), and its 95 % confidence
+    /// interval.
     pub sigma_deg: f64,
+    pub sigma_interval: (f64, f64),
+    /// How many pairs the line rests on.
+    pub trusted: usize,
     /// (commanded, released) points of a monotone table, when there were enough angles.
     pub table: Option<Vec<[f64; 2]>>,
 }
@@ -39,8 +45,10 @@ impl Fit {
     }
 }
 
-/// Smallest robust scale (degrees): measurements repeat to about this at best.
-const MIN_SCALE: f64 = 0.05;
+/// A reading is distrusted only this far (degrees) or farther off its line, however
+/// tight the others: a few readings' robust spread can be far below the true one, and
+/// a genuine reading must not be thrown out for it.
+const OUTLIER_FLOOR: f64 = 0.5;
 /// Distinct commanded angles needed for a table.
 const TABLE_ANGLES: usize = 5;
 
@@ -134,12 +142,27 @@ pub fn fit(pairs: &[Pair]) -> Result<Fit, String> {
         residuals,
         outliers,
         sigma_deg,
+        sigma_interval: sigma_interval(sigma_deg, dof),
+        trusted: trusted.len(),
         table,
     })
 }
 
+/// The 95 % confidence interval of a standard deviation `s` estimated with `dof`
+/// degrees of freedom: s·√(dof/χ²) at the chi-square's 97.5 % and 2.5 % points
+/// (Wilson–Hilferty's approximation, within 1 % from 3 degrees of freedom).
+pub fn sigma_interval(s: f64, dof: f64) -> (f64, f64) {
+    let chi2 = |z: f64| {
+        let a = 2.0 / (9.0 * dof);
+        dof * (1.0 - a + z * a.sqrt()).powi(3)
+    };
+    const Z975: f64 = 1.959_963_985;
+    let (hi, lo) = (chi2(Z975), chi2(-Z975).max(1e-9));
+    (s * (dof / hi).sqrt(), s * (dof / lo).sqrt())
+}
+
 /// The pairs whose residual about a robust first line is beyond 4 robust standard
-/// deviations (1.4826 · weighted median |r|, at least [`MIN_SCALE`]), and the rest.
+/// deviations (1.4826 · weighted median |r|) and [`OUTLIER_FLOOR`], and the rest.
 fn distrust<'a>(pairs: &'a [Pair], residuals: &[f64]) -> (Vec<usize>, Vec<&'a Pair>) {
     let mad = weighted_median(
         residuals
@@ -148,9 +171,9 @@ fn distrust<'a>(pairs: &'a [Pair], residuals: &[f64]) -> (Vec<usize>, Vec<&'a Pa
             .map(|(r, p)| (r.abs(), p.weight))
             .collect(),
     );
-    let scale = (1.4826 * mad).max(MIN_SCALE);
+    let limit = (4.0 * 1.4826 * mad).max(OUTLIER_FLOOR);
     let outliers: Vec<usize> = (0..pairs.len())
-        .filter(|&i| residuals[i].abs() > 4.0 * scale)
+        .filter(|&i| residuals[i].abs() > limit)
         .collect();
     let trusted = pairs
         .iter()
@@ -209,6 +232,8 @@ fn proportional(pairs: &[Pair]) -> Result<Fit, String> {
         residuals,
         outliers,
         sigma_deg,
+        sigma_interval: sigma_interval(sigma_deg, dof),
+        trusted: trusted.len(),
         table: None,
     })
 }
