@@ -486,9 +486,11 @@ fn print_summary(
             };
             if let Some(e) = &plan.final_shape.envelope {
                 shape += &format!(
-                    "; {:.0} % of real parts within {:.3} mm of that, with bend angles scattering {:.2}° about the material's springback",
+                    "; {:.0} % of real parts within {:.3} mm of that (±{:.1} % at 95 % confidence, {} samples), with bend angles scattering {:.2}° about the material's springback",
                     e.confidence * 100.0,
                     e.deviation * 1e3,
+                    e.precision * 100.0,
+                    e.samples,
                     e.sigma_deg
                 );
             }

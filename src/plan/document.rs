@@ -363,6 +363,10 @@ pub struct Envelope {
     /// The largest displacement of any point of the wire from the planned shape that
     /// `confidence` of parts stay within (m).
     pub deviation: f64,
+    /// Half the 95 % confidence interval of `deviation`, as a share of it, and the
+    /// samples drawn: enough for 2 % where 25,600 suffice.
+    pub precision: f64,
+    pub samples: usize,
     /// Arc lengths from the held end (m) and, at each, the displacement `confidence` of
     /// parts stay within there (m).
     pub s: Vec<f64>,
