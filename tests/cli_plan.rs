@@ -342,6 +342,36 @@ fn best_plans_fewer_regrasps_then_a_shorter_cycle() {
     );
 }
 
+/// `--best` is anytime: at a short limit it keeps the best plan it found (never worse
+/// than the default's, which it finds first) instead of ending at the limit.
+#[test]
+fn best_at_a_short_limit_keeps_what_it_found() {
+    let curve = "examples/parts/meander3d.csv";
+    let first = plan_and_check_with(curve, "meander-first", &[]);
+    let best = plan_and_check_with(curve, "meander-best", &["--best", "--time-limit", "8"]);
+    let key = |p: &Plan| (p.grasps.len(), p.stats.pick_and_places);
+    assert!(
+        key(&best) <= key(&first),
+        "{:?} {:?}",
+        key(&best),
+        key(&first)
+    );
+    assert!(
+        key(&best) < key(&first) || best.stats.cycle_time <= first.stats.cycle_time,
+        "{} s vs {} s",
+        best.stats.cycle_time,
+        first.stats.cycle_time
+    );
+    assert!(
+        best.input
+            .notes
+            .iter()
+            .any(|n| n.contains("not proved optimal")),
+        "{:?}",
+        best.input.notes
+    );
+}
+
 #[test]
 fn demo_writes_every_file_and_checks() {
     let dir = out_dir("demo");

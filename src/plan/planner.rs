@@ -483,7 +483,84 @@ fn plan_holding(
 }
 
 /// Plans a bend set directly; `input` describes the curve it came from.
+///
+/// With `--best` the default search runs first, so the best plan is never worse than
+/// the first one it would have found; what is left of the time limit then goes to the
+/// ranked search (fewest regrasps, then pick-and-places, then the shortest cycle), and
+/// the better of the two is kept: at the limit the best found so far is the answer,
+/// not a time limit reached.
 pub fn plan_bend_set(
+    set: &BendSet,
+    input: Input,
+    tooling: &Tooling,
+    cell_file: &CellFile,
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Plan> {
+    if !settings.best {
+        return plan_bend_set_once(set, input, tooling, cell_file, settings, progress);
+    }
+    let started = Instant::now();
+    let first = plan_bend_set_once(
+        set,
+        input.clone(),
+        tooling,
+        cell_file,
+        &Settings {
+            best: false,
+            ..settings.clone()
+        },
+        progress,
+    )?;
+    if first.status != Status::Planned {
+        return Ok(first);
+    }
+    let left = settings.time_limit.saturating_sub(started.elapsed());
+    if left < Duration::from_secs(1) {
+        return Ok(noted(
+            first,
+            "--best: no time was left to rank orders after the first plan",
+        ));
+    }
+    let ranked = plan_bend_set_once(
+        set,
+        input,
+        tooling,
+        cell_file,
+        &Settings {
+            time_limit: left,
+            ..settings.clone()
+        },
+        progress,
+    )?;
+    let seconds = started.elapsed().as_secs_f64();
+    let (best, was) = (ranked.stats.cycle_time, first.stats.cycle_time);
+    // The ranked search's own order: fewer regrasps, then fewer pick-and-places, then
+    // the shorter cycle.
+    let key = |p: &Plan| (p.grasps.len(), p.stats.pick_and_places, p.stats.cycle_time);
+    let better = key(&ranked).partial_cmp(&key(&first)) == Some(std::cmp::Ordering::Less);
+    Ok(match ranked.status {
+        Status::Planned if better => noted(
+            ranked,
+            &format!(
+                "--best: the shortest cycle found in {seconds:.0} s ({best:.1} s; the first plan found takes {was:.1} s); not proved optimal"
+            ),
+        ),
+        _ => noted(
+            first,
+            &format!(
+                "--best: no order with a shorter cycle was found in {seconds:.0} s; this is the first plan found; not proved optimal"
+            ),
+        ),
+    })
+}
+
+fn noted(mut plan: Plan, note: &str) -> Plan {
+    plan.input.notes.push(note.to_string());
+    plan
+}
+
+fn plan_bend_set_once(
     set: &BendSet,
     input: Input,
     tooling: &Tooling,
@@ -504,6 +581,12 @@ pub fn plan_bend_set(
     let t = Instant::now();
     // The time limit counts from here: ranking grasps spends it too.
     let deadline = t + settings.time_limit;
+    // A ranked search leaves a quarter of its time to plan its finalists' transits.
+    let search_deadline = if settings.best {
+        t + settings.time_limit.mul_f64(0.75)
+    } else {
+        deadline
+    };
     let sim = Simulator::new(tooling.clone());
     let cell = cell_file.build(machine);
     let gripper = HandE::closed_on(d);
@@ -562,7 +645,7 @@ pub fn plan_bend_set(
     let answer = loop {
         let answer = loop {
             let limits = Limits {
-                time: Some(deadline.saturating_duration_since(Instant::now())),
+                time: Some(search_deadline.saturating_duration_since(Instant::now())),
                 nodes: None,
                 cancel: None,
                 progress: settings.progress.clone(),
