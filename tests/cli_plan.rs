@@ -1120,3 +1120,73 @@ fn check_rereads_the_curve_in_the_units_it_was_planned_in() {
     assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
     assert!(stdout(&c).contains("re-read"), "{}", stdout(&c));
 }
+
+/// The cycle time printed is the one the chosen robot program runs: in movej mode (a
+/// stop at every waypoint) it is the sum of robot.script's own moves, each a trapezoid
+/// at its `a` and `v` over its leading joint's travel from the previous target (the
+/// first from the cell's home), plus the machine's steps, within 5 %.
+#[test]
+fn the_movej_cycle_time_is_its_programs_own() {
+    let dir = out_dir("movej-cycle");
+    let o = wirebend(&[
+        "plan",
+        "examples/polygon3d.csv",
+        "--robot-motion",
+        "movej",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let text = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    let printed: f64 = text
+        .lines()
+        .find_map(|l| l.strip_prefix("cycle time: about "))
+        .and_then(|r| r.split(' ').next())
+        .and_then(|n| n.parse().ok())
+        .expect("a cycle time line");
+    let script = std::fs::read_to_string(dir.join("robot.script")).unwrap();
+    let numbers = |s: &str| -> Vec<f64> {
+        s.split([',', '[', ']', ' '])
+            .filter_map(|w| w.trim().parse().ok())
+            .collect()
+    };
+    let home_line = script
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("wb_home = "))
+        .expect("the home joints");
+    let mut at = numbers(home_line);
+    let mut arm = 0.0;
+    for line in script.lines().map(str::trim) {
+        let Some(rest) = line.strip_prefix("movej([") else {
+            continue;
+        };
+        let (q, tail) = rest.split_once(']').unwrap();
+        let q = numbers(q);
+        let get = |key: &str| -> f64 {
+            tail.split(&format!("{key}="))
+                .nth(1)
+                .and_then(|v| v.split([',', ')']).next())
+                .and_then(|v| v.trim().parse().ok())
+                .unwrap()
+        };
+        let (a, v) = (get("a"), get("v"));
+        let d = q
+            .iter()
+            .zip(&at)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        arm += if d >= v * v / a {
+            d / v + v / a
+        } else {
+            2.0 * (d / a).sqrt()
+        };
+        at = q;
+    }
+    let plan = read_plan(&dir);
+    let machine: f64 = plan.sequence.iter().map(|s| s.duration).sum();
+    let expected = arm + machine;
+    assert!(
+        (printed - expected).abs() <= 0.05 * expected,
+        "printed {printed} s, the program's moves {arm:.1} s + the machine's {machine:.1} s"
+    );
+}

@@ -393,7 +393,8 @@ pub struct PlanStats {
     pub pick_and_places: usize,
     /// Pick-and-places the order needs by the pull rule (a failed pull adds one more).
     pub order_pick_and_places: usize,
-    /// Robot motion plus machine time (s).
+    /// The robot program's moves as its mode executes them, from home and back, plus
+    /// the machine's steps (s).
     pub cycle_time: f64,
     /// Wall time per planning phase (s).
     pub phase_seconds: BTreeMap<String, f64>,

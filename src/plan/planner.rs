@@ -886,6 +886,12 @@ fn plan_bend_set_once(
             }
         }
     }
+    // The cycle the chosen robot program runs: its moves as that mode executes them
+    // (movej stops at every waypoint), from home and back, and the machine's steps.
+    if let Some(program) = super::program::plan_program(&plan) {
+        let machine: f64 = plan.sequence.iter().map(|s| s.duration).sum();
+        plan.stats.cycle_time = program.arm_seconds + machine;
+    }
     plan.stats.prefixes = stats.nodes;
     plan.stats.checks = stats.checks;
     plan.stats.trie_prunes = stats.trie_prunes;
