@@ -1190,3 +1190,34 @@ fn the_movej_cycle_time_is_its_programs_own() {
         "printed {printed} s, the program's moves {arm:.1} s + the machine's {machine:.1} s"
     );
 }
+
+/// What to cut is said in the summary, bends.csv and the load popup alike, from the
+/// bend set's own lengths: the stock, the grip allowance at the held end, the trim.
+#[test]
+fn the_cuts_are_named_everywhere_with_the_bend_sets_lengths() {
+    let dir = out_dir("cuts");
+    let o = wirebend(&[
+        "plan",
+        "examples/parts/j_hook.csv",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let text = stdout(&o);
+    assert_eq!(o.status.code(), Some(0), "{text}");
+    let set = read_plan(&dir).bend_set;
+    assert!(set.trim_allowance > 0.0, "the J hook has a trim");
+    let stock = format!("cut the stock at {:.1} mm", set.stock_length * 1e3);
+    let grip = format!("cut {:.1} mm off the held end", set.grip_allowance * 1e3);
+    let trim = format!("{:.1} mm off the free end", set.trim_allowance * 1e3);
+    let csv = std::fs::read_to_string(dir.join("bends.csv")).unwrap();
+    for (what, t) in [("summary", &text), ("bends.csv", &csv)] {
+        for needle in [&stock, &grip, &trim] {
+            assert!(t.contains(needle.as_str()), "{what} lacks {needle:?}");
+        }
+    }
+    let script = std::fs::read_to_string(dir.join("robot.script")).unwrap();
+    assert!(script.contains(&format!(
+        "Put the wire ({:.1} mm of stock)",
+        set.stock_length * 1e3
+    )));
+}

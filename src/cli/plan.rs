@@ -327,6 +327,7 @@ fn print_summary(
     for note in &plan.input.notes {
         println!("note: {note}");
     }
+    println!("cut: {}", wirebend::export::cut_text(set));
     println!(
         "wire: {:.1} mm of {:.2} mm wire{}",
         set.stock_length * 1e3,

@@ -21,10 +21,30 @@ pub fn plan_json(plan: &Plan) -> String {
 /// The bend table (bends.csv) of the plan's bend set.
 pub fn bends_csv(plan: &Plan) -> String {
     let mut text = crate::bend::lra_csv(&plan.bend_set);
+    text += &format!("# {}\n", cut_text(&plan.bend_set));
     if let Some(id) = plan_id(plan) {
         text += &format!("# plan {id}\n");
     }
     text
+}
+
+/// What the shop cuts, in words: the stock's length, and after bending the grip
+/// allowance at the held end (the stock's end the robot holds, before the first drawn
+/// point) and the trim at the free end (after the last drawn point).
+pub fn cut_text(set: &crate::bend::BendSet) -> String {
+    let trim = if set.trim_allowance > 0.0 {
+        format!(
+            "{:.1} mm off the free end (the trim, after the last drawn point)",
+            set.trim_allowance * 1e3
+        )
+    } else {
+        "nothing off the free end (no trim)".to_string()
+    };
+    format!(
+        "cut the stock at {:.1} mm; after bending, cut {:.1} mm off the held end (the grip allowance, before the first drawn point) and {trim}",
+        set.stock_length * 1e3,
+        set.grip_allowance * 1e3
+    )
 }
 
 /// The plan's id when it is one (16 lowercase hex digits), for the programs; anything

@@ -210,7 +210,8 @@ pub fn urscript(plan: &Plan, hooks: &ScriptHooks) -> crate::Result<String> {
     sc.motion(&arm, &home.out.q, mode, &[], &mut |_, _| {});
     let grip = plan.grasps.first().map(|g| g.s * 1e3).unwrap_or(0.0);
     sc.line(format!(
-        "popup(\"Put the wire in the gripper, its held end {grip:.1} mm from the fingers' centre, then press Continue\", \"wirebend\", blocking=True)"
+        "popup(\"Put the wire ({:.1} mm of stock) in the gripper, its held end {grip:.1} mm from the fingers' centre, then press Continue\", \"wirebend\", blocking=True)",
+        plan.bend_set.stock_length * 1e3
     ));
     sc.line("wb_gripper_close()");
     sc.line("wb_grip_check(\"at the load pose\")");
