@@ -210,3 +210,39 @@ fn the_time_limit_bounds_a_run_that_cannot_finish() {
     let plan = std::fs::read_to_string(dir.join("plan.json")).unwrap();
     assert!(plan.contains("\"status\": \"limit_reached\""));
 }
+
+/// A material for a range of diameters that includes the default 1.6 mm wire does not
+/// switch the wire to its own nominal diameter unasked: the user says which.
+#[test]
+fn a_material_never_changes_the_wire_diameter_silently() {
+    for material in ["aluminium-1100", "galvanised-steel", "stainless-302-spring"] {
+        let nominal = wirebend::material::Material::named(material)
+            .unwrap()
+            .nominal_diameter_mm;
+        let o = wirebend(&["bendset", "examples/square.csv", "--material", material]);
+        if (nominal - 1.6).abs() < 1e-9 {
+            assert_eq!(o.status.code(), Some(0), "{material}: {}", stderr(&o));
+            continue;
+        }
+        assert_eq!(o.status.code(), Some(1), "{material}: {}", stdout(&o));
+        let err = stderr(&o);
+        assert!(
+            err.contains(&format!("nominal {nominal:.2} mm")) && err.contains("default 1.60 mm"),
+            "{material}: {err}"
+        );
+        let given = wirebend(&[
+            "bendset",
+            "examples/square.csv",
+            "--material",
+            material,
+            "--wire-diameter",
+            "1.6",
+        ]);
+        assert_eq!(
+            given.status.code(),
+            Some(0),
+            "{material}: {}",
+            stderr(&given)
+        );
+    }
+}

@@ -88,7 +88,7 @@ impl CurveArgs {
     /// The machine's tooling for `--wire-diameter` and `--material`.
     pub fn tooling(&self) -> Result<Tooling> {
         let named = material_arg(self.material.as_deref())?;
-        let d = wire_diameter(self.wire_diameter, &named);
+        let d = wire_diameter(self.wire_diameter, &named)?;
         tooling_for(self.machine()?, named, d)
     }
 
@@ -211,12 +211,27 @@ pub fn material_arg(arg: Option<&str>) -> Result<Option<Option<Material>>> {
 
 /// The wire diameter (m): `--wire-diameter` (mm), else a named material's nominal one,
 /// else the default.
-pub fn wire_diameter(arg_mm: Option<f64>, material: &Option<Option<Material>>) -> f64 {
-    match (arg_mm, material) {
+pub fn wire_diameter(arg_mm: Option<f64>, material: &Option<Option<Material>>) -> Result<f64> {
+    let default = defaults::WIRE_DIAMETER_MM * 1e-3;
+    Ok(match (arg_mm, material) {
         (Some(d), _) => d * 1e-3,
+        // A material for a range of diameters that includes the default wire would
+        // otherwise switch the shop's wire silently to its nominal one.
+        (None, Some(Some(m)))
+            if m.fits(default) && (m.nominal_diameter_mm * 1e-3 - default).abs() > 1e-9 =>
+        {
+            anyhow::bail!(
+                "material {} is for {:.2}–{:.2} mm wire and would plan its nominal {:.2} mm wire, not the default {:.2} mm: give --wire-diameter to say which",
+                m.name,
+                m.diameter_mm[0],
+                m.diameter_mm[1],
+                m.nominal_diameter_mm,
+                defaults::WIRE_DIAMETER_MM
+            )
+        }
         (None, Some(Some(m))) => m.nominal_diameter_mm * 1e-3,
-        _ => defaults::WIRE_DIAMETER_MM * 1e-3,
-    }
+        _ => default,
+    })
 }
 
 /// The tooling of `machine` for a wire of diameter `d` (m) and the `--material` choice.

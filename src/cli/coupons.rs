@@ -88,7 +88,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         anyhow::bail!("--time-limit must be a positive number of seconds");
     }
     let named = material_arg(args.material.as_deref())?;
-    let d = super::common::wire_diameter(args.wire_diameter, &named);
+    let d = super::common::wire_diameter(args.wire_diameter, &named)?;
     let tooling = tooling_for(Machine::load(args.machine.as_deref())?, named, d)?;
     let cell = CellFile::load(args.cell.as_deref())?;
     println!(

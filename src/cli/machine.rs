@@ -30,7 +30,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let named = super::common::material_arg(args.material.as_deref())?;
-    let d = super::common::wire_diameter(args.wire_diameter, &named);
+    let d = super::common::wire_diameter(args.wire_diameter, &named)?;
     if !(d.is_finite() && d > 0.0) {
         anyhow::bail!("--wire-diameter must be a positive number of mm");
     }
