@@ -246,3 +246,24 @@ fn a_material_never_changes_the_wire_diameter_silently() {
         );
     }
 }
+
+/// A fit refused for one held end does not sink the run the other end made, and a
+/// time limit reached is stated as the user gave it.
+#[test]
+fn one_ends_refused_fit_leaves_the_others_answer() {
+    let dir = std::env::temp_dir().join(format!("wirebend-ends-{}", std::process::id()));
+    let o = wirebend(&[
+        "plan",
+        "examples/parts/spring_r25_3coil.csv",
+        "--time-limit",
+        "4",
+        "-o",
+        dir.to_str().unwrap(),
+    ]);
+    let text = stdout(&o);
+    match o.status.code() {
+        Some(0) => {}
+        Some(3) => assert!(text.contains("(4 s given;"), "{text}"),
+        other => panic!("exit {other:?}: {text}{}", stderr(&o)),
+    }
+}

@@ -43,6 +43,9 @@ pub struct Settings {
     pub hold: HoldChoice,
     pub seed: u64,
     pub time_limit: Duration,
+    /// The time limit the user gave, when `time_limit` is a share of it (each held end
+    /// and fit tried gets one): reports name the user's own.
+    pub stated_time_limit: Option<Duration>,
     /// Search for the fewest regrasps, then pick-and-places, then the shortest cycle (anytime, within the time limit)
     pub best: bool,
     pub motion_attempts: usize,
@@ -98,6 +101,7 @@ impl Default for Settings {
             hold: HoldChoice::Auto,
             seed: defaults::SEED,
             time_limit: Duration::from_secs_f64(defaults::TIME_LIMIT_S),
+            stated_time_limit: None,
             best: false,
             motion_attempts: defaults::MOTION_ATTEMPTS,
             grasp_spacing: defaults::GRASP_SPACING_MM * 1e-3,
@@ -245,6 +249,7 @@ pub fn plan(
     };
     let mut fit_seconds = 0.0;
     let mut refinable = true;
+    let mut fit_failure: Option<crate::Error> = None;
     for level in 0..=levels {
         let tolerance = settings.tolerance * REFINE_FACTOR.powi(level as i32);
         let mut proofs = 0;
@@ -281,11 +286,23 @@ pub fn plan(
             ));
             let settings = Settings {
                 time_limit: share,
+                stated_time_limit: Some(settings.stated_time_limit.unwrap_or(settings.time_limit)),
                 tolerance,
                 ..settings.clone()
             };
+            // A fit that fails for one held end leaves the other end its chance.
             let (mut p, corners_only) =
-                plan_holding(curve, tooling, cell_file, &settings, end, progress)?;
+                match plan_holding(curve, tooling, cell_file, &settings, end, progress) {
+                    Ok(planned) => planned,
+                    Err(e) => {
+                        tried.push(format!(
+                            "at {:.3} mm, holding its {end}: {e}",
+                            tolerance * 1e3
+                        ));
+                        fit_failure.get_or_insert(e);
+                        continue;
+                    }
+                };
             // Every bend a sharp corner of the input: a finer fit bends the same.
             refinable &= !corners_only;
             fit_seconds = p
@@ -345,7 +362,14 @@ pub fn plan(
             break;
         }
     }
-    let mut p = first.expect("at least one end is tried");
+    let Some(mut p) = first else {
+        return Err(fit_failure.expect("an end is tried: it plans or its fit fails"));
+    };
+    if let Some(e) = &fit_failure {
+        p.input
+            .notes
+            .push(format!("another held end or fit could not be fitted: {e}"));
+    }
     if tried.len() > ends.len() {
         p.input.notes.push(format!(
             "finer fits were tried too, with no plan: {}",
@@ -840,8 +864,15 @@ fn plan_bend_set_once(
                 Some(BlockedReport {
                     bend,
                     reason: format!(
-                        "the search stopped at its time limit ({:.0} s) before deciding; its deepest prefix made {} of {} bends; the longest start found is blocked at bend {} by: {}",
-                        settings.time_limit.as_secs_f64(),
+                        "the search stopped at the time limit{} before deciding; its deepest prefix made {} of {} bends; the longest start found is blocked at bend {} by: {}",
+                        match settings.stated_time_limit {
+                            Some(given) => format!(
+                                " ({:.0} s given; this fit and held end had {:.0} s of it)",
+                                given.as_secs_f64(),
+                                settings.time_limit.as_secs_f64()
+                            ),
+                            None => format!(" ({:.0} s)", settings.time_limit.as_secs_f64()),
+                        },
                         stats.deepest,
                         set.bends.len(),
                         bend + 1,
