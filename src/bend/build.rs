@@ -1,7 +1,7 @@
 use super::fit::{
-    CornerReport, CornerRules, FitMethod, FitOptions, ShapeMeasure, SharpCorner, ShortStraight,
-    TightSpot, WorkCurve, at_equal_turning, cumulative_length, cumulative_turning, minimax_fit,
-    released_radius, work_curve,
+    CornerReport, FitMethod, FitOptions, ShapeMeasure, SharpCorner, ShortStraight, TightSpot,
+    WorkCurve, at_equal_turning, cumulative_length, cumulative_turning, minimax_fit,
+    released_radius, work_curve_for,
 };
 use super::{BENDSET_FORMAT, Bend, BendSet, forward_chain};
 use crate::geom::{Deviation, Frame, MEASURE_CHORD, Mat3, Simplified, Vec3, deviation};
@@ -510,15 +510,8 @@ pub fn bend_set_from_curve(
             tolerance * 1e3
         )));
     }
-    let radius = |a: f64| released_radius(params, a);
-    let rules = CornerRules {
-        tolerance,
-        released_radius: &radius,
-        merge_short: params.merge_short,
-        tight_turns: params.tight_turns,
-    };
     let spacing = super::fit::work_spacing(&curve.points, tolerance);
-    let work = work_curve(&curve.points, tolerance, spacing, &rules, true);
+    let work = work_curve_for(&curve.points, tolerance, spacing, params, true);
     if options.method == FitMethod::Rdp {
         let (simplified, built, resampled) = rdp_bend_set(curve, tolerance, params)?;
         let rdp_bends = simplified.indices.len().saturating_sub(2);
@@ -589,14 +582,7 @@ fn with_tight_turns(
             r.error.to_string().trim_start_matches("invalid input: ")
         ))
     };
-    let radius = |a: f64| released_radius(&strict, a);
-    let rules = CornerRules {
-        tolerance,
-        released_radius: &radius,
-        merge_short: params.merge_short,
-        tight_turns: false,
-    };
-    let work = work_curve(&cornered.points, tolerance, spacing, &rules, true);
+    let work = work_curve_for(&cornered.points, tolerance, spacing, &strict, true);
     let mut fc =
         fit_within(&cornered, &work, tolerance, &strict, options, spacing).map_err(even)?;
     // Measured against the curve as drawn, each tight turn's standing-off allowed.
@@ -728,14 +714,7 @@ fn fit_within(
     let mut best = minimax_attempts(curve, work, tolerance, params, options).map_err(plain)?;
     if !best.fit.measure.within() && work.plane.is_some() {
         // Flat within the tolerance but not flat enough to fit in one plane.
-        let radius = |a: f64| released_radius(params, a);
-        let rules = CornerRules {
-            tolerance,
-            released_radius: &radius,
-            merge_short: params.merge_short,
-            tight_turns: params.tight_turns,
-        };
-        let free = work_curve(&curve.points, tolerance, spacing, &rules, false);
+        let free = work_curve_for(&curve.points, tolerance, spacing, params, false);
         let other = minimax_attempts(curve, &free, tolerance, params, options).map_err(plain)?;
         if other.fit.measure.worst() < best.fit.measure.worst() {
             best = other;

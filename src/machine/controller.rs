@@ -136,10 +136,6 @@ impl Controller {
         }
     }
 
-    pub fn program(&self) -> &Program {
-        &self.program
-    }
-
     /// Turns the punch through `angles` (deg), returning the time taken and the path.
     fn turn(&mut self, angles: &[f64]) -> (f64, String) {
         let mut path = format!("{:.3}°", self.angle);

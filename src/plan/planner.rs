@@ -525,16 +525,15 @@ pub fn plan_bend_set(
         return plan_bend_set_once(set, input, tooling, cell_file, settings, progress);
     }
     let started = Instant::now();
-    let first = plan_bend_set_once(
-        set,
+    let once = |input: Input, settings: &Settings| {
+        plan_bend_set_once(set, input, tooling, cell_file, settings, progress)
+    };
+    let first = once(
         input.clone(),
-        tooling,
-        cell_file,
         &Settings {
             best: false,
             ..settings.clone()
         },
-        progress,
     )?;
     if first.status != Status::Planned {
         return Ok(first);
@@ -546,16 +545,12 @@ pub fn plan_bend_set(
             "--best: no time was left to rank orders after the first plan",
         ));
     }
-    let ranked = plan_bend_set_once(
-        set,
+    let ranked = once(
         input,
-        tooling,
-        cell_file,
         &Settings {
             time_limit: left,
             ..settings.clone()
         },
-        progress,
     )?;
     let seconds = started.elapsed().as_secs_f64();
     let (best, was) = (ranked.stats.cycle_time, first.stats.cycle_time);

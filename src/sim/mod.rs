@@ -295,15 +295,13 @@ impl Simulator {
             let Some(p) = piece.clipped(from, to) else {
                 continue;
             };
-            let Some(screw) = p.screw else { continue };
+            let Some(screw) = p.screw.filter(|s| s.rate > 0.0) else {
+                continue;
+            };
             let p = p.transformed(frame);
             let screw = p.screw.unwrap_or(screw);
             spans.push((p.s0, p.s0 + p.length));
             let planar = screw.axis.z.abs() > 1.0 - 1e-12 && screw.advance.abs() < 1e-12;
-            if screw.rate <= 0.0 {
-                spans.pop();
-                continue;
-            }
             if !planar {
                 // Every point of the arc lies within half its length of its middle: an
                 // arc that cannot come within reach of the rollers' circle is skipped.

@@ -111,17 +111,36 @@ pub fn work_spacing(points: &[Vec3], tolerance: f64) -> f64 {
     tolerance.clamp(0.05e-3, 1e-3).max(length / 50_000.0)
 }
 
-/// The sharp corners of the drawn polyline `points` under `params` (the fit's rule).
-pub fn drawn_corners(points: &[Vec3], tolerance: f64, params: &BendParams) -> Vec<SharpCorner> {
+/// The corner rules of `params` at `tolerance`, handed to `f`.
+fn with_rules<T>(tolerance: f64, params: &BendParams, f: impl FnOnce(&CornerRules) -> T) -> T {
     let radius = |a: f64| released_radius(params, a);
-    let rules = CornerRules {
+    f(&CornerRules {
         tolerance,
         released_radius: &radius,
         merge_short: params.merge_short,
         tight_turns: params.tight_turns,
-    };
-    let thin = simplify(points, 0.02 * tolerance).indices;
-    sharp_corners(points, &thin, &cumulative_length(points), &rules).0
+    })
+}
+
+/// The sharp corners of the drawn polyline `points` under `params` (the fit's rule).
+pub fn drawn_corners(points: &[Vec3], tolerance: f64, params: &BendParams) -> Vec<SharpCorner> {
+    with_rules(tolerance, params, |rules| {
+        let thin = simplify(points, 0.02 * tolerance).indices;
+        sharp_corners(points, &thin, &cumulative_length(points), rules).0
+    })
+}
+
+/// The work curve of `points` under `params`' corner rules (see [`work_curve`]).
+pub fn work_curve_for(
+    points: &[Vec3],
+    tolerance: f64,
+    spacing: f64,
+    params: &BendParams,
+    flat: bool,
+) -> WorkCurve {
+    with_rules(tolerance, params, |rules| {
+        work_curve(points, tolerance, spacing, rules, flat)
+    })
 }
 
 /// The released radius of a bend turning `angle` (rad) under `params`' springback.
