@@ -1,5 +1,5 @@
 //! Absurd machine, cell and material numbers are refused with the key and its range;
-//! what is accepted plans a part that `check` passes.
+//! what is accepted plans a part that `check --exhaustive` passes.
 mod common;
 use common::{stdout, wirebend};
 
@@ -112,7 +112,11 @@ fn absurd_numbers_are_refused_and_the_rest_plans_and_checks() {
                 match o.status.code() {
                     Some(1) => refused += 1,
                     Some(0) => {
-                        let c = wirebend(&["check", out.join("plan.json").to_str().unwrap()]);
+                        let c = wirebend(&[
+                            "check",
+                            "--exhaustive",
+                            out.join("plan.json").to_str().unwrap(),
+                        ]);
                         assert_eq!(c.status.code(), Some(0), "{key} = {x}: {}", stdout(&c));
                         planned += 1;
                     }

@@ -2,7 +2,7 @@ use anyhow::Result;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use wirebend::plan::document::Status;
-use wirebend::plan::verify::{CHECK_RESOLUTION, verify};
+use wirebend::plan::verify::{CHECK_RESOLUTION, verify_with};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -40,6 +40,12 @@ pub struct Args {
     /// bends.csv beside it (by default each must be what plan.json writes).
     #[arg(long)]
     pub plan_only: bool,
+    /// Also give a second opinion that shares no shortcut with the planner: every bend
+    /// re-made from dense samples of the wire, every motion sampled so no point moves
+    /// more than 0.2 mm and tested with plain distance queries. Slow (seconds to
+    /// minutes); its violations read "exhaustive:".
+    #[arg(long)]
+    pub exhaustive: bool,
 }
 
 fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
@@ -70,6 +76,7 @@ impl Args {
             tolerance: None,
             strict: false,
             plan_only: false,
+            exhaustive: false,
         }
     }
 }
@@ -201,7 +208,7 @@ pub fn examine(args: &Args, say: &mut dyn FnMut(String)) -> Result<Examined> {
         }
     }
     let t = std::time::Instant::now();
-    let mut report = verify(&plan);
+    let mut report = verify_with(&plan, args.exhaustive);
     report.violations.splice(0..0, curve_problems);
     if let Some(written) = &as_written {
         let dir = super::common::folder_of(&args.plan);
@@ -228,8 +235,9 @@ pub fn run(args: Args) -> Result<ExitCode> {
         elapsed,
     } = examine(&args, &mut |line| println!("{line}"))?;
     println!(
-        "checked {}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape within {:.3} mm of the drawn curve both ways beyond its sharp corners' rounding ({:.0} ms)",
+        "checked {}{}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape within {:.3} mm of the drawn curve both ways beyond its sharp corners' rounding ({:.0} ms)",
         args.plan.display(),
+        if args.exhaustive { " exhaustively" } else { "" },
         report.bends_simulated,
         report.motions_checked,
         report.configurations_checked,

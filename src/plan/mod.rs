@@ -4,6 +4,7 @@
 
 pub mod document;
 pub mod envelope;
+pub mod exhaustive;
 pub mod experiment;
 pub mod home;
 pub mod hooks;

@@ -103,6 +103,13 @@ fn frames_close(a: &Frame, b: &Frame) -> bool {
 }
 
 pub fn verify(plan: &Plan) -> Report {
+    verify_with(plan, false)
+}
+
+/// [`verify`], and with `exhaustive` its second opinion too (see
+/// [`super::exhaustive`]): every bend and every motion re-checked with no shortcut
+/// the planner uses, its violations marked "exhaustive:".
+pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
     let mut r = Report::default();
     let v = &mut r.violations;
     if let Err(e) = plan.machine.check("the plan's machine") {
@@ -269,6 +276,10 @@ pub fn verify(plan: &Plan) -> Report {
             }
         }
     }
+    if exhaustive {
+        let found = super::exhaustive::check_bends(plan, &sim.tooling, &states, &cell.machine_pose);
+        v.extend(found);
+    }
     if plan.status == Status::Planned && plan.sequence.len() != n {
         v.push(format!(
             "the plan is marked planned but makes {} of {n} bends",
@@ -279,7 +290,7 @@ pub fn verify(plan: &Plan) -> Report {
     // Motions: continuity, limits, speeds, and a dense collision re-check (whatever
     // motions a plan holds, planned or not).
     if plan.status == Status::Planned || !plan.motions.is_empty() {
-        check_motions(plan, &cell, &gripper, &states, &mut r);
+        check_motions(plan, &cell, &gripper, &states, exhaustive, &mut r);
     }
 
     // The final shape.
@@ -530,7 +541,14 @@ fn expected_motions(plan: &Plan, r: &mut Report) -> Option<Vec<Expected>> {
     Some(out)
 }
 
-fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState], r: &mut Report) {
+fn check_motions(
+    plan: &Plan,
+    cell: &Cell,
+    gripper: &HandE,
+    states: &[WireState],
+    exhaustive: bool,
+    r: &mut Report,
+) {
     let Some(expected) = expected_motions(plan, r) else {
         return;
     };
@@ -835,6 +853,13 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
                 cell,
                 hand: hand.clone(),
                 held,
+                wire: (!regrasping).then_some((
+                    wire,
+                    tcp_in_wire[g].inverse(),
+                    plan.grasps[g].s,
+                    pass_line,
+                )),
+                lying: regrasping.then(|| (wire, plan.sequence[done - 1].placement)),
             })
         };
         match split {
@@ -874,6 +899,25 @@ fn check_motions(plan: &Plan, cell: &Cell, gripper: &HandE, states: &[WireState]
             r.violations.push(v);
         }
     }
+    if exhaustive {
+        let found: Vec<(usize, Option<(String, Joints)>)> =
+            dense.par_iter().map(Dense::exhaustive).collect();
+        let mut reported = std::collections::HashSet::new();
+        for (d, (count, violation)) in dense.iter().zip(found) {
+            r.configurations_checked += count;
+            if let Some((why, q)) = violation
+                && reported.insert(d.label.as_str())
+            {
+                let v = format!("exhaustive: {}: collision {why}", d.label);
+                r.marks.push(Mark {
+                    violation: v.clone(),
+                    motion: d.at,
+                    q,
+                });
+                r.violations.push(v);
+            }
+        }
+    }
 }
 
 /// One motion's dense re-check: every configuration at `CHECK_RESOLUTION` within the
@@ -889,6 +933,33 @@ struct Dense<'a> {
     held: Option<HeldWire<'a>>,
     /// `Cell::joint_reach` of this motion's robot and wire (m per rad, per joint).
     reach: Joints,
+    /// For the exhaustive check: the held wire (wire → TCP, where the fingers close,
+    /// the roller gap's line in a pull), or the wire lying still (wire → world).
+    wire: Option<HeldFor<'a>>,
+    lying: Option<(&'a WireState, Frame)>,
+}
+
+/// A held wire as the exhaustive check takes it: the wire, wire → TCP, grip s, pass line.
+type HeldFor<'a> = (&'a WireState, Frame, f64, Option<(Vec3, Vec3)>);
+
+impl Dense<'_> {
+    fn exhaustive(&self) -> (usize, Option<(String, Joints)>) {
+        let sweep = super::exhaustive::Sweep {
+            path: &self.path,
+            cell: &self.cell,
+            hand: &self.hand,
+            held: self.wire.map(
+                |(wire, to_tcp, grip_s, pass_line)| super::exhaustive::Held {
+                    wire,
+                    to_tcp,
+                    grip_s,
+                    pass_line,
+                },
+            ),
+            lying: self.lying,
+        };
+        super::exhaustive::check_sweep(&sweep)
+    }
 }
 
 impl Dense<'_> {
@@ -1040,6 +1111,8 @@ fn check_home<'a>(
             hand: open.clone(),
             held: None,
             reach: cell.joint_reach(None),
+            wire: None,
+            lying: None,
         });
         r.motions_checked += 1;
     }

@@ -43,7 +43,7 @@ impl HeldWire<'_> {
 }
 
 /// How far off the pass line a segment's ends may be and still count as on it (m).
-const ON_PASS_LINE: f64 = 0.3e-3;
+pub const ON_PASS_LINE: f64 = 0.3e-3;
 
 fn on_line(line: &(Vec3, Vec3), p: Vec3) -> bool {
     let d = p - line.0;
@@ -381,6 +381,20 @@ impl Cell {
         self.robot_parts(gripper)
             .iter()
             .map(|p| (p.name, p.shape.placed(&frames[p.link])))
+            .collect()
+    }
+
+    /// Every robot part placed in the world at `q` with the link it rides on (0 = the
+    /// base, 6 = the flange): for checks that pick their own pairs.
+    pub fn placed_robot_links(
+        &self,
+        q: &Joints,
+        gripper: &HandE,
+    ) -> Vec<(&'static str, usize, Shape)> {
+        let frames = self.frames(q);
+        self.robot_parts(gripper)
+            .iter()
+            .map(|p| (p.name, p.link, p.shape.placed(&frames[p.link])))
             .collect()
     }
 
