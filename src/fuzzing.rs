@@ -36,7 +36,7 @@ pub fn plan(data: &[u8]) {
     let Some(t) = text(data) else { return };
     if let Ok(p) = crate::plan::verify::parse(t, "fuzz") {
         let report = crate::plan::verify::verify(&p);
-        let _ = crate::export::viewer_page(&p, &report.marks, &report.violations);
+        let _ = crate::export::viewer_page(&p, &report.violations);
         if report.violations.is_empty() {
             let _ = crate::export::urscript(&p, &crate::export::ScriptHooks::default());
             let _ = crate::export::machine_program(&p);

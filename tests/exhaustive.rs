@@ -6,7 +6,7 @@ mod common;
 use common::{stdout, wirebend};
 use wirebend::geom::{Frame, Vec3, rotation};
 use wirebend::plan::document::{LegKind, Plan};
-use wirebend::plan::verify::{verify, verify_with};
+use wirebend::plan::verify::{Kind, MotionRef, Violation, verify, verify_with};
 
 fn planned(curve: &str, name: &str) -> Plan {
     let dir = std::env::temp_dir().join(format!("wirebend-exh-{}-{name}", std::process::id()));
@@ -94,11 +94,13 @@ fn a_waypoint_pushed_into_a_roller_fails_both_checks() {
     *edited.motions[i].q.last_mut().unwrap() = moved;
     let fast = verify(&edited);
     let slow = verify_with(&edited, true);
-    let collision = |v: &String, exhaustive: bool| {
-        v.contains(&format!("motion {}", i + 1))
-            && v.contains("collision")
-            && v.contains("centre roller")
-            && v.starts_with("exhaustive:") == exhaustive
+    let collision = |v: &Violation, exhaustive: bool| {
+        v.kind == Kind::Collision
+            && v.motion == Some(MotionRef::Motion(i))
+            && v.q.is_some()
+            && v.parts.iter().any(|p| p == "centre roller")
+            && v.exhaustive == exhaustive
+            && v.message.starts_with("exhaustive:") == exhaustive
     };
     assert!(
         fast.violations.iter().any(|v| collision(v, false)),
@@ -145,7 +147,7 @@ fn bends_placed_or_driven_a_little_off_are_found_from_the_wire_alone() {
     let check = |p: &Plan| {
         wirebend::plan::exhaustive::check_bends(p, &tooling, &states, &cell.machine_pose)
     };
-    assert_eq!(check(&plan), Vec::<String>::new());
+    assert_eq!(check(&plan), Vec::<Violation>::new());
     for k in 0..plan.sequence.len() {
         // Moved 0.1 mm toward the die (into it) and away (off it), and turned about
         // the centre axis by 0.1°, in the bender's frame.

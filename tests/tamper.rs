@@ -286,7 +286,7 @@ fn a_punch_turning_where_it_meets_the_wire_is_reported() {
         assert!(
             r.violations
                 .iter()
-                .any(|x| x.starts_with(&label) && x.contains("punch")),
+                .any(|x| x.message.starts_with(&label) && x.contains("punch")),
             "ready at {at}: {:?}",
             r.violations
         );
@@ -475,4 +475,56 @@ fn view_exits_as_check_does_on_every_edit() {
         compared += 1;
     }
     assert!(compared > 30, "only {compared} classes edited");
+}
+
+/// `check --json` gives each violation typed: its kind, where (step and bend, or the
+/// motion and the arm's configuration), what is involved and its numbers; an untouched
+/// plan is `ok` with none. `--json -` makes standard output the JSON alone.
+#[test]
+fn check_writes_typed_violations_as_json() {
+    let (dir, mut plan) = planned_s_hook("json");
+    let path = dir.join("plan.json");
+    let c = wirebend(&["check", path.to_str().unwrap(), "--json", "-"]);
+    assert_eq!(c.status.code(), Some(0), "{}", stderr(&c));
+    let out: Value = serde_json::from_str(&stdout(&c)).expect("stdout is the JSON alone");
+    assert_eq!(out["ok"], Value::Bool(true));
+    assert_eq!(out["exit_code"], 0);
+    assert_eq!(out["violations"].as_array().unwrap().len(), 0);
+    assert!(out["checked"]["configurations"].as_u64().unwrap() > 1000);
+    // A machine time and a motion's time changed: a bend violation with its step and
+    // bend, a timing violation with its motion.
+    plan["sequence"][1]["duration"] =
+        Value::from(plan["sequence"][1]["duration"].as_f64().unwrap() + 0.5);
+    let t = plan["motions"][1]["t"].as_array_mut().unwrap();
+    let last = t.len() - 1;
+    t[last] = Value::from(t[last].as_f64().unwrap() * 0.5);
+    std::fs::write(&path, serde_json::to_string(&plan).unwrap()).unwrap();
+    let file = dir.join("check.json");
+    let c = wirebend(&[
+        "check",
+        path.to_str().unwrap(),
+        "--plan-only",
+        "--json",
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(stdout(&c).contains("violation: "), "the words still print");
+    let out: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    assert_eq!(out["ok"], Value::Bool(false));
+    let violations = out["violations"].as_array().unwrap();
+    let bend_step = plan["sequence"][1]["bend"].as_u64().unwrap() + 1;
+    assert!(
+        violations.iter().any(|v| v["kind"] == "bend"
+            && v["step"] == 2
+            && v["bend"] == bend_step
+            && v["message"].as_str().unwrap().contains("machine time")),
+        "{violations:?}"
+    );
+    assert!(
+        violations
+            .iter()
+            .any(|v| v["kind"] == "timing" && v["motion"]["motion"] == 1),
+        "{violations:?}"
+    );
+    assert!(violations.iter().all(|v| v["exhaustive"] == false));
 }

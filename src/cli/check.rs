@@ -3,6 +3,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use wirebend::plan::document::Status;
 use wirebend::plan::verify::{CHECK_RESOLUTION, verify_with};
+use wirebend::plan::violation::{Kind, Violation};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -46,6 +47,11 @@ pub struct Args {
     /// minutes); its violations read "exhaustive:".
     #[arg(long)]
     pub exhaustive: bool,
+    /// Also write the outcome as JSON to FILE (`-` for standard output): the status,
+    /// what was checked and every violation with its kind, place, parts and numbers
+    /// (docs/check.md).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
 }
 
 fn parse_units(s: &str) -> std::result::Result<wirebend::shape::Units, String> {
@@ -77,6 +83,7 @@ impl Args {
             strict: false,
             plan_only: false,
             exhaustive: false,
+            json: None,
         }
     }
 }
@@ -189,10 +196,10 @@ pub fn examine(args: &Args, say: &mut dyn FnMut(String)) -> Result<Examined> {
                         .zip(&desired)
                         .any(|(a, b)| wirebend::plan::document::vec3(a).distance(*b) > 1e-9);
                 if differs {
-                    curve_problems.push(format!(
+                    curve_problems.push(Violation::new(Kind::Inputs, format!(
                         "input: the curve in {} differs from the plan's embedded copy: the plan is not for this curve (or was edited)",
                         path.display()
-                    ));
+                    )));
                 }
                 say(format!("curve: {} re-read", path.display()));
                 plan.input.desired = desired.iter().map(|p| p.to_array()).collect();
@@ -213,13 +220,13 @@ pub fn examine(args: &Args, say: &mut dyn FnMut(String)) -> Result<Examined> {
     if let Some(written) = &as_written {
         let dir = super::common::folder_of(&args.plan);
         let sound = report.violations.is_empty();
-        report
-            .violations
-            .extend(wirebend::export::set_check::set_violations(
-                written,
-                sound,
-                &|name| std::fs::read_to_string(dir.join(name)).ok(),
-            ));
+        report.violations.extend(
+            wirebend::export::set_check::set_violations(written, sound, &|name| {
+                std::fs::read_to_string(dir.join(name)).ok()
+            })
+            .into_iter()
+            .map(|v| Violation::new(Kind::Set, v)),
+        );
     }
     Ok(Examined {
         plan,
@@ -229,12 +236,21 @@ pub fn examine(args: &Args, say: &mut dyn FnMut(String)) -> Result<Examined> {
 }
 
 pub fn run(args: Args) -> Result<ExitCode> {
+    // With `--json -` standard output is the JSON alone; the words go to stderr.
+    let json_out = args.json.as_ref().is_some_and(|p| p.as_os_str() == "-");
+    let mut say = |line: String| {
+        if json_out {
+            eprintln!("{line}")
+        } else {
+            println!("{line}")
+        }
+    };
     let Examined {
         plan,
         report,
         elapsed,
-    } = examine(&args, &mut |line| println!("{line}"))?;
-    println!(
+    } = examine(&args, &mut say)?;
+    say(format!(
         "checked {}{}: {} bends re-simulated, {} motions, {} configurations at {:.1} mm resolution, final shape within {:.3} mm of the drawn curve both ways beyond its sharp corners' rounding ({:.0} ms)",
         args.plan.display(),
         if args.exhaustive { " exhaustively" } else { "" },
@@ -244,34 +260,66 @@ pub fn run(args: Args) -> Result<ExitCode> {
         CHECK_RESOLUTION * 1e3,
         report.shape_worst * 1e3,
         elapsed.as_secs_f64() * 1e3
-    );
+    ));
     for v in &report.violations {
-        println!("violation: {v}");
+        say(format!("violation: {v}"));
     }
-    let incomplete = incomplete(plan.status);
-    if let Some((why, code)) = incomplete {
-        println!(
-            "not a plan to run: {why}{}",
-            if report.violations.is_empty() {
-                String::new()
-            } else {
-                format!(
-                    " ({})",
-                    super::common::count(report.violations.len(), "violation")
-                )
-            }
-        );
-        return Ok(ExitCode::from(code));
+    let count = super::common::count(report.violations.len(), "violation");
+    let (verdict, code) = match incomplete(plan.status) {
+        Some((why, code)) => (
+            format!(
+                "not a plan to run: {why}{}",
+                if report.violations.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({count})")
+                }
+            ),
+            code,
+        ),
+        None if report.violations.is_empty() => ("ok: no violations".to_string(), 0),
+        None => (count, 2),
+    };
+    if let Some(path) = &args.json {
+        let text = outcome_json(&args, &plan, &report, elapsed, code);
+        if json_out {
+            println!("{text}");
+        } else {
+            std::fs::write(path, text + "\n")
+                .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+        }
     }
-    if report.violations.is_empty() {
-        println!("ok: no violations");
-        return Ok(ExitCode::SUCCESS);
-    }
-    println!(
-        "{}",
-        super::common::count(report.violations.len(), "violation")
-    );
-    Ok(ExitCode::from(2))
+    say(verdict);
+    Ok(ExitCode::from(code))
+}
+
+/// `check --json`: what was checked and found, for scripts (docs/check.md).
+fn outcome_json(
+    args: &Args,
+    plan: &wirebend::plan::document::Plan,
+    report: &wirebend::plan::verify::Report,
+    elapsed: std::time::Duration,
+    code: u8,
+) -> String {
+    let doc = serde_json::json!({
+        "format": 1,
+        "plan": args.plan.display().to_string(),
+        "plan_id": plan.id,
+        "status": plan.status,
+        "exit_code": code,
+        "ok": code == 0,
+        "exhaustive": args.exhaustive,
+        "checked": {
+            "bends": report.bends_simulated,
+            "motions": report.motions_checked,
+            "configurations": report.configurations_checked,
+            "resolution_mm": CHECK_RESOLUTION * 1e3,
+            "shape_worst_mm": report.shape_worst * 1e3,
+            "seconds": elapsed.as_secs_f64(),
+        },
+        "violations": report.violations,
+    });
+    serde_json::to_string_pretty(&doc).expect("a check outcome serialises")
 }
 
 /// A plan.json that passes `check` (its set included unless `plan_only`), for the

@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             eprintln!(
                 "error: executed in {} mode, the plan fails check: {}; plan again with --robot-motion {}",
                 plan.robot_motion,
-                report.violations.join("; "),
+                report.messages().join("; "),
                 plan.robot_motion
             );
             return Ok(ExitCode::from(2));

@@ -25,7 +25,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
     let out = args
         .output
         .unwrap_or_else(|| args.plan.with_file_name("plan.html"));
-    let page = match viewer_page(&plan, &report.marks, &report.violations) {
+    let page = match viewer_page(&plan, &report.violations) {
         Ok(page) => page,
         // A plan broken past drawing still exits as `check` does, with its violations.
         Err(e) if !report.violations.is_empty() => {

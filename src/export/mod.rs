@@ -9,7 +9,7 @@ pub mod viewer;
 
 pub use machine_program::machine_program;
 pub use urscript::{ScriptHooks, urscript};
-pub use viewer::{viewer_html, viewer_html_marked, viewer_page};
+pub use viewer::{viewer_html, viewer_page};
 
 use crate::plan::document::Plan;
 

@@ -8,6 +8,7 @@ use crate::collide::Shape;
 use crate::geom::{Frame, Vec3};
 use crate::machine::Tooling;
 use crate::plan::document::{Plan, Status, vec3};
+use crate::plan::violation::Violation;
 use crate::robot::{HandE, Joints};
 use crate::sim::Simulator;
 use crate::wire::WireState;
@@ -164,7 +165,7 @@ fn lerp_q(t: &[f64], q: &[[f64; 6]], at: f64) -> Joints {
 
 /// The page for `plan`, or an error when the plan's machine or cell cannot be rebuilt.
 pub fn viewer_html(plan: &Plan) -> crate::Result<String> {
-    viewer_html_marked(plan, &[])
+    viewer_page(plan, &[])
 }
 
 /// The largest page written (bytes): a plan that needs more is not one a cell runs.
@@ -172,34 +173,22 @@ pub const MAX_PAGE_BYTES: usize = 64 << 20;
 /// The longest plan drawn (s of robot and machine time).
 pub const MAX_DRAWN_SECONDS: f64 = 3600.0;
 
-/// The page of a plan that fails `check`, with each located violation marked on the
-/// timeline and in the scene (`marks` from [`crate::plan::verify::Report`]); every
-/// violation is listed in the page's banner. The page opens at the first one.
-pub fn viewer_html_marked(
-    plan: &Plan,
-    marks: &[crate::plan::verify::Mark],
-) -> crate::Result<String> {
-    viewer_page(plan, marks, &[])
-}
-
-/// As [`viewer_html_marked`], with the violations that have no place in a motion too.
-pub fn viewer_page(
-    plan: &Plan,
-    marks: &[crate::plan::verify::Mark],
-    violations: &[String],
-) -> crate::Result<String> {
-    let mut scene = scene(plan, marks)?;
+/// The page of a plan with the violations `check` found: each one with a place in a
+/// motion (its motion and configuration) marked on the timeline and in the scene, every
+/// one listed in the page's banner. The page opens at the first one.
+pub fn viewer_page(plan: &Plan, violations: &[Violation]) -> crate::Result<String> {
+    let mut scene = scene(plan, violations)?;
     scene.violations.extend(
         violations
             .iter()
-            .filter(|v| !marks.iter().any(|m| &m.violation == *v))
+            .filter(|v| v.motion.is_none() || v.q.is_none())
             .map(|v| ViolationScene {
-                text: v.clone(),
+                text: v.message.clone(),
                 t: None,
                 at: None,
             }),
     );
-    scene.fails_check = !violations.is_empty() || !marks.is_empty();
+    scene.fails_check = !violations.is_empty();
     let json = serde_json::to_string(&scene).expect("a scene serialises");
     if json.len() > MAX_PAGE_BYTES {
         return Err(crate::Error::Invalid(format!(
@@ -219,7 +208,7 @@ pub fn viewer_page(
     ))
 }
 
-fn scene(plan: &Plan, marks: &[crate::plan::verify::Mark]) -> crate::Result<Scene> {
+fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
     plan.cell.check("the plan's cell")?;
     let set = &plan.bend_set;
     set.validate()?;
@@ -553,30 +542,31 @@ fn scene(plan: &Plan, marks: &[crate::plan::verify::Mark]) -> crate::Result<Scen
         Status::LimitReached => "no plan found within the time limit".into(),
         Status::Rejected => "rejected: the plan failed its own verification (a bug)".into(),
     };
-    let violations = marks
+    let marked = violations
         .iter()
-        .map(|mark| {
-            let at = Some(cell.tcp(&mark.q).pos.to_array());
-            let t = match mark.motion {
+        .filter_map(|v| Some((v, v.motion?, v.q?)))
+        .map(|(v, motion, q)| {
+            let at = Some(cell.tcp(&q).pos.to_array());
+            let t = match motion {
                 crate::plan::verify::MotionRef::Motion(i) => plan.motions.get(i).and_then(|m| {
                     let start = motion_start.get(i).copied().filter(|t| t.is_finite())?;
                     let k = (0..m.q.len()).min_by(|&a, &b| {
-                        crate::motion::joint_distance(&m.q[a], &mark.q)
-                            .total_cmp(&crate::motion::joint_distance(&m.q[b], &mark.q))
+                        crate::motion::joint_distance(&m.q[a], &q)
+                            .total_cmp(&crate::motion::joint_distance(&m.q[b], &q))
                     })?;
                     Some(start + m.t.get(k).copied().unwrap_or(0.0))
                 }),
                 _ => None,
             };
             ViolationScene {
-                text: mark.violation.clone(),
+                text: v.message.clone(),
                 t,
                 at,
             }
         })
         .collect();
     Ok(Scene {
-        violations,
+        violations: marked,
         fails_check: false,
         robot_at_home: plan.motions.is_empty() && plan.sequence.is_empty(),
         robot_posed: plan.motions.is_empty() && !plan.sequence.is_empty(),

@@ -14,6 +14,7 @@ pub mod planner;
 pub mod program;
 pub mod shape_check;
 pub mod verify;
+pub mod violation;
 
 use crate::bend::BendSet;
 use crate::search::Checker;

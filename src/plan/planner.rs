@@ -410,7 +410,7 @@ pub fn self_verified(mut plan: Plan) -> Plan {
             bend: plan.sequence.last().map_or(0, |s| s.bend),
             reason: format!(
                 "the plan found fails its own verification: {}",
-                report.violations.join("; ")
+                report.messages().join("; ")
             ),
             counts: Vec::new(),
         });

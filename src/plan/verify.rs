@@ -5,6 +5,7 @@
 
 use super::document::{Plan, Status, vec3};
 use super::motion_level::LegKind;
+pub use super::violation::{Kind, MotionRef, Violation};
 use crate::geom::{Frame, Vec3, deviation};
 use crate::machine::Tooling;
 use crate::motion::{RrtConfig, edge_steps, lerp, samples_proven};
@@ -23,7 +24,9 @@ const MAX_STREAM_SECONDS: f64 = 3600.0;
 
 #[derive(Clone, Debug, Default)]
 pub struct Report {
-    pub violations: Vec<String>,
+    /// Every problem found, in order; those with a place in a motion carry it (the
+    /// motion and the arm's configuration there, for the viewer to show).
+    pub violations: Vec<Violation>,
     /// What was checked, for the summary.
     pub bends_simulated: usize,
     pub motions_checked: usize,
@@ -32,26 +35,33 @@ pub struct Report {
     /// The part's largest distance from the drawn curve either way beyond the sharp
     /// corners' allowance (m), as `check` measured it.
     pub shape_worst: f64,
-    /// Where the violations of the dense re-check happen: the motion and the arm's
-    /// configuration there (for the viewer to show them).
-    pub marks: Vec<Mark>,
 }
 
-/// A violation with a place in the plan's motion.
-#[derive(Clone, Debug)]
-pub struct Mark {
-    pub violation: String,
-    pub motion: MotionRef,
-    /// The configuration that collides or leaves the joint limits (rad).
-    pub q: Joints,
+impl Report {
+    /// The violations' sentences.
+    pub fn messages(&self) -> Vec<String> {
+        self.violations.iter().map(|v| v.message.clone()).collect()
+    }
 }
 
-/// A motion of the plan: one of `motions`, or a move from or to home.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum MotionRef {
-    Motion(usize),
-    HomeOut,
-    HomeBack,
+/// Adding violations by kind and place, the sentence last.
+pub trait Violations {
+    fn add(&mut self, kind: Kind, message: impl Into<String>);
+    /// At step `k` (index into the sequence), making bend `bend` (index into the set).
+    fn add_step(&mut self, kind: Kind, k: usize, bend: usize, message: impl Into<String>);
+    fn add_motion(&mut self, kind: Kind, motion: MotionRef, message: impl Into<String>);
+}
+
+impl Violations for Vec<Violation> {
+    fn add(&mut self, kind: Kind, message: impl Into<String>) {
+        self.push(Violation::new(kind, message));
+    }
+    fn add_step(&mut self, kind: Kind, k: usize, bend: usize, message: impl Into<String>) {
+        self.push(Violation::new(kind, message).in_step(k, bend));
+    }
+    fn add_motion(&mut self, kind: Kind, motion: MotionRef, message: impl Into<String>) {
+        self.push(Violation::new(kind, message).in_motion(motion));
+    }
 }
 
 /// Parses a plan file's text; the error names the line and column.
@@ -113,37 +123,37 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
     let mut r = Report::default();
     let v = &mut r.violations;
     if let Err(e) = plan.machine.check("the plan's machine") {
-        v.push(format!("machine: {e}"));
+        v.add(Kind::Inputs, format!("machine: {e}"));
         return r;
     }
     let machine = plan.machine.clone();
     if let Err(e) = plan.cell.check("the plan's cell") {
-        v.push(format!("cell: {e}"));
+        v.add(Kind::Inputs, format!("cell: {e}"));
         return r;
     }
     let cell_file = plan.cell.clone();
     let set = &plan.bend_set;
     if let Err(e) = set.validate() {
-        v.push(format!("bend set: {e}"));
+        v.add(Kind::Bend, format!("bend set: {e}"));
         return r;
     }
     let n = set.bends.len();
     if let Some(m) = &plan.material
         && let Err(e) = m.check("the plan's material")
     {
-        v.push(format!("material: {e}"));
+        v.add(Kind::Inputs, format!("material: {e}"));
         return r;
     }
     let tooling =
         match Tooling::with_material(machine.clone(), plan.material.clone(), set.wire_diameter) {
             Ok(t) => t,
             Err(e) => {
-                v.push(format!("bend set: {e}"));
+                v.add(Kind::Bend, format!("bend set: {e}"));
                 return r;
             }
         };
     if let Err(e) = tooling.accepts(set) {
-        v.push(format!("bend set: {e}"));
+        v.add(Kind::Bend, format!("bend set: {e}"));
         return r;
     }
     let sim = Simulator::new(tooling);
@@ -157,11 +167,14 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
     for (k, step) in plan.sequence.iter().enumerate() {
         let label = format!("step {} (bend {})", k + 1, step.bend + 1);
         if step.bend >= n {
-            v.push(format!("{label}: no such bend (the set has {n})"));
+            v.add(
+                Kind::Structure,
+                format!("{label}: no such bend (the set has {n})"),
+            );
             return r;
         }
         if std::mem::replace(&mut seen[step.bend], true) {
-            v.push(format!("{label}: the bend is made twice"));
+            v.add(Kind::Structure, format!("{label}: the bend is made twice"));
         }
         let made_by = if set.bends[step.bend].lift != 0.0 {
             super::document::Rotation::Lift
@@ -169,10 +182,15 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
             super::document::Rotation::Twist
         };
         if step.choice != made_by {
-            v.push(format!(
-                "{label}: recorded as made by {}, but the bend set makes it by {made_by}",
-                step.choice
-            ));
+            v.add_step(
+                Kind::Bend,
+                k,
+                step.bend,
+                format!(
+                    "{label}: recorded as made by {}, but the bend set makes it by {made_by}",
+                    step.choice
+                ),
+            );
         }
         let before = states.last().expect("starts with the straight wire");
         match sim.apply(
@@ -194,12 +212,12 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
                     if let Err(e) =
                         sim.punch_path_clear(before, &o.placement, parked, o.machine.punch_start)
                     {
-                        v.push(format!("{label}: {e}"));
+                        v.add_step(Kind::Collision, k, step.bend, format!("{label}: {e}"));
                     }
                 }
                 let placement = cell.machine_pose.then(&o.placement);
                 if !frames_close(&placement, &step.placement) {
-                    v.push(format!(
+                    v.add_step(Kind::Bend, k, step.bend, format!(
                         "{label}: the recorded placement differs from the simulated one by {:.4} mm",
                         placement.pos.distance(step.placement.pos) * 1e3
                     ));
@@ -208,10 +226,15 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
                 // angle (within the punch's travel), motor steps and time.
                 let park = o.machine.park_angle();
                 if !sim.tooling.punch_reaches(step.punch_park) {
-                    v.push(format!(
-                        "{label}: park angle {:.3}° is outside the punch's travel",
-                        step.punch_park.to_degrees()
-                    ));
+                    v.add_step(
+                        Kind::Bend,
+                        k,
+                        step.bend,
+                        format!(
+                            "{label}: park angle {:.3}° is outside the punch's travel",
+                            step.punch_park.to_degrees()
+                        ),
+                    );
                 }
                 for (name, want, got) in [
                     (
@@ -222,19 +245,27 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
                     ("motor end", o.machine.motor_end_steps, step.motor_end_steps),
                 ] {
                     if want != got {
-                        v.push(format!(
-                            "{label}: {name} {got} microsteps recorded, {want} derived"
-                        ));
+                        v.add_step(
+                            Kind::Bend,
+                            k,
+                            step.bend,
+                            format!("{label}: {name} {got} microsteps recorded, {want} derived"),
+                        );
                     }
                 }
                 let duration =
                     sim.tooling
                         .bend_time(park, o.machine.punch_start, o.machine.punch_end);
                 if !(step.duration - duration).abs().le(&1e-9) {
-                    v.push(format!(
-                        "{label}: machine time {:.4} s recorded, {duration:.4} s derived",
-                        step.duration
-                    ));
+                    v.add_step(
+                        Kind::Bend,
+                        k,
+                        step.bend,
+                        format!(
+                            "{label}: machine time {:.4} s recorded, {duration:.4} s derived",
+                            step.duration
+                        ),
+                    );
                 }
                 for (name, a, b) in [
                     ("commanded angle", o.machine.commanded, step.commanded_angle),
@@ -249,11 +280,16 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
                     ("park angle", park, step.punch_park),
                 ] {
                     if (a - b).abs() > 1e-6 {
-                        v.push(format!(
-                            "{label}: {name} {:.4}° recorded, {:.4}° simulated",
-                            b.to_degrees(),
-                            a.to_degrees()
-                        ));
+                        v.add_step(
+                            Kind::Bend,
+                            k,
+                            step.bend,
+                            format!(
+                                "{label}: {name} {:.4}° recorded, {:.4}° simulated",
+                                b.to_degrees(),
+                                a.to_degrees()
+                            ),
+                        );
                     }
                 }
                 for (name, recorded, wire) in [
@@ -262,16 +298,24 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
                 ] {
                     let derived = super::planner::world_points(&wire.segments, &placement);
                     if !same_points(recorded, &derived, 1e-6) {
-                        v.push(format!(
-                            "{label}: the recorded {name} is not the simulated wire"
-                        ));
+                        v.add_step(
+                            Kind::Bend,
+                            k,
+                            step.bend,
+                            format!("{label}: the recorded {name} is not the simulated wire"),
+                        );
                     }
                 }
                 states.push(o.state);
                 r.bends_simulated += 1;
             }
             Err(e) => {
-                v.push(format!("{label}: the simulator cannot make it: {e}"));
+                v.add_step(
+                    Kind::Bend,
+                    k,
+                    step.bend,
+                    format!("{label}: the simulator cannot make it: {e}"),
+                );
                 return r;
             }
         }
@@ -281,10 +325,13 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
         v.extend(found);
     }
     if plan.status == Status::Planned && plan.sequence.len() != n {
-        v.push(format!(
-            "the plan is marked planned but makes {} of {n} bends",
-            plan.sequence.len()
-        ));
+        v.add(
+            Kind::Structure,
+            format!(
+                "the plan is marked planned but makes {} of {n} bends",
+                plan.sequence.len()
+            ),
+        );
     }
 
     // Motions: continuity, limits, speeds, and a dense collision re-check (whatever
@@ -300,20 +347,26 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
     let dev = deviation(&desired, &shape);
     r.deviation_max = dev.max;
     if (dev.max - plan.final_shape.deviation_max).abs() > 1e-7 {
-        r.violations.push(format!(
-            "final shape: recorded deviation {:.4} mm, re-measured {:.4} mm",
-            plan.final_shape.deviation_max * 1e3,
-            dev.max * 1e3
-        ));
+        r.violations.add(
+            Kind::Shape,
+            format!(
+                "final shape: recorded deviation {:.4} mm, re-measured {:.4} mm",
+                plan.final_shape.deviation_max * 1e3,
+                dev.max * 1e3
+            ),
+        );
     }
     // What is recorded about the final shape is re-derived too.
     let corner = super::planner::corner_rounding(set);
     if (corner - plan.final_shape.corner_rounding).abs() > 1e-9 {
-        r.violations.push(format!(
-            "final shape: recorded corner rounding {:.4} mm, the released arcs give {:.4} mm",
-            plan.final_shape.corner_rounding * 1e3,
-            corner * 1e3
-        ));
+        r.violations.add(
+            Kind::Shape,
+            format!(
+                "final shape: recorded corner rounding {:.4} mm, the released arcs give {:.4} mm",
+                plan.final_shape.corner_rounding * 1e3,
+                corner * 1e3
+            ),
+        );
     }
     let points: Vec<[f64; 3]> = finished
         .chain
@@ -322,8 +375,10 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
         .map(|p| p.to_array())
         .collect();
     if !same_points(&plan.final_shape.points, &points, 1e-9) {
-        r.violations
-            .push("final shape: the recorded points are not the simulated wire".into());
+        r.violations.add(
+            Kind::Shape,
+            "final shape: the recorded points are not the simulated wire",
+        );
     }
     if plan.sequence.len() == n {
         let exact = crate::bend::forward_chain(set).sample_points(1e-6);
@@ -333,7 +388,7 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
             .vs_bend_set
             .is_none_or(|recorded| (recorded - vs).abs() > 1e-9)
         {
-            r.violations.push(format!(
+            r.violations.add(Kind::Shape, format!(
                 "final shape: simulated wire vs the bend set recorded as {}, re-measured {:.3e} mm",
                 plan.final_shape
                     .vs_bend_set
@@ -343,8 +398,8 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
         }
     }
     if plan.input.tolerance.is_none() && !plan.input.polyline.is_empty() {
-        r.violations.push(
-            "input: the plan was fitted to a curve (input.polyline) but records no tolerance (input.tolerance is null): its shape cannot be judged".into(),
+        r.violations.add(Kind::Inputs,
+            "input: the plan was fitted to a curve (input.polyline) but records no tolerance (input.tolerance is null): its shape cannot be judged",
         );
     }
     match plan.input.tolerance {
@@ -363,10 +418,13 @@ pub fn verify_with(plan: &Plan, exhaustive: bool) -> Report {
         // allowed.
         None => {
             if plan.status == Status::Planned && dev.max > 1e-5 {
-                r.violations.push(format!(
-                    "final shape: {:.4} mm from the bend set's own shape",
-                    dev.max * 1e3
-                ));
+                r.violations.add(
+                    Kind::Shape,
+                    format!(
+                        "final shape: {:.4} mm from the bend set's own shape",
+                        dev.max * 1e3
+                    ),
+                );
             }
         }
     }
@@ -389,8 +447,8 @@ fn check_shape(
     let distinct = desired.windows(2).any(|w| w[0] != w[1]);
     let plausible = crate::bend::fit::tolerance::TOLERANCE_RANGE.contains(&tolerance);
     if !(finite && distinct && plausible) {
-        r.violations.push(
-            "final shape: the drawn curve (input.desired) needs two or more distinct finite points, and the tolerance must be from 0.001 to 100 mm, to be measured".into(),
+        r.violations.add(Kind::Shape,
+            "final shape: the drawn curve (input.desired) needs two or more distinct finite points, and the tolerance must be from 0.001 to 100 mm, to be measured",
         );
         return;
     }
@@ -425,7 +483,7 @@ fn check_shape(
     ];
     for (distance, at, what, from, meaning) in sides {
         if distance > tolerance + slack {
-            r.violations.push(format!(
+            r.violations.add(Kind::Shape, format!(
                 "final shape: {what} {:.3} mm from {from} near {} beyond any sharp corner's rounding (tolerance {:.3} mm){meaning}",
                 distance * 1e3,
                 near(at),
@@ -436,7 +494,7 @@ fn check_shape(
     let length_error = found.part_length - found.expected_length;
     let allowed = crate::bend::fit::tolerance::length_allowance(tolerance, found.drawn_length);
     if length_error.abs() > allowed + slack {
-        r.violations.push(format!(
+        r.violations.add(Kind::Shape, format!(
             "final shape: {:.3} mm of wire between the first and last drawn point, {:.3} mm expected from the drawing ({:.3} mm {}; {:.3} mm allowed)",
             found.part_length * 1e3,
             found.expected_length * 1e3,
@@ -459,8 +517,8 @@ fn check_shape(
     match &plan.final_shape.measure {
         None => r
             .violations
-            .push("final shape: the plan records no shape measure (final_shape.measure)".into()),
-        Some(m) if !same_measure(m, &derived) => r.violations.push(format!(
+            .add(Kind::Shape, "final shape: the plan records no shape measure (final_shape.measure)"),
+        Some(m) if !same_measure(m, &derived) => r.violations.add(Kind::Shape, format!(
             "final shape: the plan records the part {:.4} mm from the curve and {:.4} mm off in length; the planner's measure gives {:.4} mm and {:.4} mm",
             m.worst() * 1e3,
             m.length_error() * 1e3,
@@ -500,7 +558,7 @@ type Expected = (Option<LegKind>, usize, Option<usize>, usize);
 fn expected_motions(plan: &Plan, r: &mut Report) -> Option<Vec<Expected>> {
     let n = plan.sequence.len();
     let bad = |r: &mut Report, m: String| {
-        r.violations.push(m);
+        r.violations.add(Kind::Structure, m);
         None
     };
     if plan.grasps.is_empty() {
@@ -553,7 +611,7 @@ fn check_motions(
         return;
     };
     if plan.motions.len() != expected.len() {
-        r.violations.push(format!(
+        r.violations.add(Kind::Structure, format!(
             "{} motions for {} bends and {} grasps: expected an approach, one motion into each later bend, a regrasp before each later grasp, and a retreat",
             plan.motions.len(),
             plan.sequence.len(),
@@ -576,12 +634,15 @@ fn check_motions(
         };
         let derived = grasp.tcp_in_wire(wire);
         if !frames_close(&derived, &rec.tcp_in_wire) {
-            r.violations.push(format!(
-                "grasp {}: its recorded TCP frame is not the one at s = {:.3} mm, roll {:.3}°",
-                g + 1,
-                rec.s * 1e3,
-                rec.roll.to_degrees()
-            ));
+            r.violations.add(
+                Kind::Grasp,
+                format!(
+                    "grasp {}: its recorded TCP frame is not the one at s = {:.3} mm, roll {:.3}°",
+                    g + 1,
+                    rec.s * 1e3,
+                    rec.roll.to_degrees()
+                ),
+            );
         }
         let until = plan
             .grasps
@@ -590,7 +651,7 @@ fn check_motions(
         for k in rec.from_step..until {
             let done: Vec<usize> = plan.sequence[..k].iter().map(|st| st.bend).collect();
             if !super::motion_level::on_held_straight(set, &done, plan.sequence[k].bend, rec.s) {
-                r.violations.push(format!(
+                r.violations.add(Kind::Grasp, format!(
                     "grasp {} (s = {:.1} mm) is not on a straight on the held side of step {} (bend {})",
                     g + 1,
                     rec.s * 1e3,
@@ -621,11 +682,15 @@ fn check_motions(
     for (m, (motion, &(kind, done, into, g))) in plan.motions.iter().zip(&expected).enumerate() {
         let label = format!("motion {} ({})", m + 1, kind_name(motion.kind));
         if motion.q.is_empty() || motion.q.len() != motion.t.len() {
-            r.violations.push(format!(
-                "{label}: {} times for {} joint positions",
-                motion.t.len(),
-                motion.q.len()
-            ));
+            r.violations.add_motion(
+                Kind::Structure,
+                MotionRef::Motion(m),
+                format!(
+                    "{label}: {} times for {} joint positions",
+                    motion.t.len(),
+                    motion.q.len()
+                ),
+            );
             continue;
         }
         let kind_ok = match kind {
@@ -633,7 +698,7 @@ fn check_motions(
             None => matches!(motion.kind, LegKind::Pull | LegKind::PickAndPlace),
         };
         if !kind_ok || motion.bends_done != done || motion.into_step != into || motion.grasp != g {
-            r.violations.push(format!(
+            r.violations.add_motion(Kind::Structure, MotionRef::Motion(m), format!(
                 "{label}: expected {} with {done} bends done, into step {}, grasp {}; the plan says {} bends done, into step {}, grasp {}",
                 kind.map_or("a pull or a pick-and-place", kind_name),
                 into.map_or("none".to_string(), |i| (i + 1).to_string()),
@@ -656,19 +721,23 @@ fn check_motions(
             LegKind::Retreat | LegKind::Regrasp => motion.punch_ready_at.is_none(),
         };
         if !ready_ok {
-            r.violations.push(format!(
-                "{label}: the punch is recorded to turn {}, which a {} does not allow",
-                motion
-                    .punch_ready_at
-                    .map_or("nowhere".to_string(), |i| format!("at waypoint {i}")),
-                kind_name(motion.kind)
-            ));
+            r.violations.add_motion(
+                Kind::Structure,
+                MotionRef::Motion(m),
+                format!(
+                    "{label}: the punch is recorded to turn {}, which a {} does not allow",
+                    motion
+                        .punch_ready_at
+                        .map_or("nowhere".to_string(), |i| format!("at waypoint {i}")),
+                    kind_name(motion.kind)
+                ),
+            );
         }
         if motion.kind == LegKind::Pull {
             let k = into.expect("a pull leads into a step");
             let next = plan.sequence[k].bend;
             if plan.sequence[..k].iter().any(|st| st.bend < next) {
-                r.violations.push(format!(
+                r.violations.add_motion(Kind::Structure, MotionRef::Motion(m), format!(
                     "{label}: a pull feeds the wire toward the held end, but bend {} lies beyond a bend already made",
                     next + 1
                 ));
@@ -680,9 +749,11 @@ fn check_motions(
         if let Some(prev) = previous_end
             && super::super::motion::joint_distance(&prev, &motion.q[0]) > 1e-9
         {
-            r.violations.push(format!(
-                "{label}: does not start where the previous motion ended"
-            ));
+            r.violations.add_motion(
+                Kind::Structure,
+                MotionRef::Motion(m),
+                format!("{label}: does not start where the previous motion ended"),
+            );
         }
         previous_end = motion.q.last().copied();
         let first = &motion.q[0];
@@ -709,13 +780,21 @@ fn check_motions(
             let tcp = cell.tcp(q);
             let turned = rotation_between(&tcp.rot, &want.rot);
             if tcp.pos.distance(want.pos) > 1e-6 || turned > ATTITUDE_TOLERANCE {
-                r.violations.push(format!(
-                    "{label}: the gripper is {:.4} mm and {:.4}° from where the wire's placement puts the grasp (tolerances {:.4} mm and {:.4}°)",
-                    tcp.pos.distance(want.pos) * 1e3,
-                    turned.to_degrees(),
+                let (off, turned) = (tcp.pos.distance(want.pos), turned.to_degrees());
+                let message = format!(
+                    "{label}: the gripper is {:.4} mm and {turned:.4}° from where the wire's placement puts the grasp (tolerances {:.4} mm and {:.4}°)",
+                    off * 1e3,
                     1e-6 * 1e3,
                     ATTITUDE_TOLERANCE.to_degrees()
-                ));
+                );
+                r.violations.push(
+                    Violation::new(Kind::Pose, message)
+                        .in_motion(MotionRef::Motion(m))
+                        .at(*q)
+                        .part("gripper")
+                        .number("position error", off * 1e3, "mm")
+                        .number("attitude error", turned, "deg"),
+                );
             }
         }
         // Timing: re-derived from the waypoints by the planner's own law (joint speed and
@@ -725,15 +804,19 @@ fn check_motions(
         let derived =
             crate::motion::time_parameterise_smooth(&motion.q, limits, crate::motion::CORNER);
         if derived.q.len() != motion.q.len() {
-            r.violations.push(format!(
-                "{label}: {} waypoints recorded, {} distinct ones (a waypoint repeats)",
-                motion.q.len(),
-                derived.q.len()
-            ));
+            r.violations.add_motion(
+                Kind::Structure,
+                MotionRef::Motion(m),
+                format!(
+                    "{label}: {} waypoints recorded, {} distinct ones (a waypoint repeats)",
+                    motion.q.len(),
+                    derived.q.len()
+                ),
+            );
         } else if let Some(k) = (0..motion.t.len())
             .find(|&k| (motion.t[k] - derived.t[k]).abs() > 1e-6 * derived.t[k].max(1.0))
         {
-            r.violations.push(format!(
+            r.violations.add_motion(Kind::Timing, MotionRef::Motion(m), format!(
                 "{label}: waypoint {k} at {:.4} s, but the joint speed and acceleration limits time it at {:.4} s (the motion's times were changed)",
                 motion.t[k],
                 derived.t[k]
@@ -743,14 +826,17 @@ fn check_motions(
         for k in 1..motion.q.len() {
             let dt = motion.t[k] - motion.t[k - 1];
             if dt.is_nan() || dt <= 0.0 {
-                r.violations
-                    .push(format!("{label}: time does not increase at waypoint {k}"));
+                r.violations.add_motion(
+                    Kind::Timing,
+                    MotionRef::Motion(m),
+                    format!("{label}: time does not increase at waypoint {k}"),
+                );
                 break;
             }
             for i in 0..6 {
                 let speed = (motion.q[k][i] - motion.q[k - 1][i]).abs() / dt;
                 if speed > limits.velocity[i] * (1.0 + 1e-9) {
-                    r.violations.push(format!(
+                    r.violations.add_motion(Kind::Speed, MotionRef::Motion(m), format!(
                         "{label}: joint {} at {speed:.3} rad/s between waypoints {} and {k} (limit {:.3})",
                         i + 1,
                         k - 1,
@@ -824,9 +910,13 @@ fn check_motions(
                         .flatten()
                 });
             if let Some(c) = contact {
-                r.violations.push(format!(
-                    "{label}: while the punch turns to the next start (waypoint {at}), {c}"
-                ));
+                r.violations.add_motion(
+                    Kind::Collision,
+                    MotionRef::Motion(m),
+                    format!(
+                        "{label}: while the punch turns to the next start (waypoint {at}), {c}"
+                    ),
+                );
             }
         }
         let stops: Vec<usize> = motion.punch_ready_at.into_iter().collect();
@@ -879,7 +969,7 @@ fn check_motions(
         .enumerate()
         .flat_map(|(m, d)| (0..d.path.len().saturating_sub(1)).map(move |w| (m, w)))
         .collect();
-    let results: Vec<(usize, Option<(String, Joints)>)> = edges
+    let results: Vec<(usize, Option<Violation>)> = edges
         .par_iter()
         .map(|&(m, w)| dense[m].edge(w, &fine, limits))
         .collect();
@@ -888,33 +978,28 @@ fn check_motions(
     let mut reported = std::collections::HashSet::new();
     for (&(m, _), (count, violation)) in edges.iter().zip(results) {
         r.configurations_checked += count;
-        if let Some((v, q)) = violation
+        if let Some(v) = violation
             && reported.insert(dense[m].label.as_str())
         {
-            r.marks.push(Mark {
-                violation: v.clone(),
-                motion: dense[m].at,
-                q,
-            });
-            r.violations.push(v);
+            r.violations.push(v.in_motion(dense[m].at));
         }
     }
     if exhaustive {
-        let found: Vec<(usize, Option<(String, Joints)>)> =
+        let found: Vec<(usize, Option<super::exhaustive::Touch>)> =
             dense.par_iter().map(Dense::exhaustive).collect();
         let mut reported = std::collections::HashSet::new();
         for (d, (count, violation)) in dense.iter().zip(found) {
             r.configurations_checked += count;
-            if let Some((why, q)) = violation
+            if let Some((why, parts, q)) = violation
                 && reported.insert(d.label.as_str())
             {
                 let v = format!("exhaustive: {}: collision {why}", d.label);
-                r.marks.push(Mark {
-                    violation: v.clone(),
-                    motion: d.at,
-                    q,
-                });
-                r.violations.push(v);
+                let found = Violation::new(Kind::Collision, v)
+                    .in_motion(d.at)
+                    .at(q)
+                    .exhaustive();
+                r.violations
+                    .push(parts.into_iter().fold(found, Violation::part));
             }
         }
     }
@@ -943,7 +1028,7 @@ struct Dense<'a> {
 type HeldFor<'a> = (&'a WireState, Frame, f64, Option<(Vec3, Vec3)>);
 
 impl Dense<'_> {
-    fn exhaustive(&self) -> (usize, Option<(String, Joints)>) {
+    fn exhaustive(&self) -> (usize, Option<super::exhaustive::Touch>) {
         let sweep = super::exhaustive::Sweep {
             path: &self.path,
             cell: &self.cell,
@@ -969,7 +1054,7 @@ impl Dense<'_> {
         w: usize,
         fine: &RrtConfig,
         limits: &crate::robot::JointLimits,
-    ) -> (usize, Option<(String, Joints)>) {
+    ) -> (usize, Option<Violation>) {
         let (a, b) = (self.path[w], self.path[w + 1]);
         let steps = edge_steps(&a, &b, fine);
         let label = &self.label;
@@ -977,7 +1062,7 @@ impl Dense<'_> {
         for (s, q) in [(0, a), (steps, b)] {
             if !limits.contains(&q) {
                 let why = format!("{label}: outside the joint limits near waypoint {w}");
-                return (s + 1, Some((why, q)));
+                return (s + 1, Some(Violation::new(Kind::JointLimits, why).at(q)));
             }
         }
         // Every configuration at the resolution is free: checked, or within the samples
@@ -996,12 +1081,25 @@ impl Dense<'_> {
                 Ok(n) => n,
                 Err(c) => {
                     let why = format!("{label}: collision near waypoint {w}: {c}");
-                    return (s + 1, Some((why, q)));
+                    let found = contact_parts(&c)
+                        .into_iter()
+                        .fold(Violation::new(Kind::Collision, why).at(q), Violation::part);
+                    return (s + 1, Some(found));
                 }
             };
             s += 1 + samples_proven(free, steps);
         }
         (steps + 1, None)
+    }
+}
+
+/// The two things that touch, by name.
+fn contact_parts(c: &crate::robot::Contact) -> Vec<String> {
+    use crate::robot::Contact;
+    match c {
+        Contact::SelfCollision(a, b) => vec![a.to_string(), b.to_string()],
+        Contact::Obstacle { robot, solid, .. } => vec![robot.to_string(), solid.clone()],
+        Contact::Wire { with, .. } => vec!["held wire".into(), with.clone()],
     }
 }
 
@@ -1032,15 +1130,19 @@ fn check_home<'a>(
 ) {
     let Some(home) = &plan.home else {
         if plan.status == Status::Planned {
-            r.violations
-                .push("the plan has no moves from and to the cell's home".into());
+            r.violations.add(
+                Kind::Structure,
+                "the plan has no moves from and to the cell's home",
+            );
         }
         return;
     };
     let want = plan.cell.home();
     if super::super::motion::joint_distance(&home.q, &want) > 1e-9 {
-        r.violations
-            .push("home: the recorded home is not the cell's home_deg".into());
+        r.violations.add(
+            Kind::Structure,
+            "home: the recorded home is not the cell's home_deg",
+        );
     }
     let first = plan.motions.first().and_then(|m| m.q.first().copied());
     let (zero, park) = super::home::home_punches(plan);
@@ -1063,11 +1165,14 @@ fn check_home<'a>(
         ),
     ] {
         if leg.q.is_empty() || leg.q.len() != leg.t.len() {
-            r.violations.push(format!(
-                "{name}: {} times for {} joint positions",
-                leg.t.len(),
-                leg.q.len()
-            ));
+            r.violations.add(
+                Kind::Structure,
+                format!(
+                    "{name}: {} times for {} joint positions",
+                    leg.t.len(),
+                    leg.q.len()
+                ),
+            );
             continue;
         }
         for (end, q, (at, place)) in [
@@ -1075,9 +1180,10 @@ fn check_home<'a>(
             ("end", *leg.q.last().expect("not empty"), to),
         ] {
             if at.is_none_or(|a| super::super::motion::joint_distance(&a, &q) > 1e-9) {
-                r.violations.push(format!(
-                    "{name}: its {end} is not where it must be ({place})"
-                ));
+                r.violations.add(
+                    Kind::Structure,
+                    format!("{name}: its {end} is not where it must be ({place})"),
+                );
             }
         }
         let limits = &cell.arm.limits;
@@ -1087,9 +1193,10 @@ fn check_home<'a>(
             || (0..leg.t.len())
                 .any(|k| (leg.t[k] - derived.t[k]).abs() > 1e-6 * derived.t[k].max(1.0))
         {
-            r.violations.push(format!(
-                "{name}: its times are not the joint limits' timing of its waypoints"
-            ));
+            r.violations.add(
+                Kind::Timing,
+                format!("{name}: its times are not the joint limits' timing of its waypoints"),
+            );
         }
         let (path, _) = executed_path(
             &cell.arm,
@@ -1127,7 +1234,7 @@ fn executed_path(
     mode: super::program::RobotMotion,
     stops: &[usize],
     label: &str,
-    violations: &mut Vec<String>,
+    violations: &mut Vec<Violation>,
 ) -> (Vec<Joints>, Option<usize>) {
     // What the program makes of waypoints outside the joint limits, or of a stream
     // hours long, is not worth deriving: the waypoints themselves fail the dense check.
@@ -1140,7 +1247,7 @@ fn executed_path(
             crate::motion::time_parameterise_smooth(q, &arm.limits, crate::motion::CORNER)
                 .duration();
         if duration.is_nan() || duration > MAX_STREAM_SECONDS {
-            violations.push(format!(
+            violations.add(Kind::Program, format!(
                 "{label}: {duration:.0} s long, more than the {MAX_STREAM_SECONDS:.0} s a servoj stream may take"
             ));
             return waypoints();
@@ -1154,7 +1261,7 @@ fn executed_path(
             split = Some(out.len().saturating_sub(1));
         }
         if let Some(p) = program_problem(arm, &part) {
-            violations.push(format!("{label}: {p}"));
+            violations.add(Kind::Program, format!("{label}: {p}"));
         }
         let path = part.path;
         if out.last() == path.first() {

@@ -10,6 +10,7 @@ use crate::geom::{Frame, Vec3};
 use crate::machine::Tooling;
 use crate::material::Direction;
 use crate::plan::document::Plan;
+use crate::plan::violation::{Kind, Violation};
 use crate::wire::WireState;
 use std::f64::consts::{PI, TAU};
 
@@ -157,7 +158,7 @@ pub fn check_bends(
     tooling: &Tooling,
     states: &[WireState],
     machine_pose: &Frame,
-) -> Vec<String> {
+) -> Vec<Violation> {
     let m = Machine::of(tooling);
     let cumulative = plan.bend_set.cumulative_rotations();
     let mut out = Vec::new();
@@ -176,7 +177,11 @@ pub fn check_bends(
         };
         let placement = machine_pose.inverse().then(&step.placement);
         let problems = bend_problems(&m, step, &winding, before, after, &placement);
-        out.extend(problems.into_iter().map(|p| format!("{label}: {p}")));
+        out.extend(
+            problems
+                .into_iter()
+                .map(|p| Violation::new(Kind::Bend, format!("{label}: {p}")).in_step(k, step.bend)),
+        );
     }
     out
 }

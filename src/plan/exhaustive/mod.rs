@@ -20,7 +20,7 @@ mod motions;
 mod samples;
 
 pub use bends::check_bends;
-pub use motions::{Held, Sweep, check_sweep};
+pub use motions::{Held, Sweep, Touch, check_sweep};
 
 /// No point of the robot or the wire moves more than this between samples (m).
 pub const RESOLUTION: f64 = 0.2e-3;

@@ -34,9 +34,11 @@ pub struct Sweep<'a> {
     pub lying: Option<(&'a WireState, Frame)>,
 }
 
-/// The first sample of `sweep` that touches anything, with why; and how many samples
-/// were tested.
-pub fn check_sweep(sweep: &Sweep) -> (usize, Option<(String, Joints)>) {
+/// A configuration that touches something: why, the two things by name, where.
+pub type Touch = (String, Vec<String>, Joints);
+
+/// The first sample of `sweep` that touches anything; and how many samples were tested.
+pub fn check_sweep(sweep: &Sweep) -> (usize, Option<Touch>) {
     let pairs = self_pairs(sweep.cell, sweep.hand);
     let held = sweep.held.as_ref().map(|h| {
         let samples = Samples::of(&h.wire.chain, WIRE_SPACING);
@@ -76,8 +78,11 @@ pub fn check_sweep(sweep: &Sweep) -> (usize, Option<(String, Joints)>) {
                 held: held.as_ref().map(|(h, s)| (*h, s)),
                 lying: lying.as_ref(),
             };
-            if let Some(why) = context.contact(&q) {
-                return (tested, Some((format!("near waypoint {w}: {why}"), q)));
+            if let Some((why, parts)) = context.contact(&q) {
+                return (
+                    tested,
+                    Some((format!("near waypoint {w}: {why}"), parts, q)),
+                );
             }
             if t >= 1.0 {
                 break;
@@ -107,31 +112,36 @@ struct Context<'a> {
 }
 
 impl Context<'_> {
-    fn contact(&self, q: &Joints) -> Option<String> {
+    /// What touches at `q`, and the two things by name.
+    fn contact(&self, q: &Joints) -> Option<(String, Vec<String>)> {
         let parts = self.cell.placed_robot_links(q, self.hand);
         for &(i, j) in self.pairs {
             if shapes_meet(&parts[i].2, &parts[j].2) {
-                return Some(format!(
-                    "self-collision of {} and {}",
-                    parts[i].0, parts[j].0
-                ));
+                let (a, b) = (parts[i].0.to_string(), parts[j].0.to_string());
+                return Some((format!("self-collision of {a} and {b}"), vec![a, b]));
             }
         }
         for (name, link, shape) in &parts {
             if *link > 0 && shapes_meet(shape, self.cell.table.shape()) {
-                return Some(format!("{name} hits the table"));
+                return Some((format!("{name} hits the table"), both(name, "table")));
             }
             for solid in &self.cell.solids {
                 if shapes_meet(shape, solid.shape()) {
-                    return Some(format!("{name} hits {}", solid.name));
+                    return Some((
+                        format!("{name} hits {}", solid.name),
+                        both(name, &solid.name),
+                    ));
                 }
             }
             if let Some((samples, points, r)) = self.lying
                 && let Some(k) = points.first_touch(*r, shape, |_| false)
             {
-                return Some(format!(
-                    "{name} hits the wire lying at s = {:.1} mm",
-                    samples.s[k] * 1e3
+                return Some((
+                    format!(
+                        "{name} hits the wire lying at s = {:.1} mm",
+                        samples.s[k] * 1e3
+                    ),
+                    both(name, "lying wire"),
                 ));
             }
         }
@@ -147,11 +157,14 @@ impl Context<'_> {
         let at = |k: usize| format!("the held wire at s = {:.1} mm", samples.s[k] * 1e3);
         for (name, link, shape) in &parts {
             if let Some(k) = wire.first_touch(r, shape, |k| *link == 6 && gripped(k)) {
-                return Some(format!("{} hits {name}", at(k)));
+                return Some((format!("{} hits {name}", at(k)), both("held wire", name)));
             }
         }
         if let Some(k) = wire.first_touch(r, self.cell.table.shape(), |_| false) {
-            return Some(format!("{} hits the table", at(k)));
+            return Some((
+                format!("{} hits the table", at(k)),
+                both("held wire", "table"),
+            ));
         }
         let on_line = |p: Vec3| {
             held.pass_line.is_some_and(|(o, u)| {
@@ -162,11 +175,18 @@ impl Context<'_> {
         let in_gap = |k: usize| on_line(points[k]) && on_line(points[k + 1]);
         for solid in &self.cell.solids {
             if let Some(k) = wire.first_touch(r, solid.shape(), in_gap) {
-                return Some(format!("{} hits {}", at(k), solid.name));
+                return Some((
+                    format!("{} hits {}", at(k), solid.name),
+                    both("held wire", &solid.name),
+                ));
             }
         }
         None
     }
+}
+
+fn both(a: &str, b: &str) -> Vec<String> {
+    vec![a.to_string(), b.to_string()]
 }
 
 /// Robot part pairs tested against each other: at least two links apart, and apart in
