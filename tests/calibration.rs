@@ -92,7 +92,7 @@ fn coupons_calibrate_a_law_that_plans_parts_within_a_third_of_a_degree() {
     assert!(text.contains("distrusted"), "{text}");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<circle"));
     let m = Material::from_toml(&std::fs::read_to_string(&cal).unwrap(), "cal").unwrap();
-    let law = m.springback(1.6e-3, 10.8e-3).unwrap();
+    let law = m.springback(1.6e-3, 10.8e-3, 15e-3).unwrap();
     for d in Direction::BOTH {
         let released = law.law(d).released(90f64.to_radians()).to_degrees();
         assert!(

@@ -20,18 +20,18 @@ fn square_prints_three_right_angle_bends() {
         text.contains("final shape vs input: max 4.4735 mm"),
         "{text}"
     );
-    // The default material (1.6 mm galvanised steel, physics law): a 90° bend is
-    // commanded as 94.322°, and the released arc's radius 10.8·94.322/90 = 11.319 mm
-    // rounds the corner by 11.319·(sec 45° − 1) = 4.688 mm.
+    // The default material (1.6 mm galvanised steel, physics law with its free span):
+    // a 90° bend is commanded as 95.475°, and the released arc's radius
+    // 10.8·95.475/90 = 11.457 mm rounds the corner by 11.457·(sec 45° − 1) = 4.746 mm.
     let out = wirebend(&["bendset", "examples/square.csv"]);
     let text = stdout(&out);
     assert!(text.contains("material: galvanised-steel-1.6"), "{text}");
     assert!(
-        text.contains("90.000    11.32     0.00    138.681     94.322"),
+        text.contains("90.000    11.46     0.00    138.543     95.475"),
         "{text}"
     );
     assert!(
-        text.contains("final shape vs input: max 4.6883 mm"),
+        text.contains("final shape vs input: max 4.7456 mm"),
         "{text}"
     );
 }
@@ -78,7 +78,7 @@ fn json_and_csv_outputs_are_written() {
             .lines()
             .nth(2)
             .unwrap()
-            .starts_with("2,27.3628,90.0000,")
+            .starts_with("2,27.0860,90.0000,")
     );
 }
 
@@ -150,14 +150,14 @@ fn bad_inputs_exit_1_with_a_specific_message() {
         "short.csv",
         "0,0\n50,0\n50,15\n0,15\n",
         &[],
-        "the straight from the 90.0° corner at input line 2 to the 90.0° corner at input line 3 is 15.000 mm long, but the two corners' setbacks R'·tan(θ/2) at R' = 11.32 mm need 22.637 mm: make it 7.637 mm longer",
+        "the straight from the 90.0° corner at input line 2 to the 90.0° corner at input line 3 is 15.000 mm long, but the two corners' setbacks R'·tan(θ/2) at R' = 11.46 mm need 22.914 mm: make it 7.914 mm longer",
     );
     // RDP's fit names the straight that cannot hold both setbacks.
     fails_with(
         "short-rdp.csv",
         "0,0\n50,0\n50,15\n0,15\n",
         &["--fit", "rdp"],
-        "bend 1: the straight between this bend and bend 2 is 15.000 mm long but the setbacks R·tan(θ/2) of the released arcs need 22.637 mm (7.637 mm missing) (the vertex from input line 2)",
+        "bend 1: the straight between this bend and bend 2 is 15.000 mm long but the setbacks R·tan(θ/2) of the released arcs need 22.914 mm (7.914 mm missing) (the vertex from input line 2)",
     );
     fails_with(
         "tol.csv",

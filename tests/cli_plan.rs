@@ -236,16 +236,16 @@ fn hooks_and_frames_plan_and_check() {
     }
 }
 
-/// At 2 mm the 1.5-turn helix fits with 8 or 9 long straights whose coils meet the
+/// At 3 mm the 1.5-turn helix fits with 6 or 7 long straights whose coils meet the
 /// rollers in every order (the task level proves it); the planner then fits it again at
-/// 1 mm, which plans, and says so. Told not to, it reports the proof (exit 2).
+/// 2.4 mm, which plans, and says so. Told not to, it reports the proof (exit 2).
 #[test]
 fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     let curve = "examples/parts/helix_r25_1_5turn.csv";
-    let plan = plan_and_check_with(curve, "refined-helix", &["--tolerance", "2"]);
+    let plan = plan_and_check_with(curve, "refined-helix", &["--tolerance", "3"]);
     let planned = plan.input.tolerance.expect("a curve plan");
     assert!(
-        (planned - 1.6e-3).abs() < 1e-12,
+        (planned - 2.4e-3).abs() < 1e-12,
         "planned at 0.8 of the tolerance: {planned}"
     );
     let note = plan
@@ -254,17 +254,17 @@ fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
         .iter()
         .find(|n| n.starts_with("a finer fit than asked"))
         .expect("the refinement is noted");
-    assert!(note.contains("at 2.000 mm"), "{note}");
+    assert!(note.contains("at 3.000 mm"), "{note}");
     assert!(note.contains("blocked"), "{note}");
     // Within the tolerance asked, too.
-    assert!(plan.final_shape.deviation_max <= 2e-3 + plan.final_shape.corner_rounding);
+    assert!(plan.final_shape.deviation_max <= 3e-3 + plan.final_shape.corner_rounding);
 
     let dir = out_dir("unrefined-helix");
     let o = wirebend(&[
         "plan",
         curve,
         "--tolerance",
-        "2",
+        "3",
         "--no-refine",
         "-o",
         dir.to_str().unwrap(),
@@ -273,7 +273,7 @@ fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     assert_eq!(o.status.code(), Some(2), "{text}{}", stderr(&o));
     assert!(text.contains("no plan exists"), "{text}");
     // `search` says the same of the same fit.
-    let s = wirebend(&["search", curve, "--tolerance", "2"]);
+    let s = wirebend(&["search", curve, "--tolerance", "3"]);
     assert!(stdout(&s).contains("no order exists"), "{}", stdout(&s));
 }
 

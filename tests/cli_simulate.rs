@@ -24,17 +24,17 @@ fn polygon3d_prints_machine_angles_for_every_bend() {
         text.contains("all 5 bends made; final shape vs desired curve: max 4.4735 mm"),
         "{text}"
     );
-    // Compensated for the default 1.6 mm galvanised steel: the punch winds 94.322° for
-    // each 90° bend, and the released arcs (radius 11.319 mm) round the corners more.
+    // Compensated for the default 1.6 mm galvanised steel: the punch winds 95.475° for
+    // each 90° bend, and the released arcs (radius 11.457 mm) round the corners more.
     let out = wirebend(&["simulate", "examples/polygon3d.csv"]);
     let text = stdout(&out);
     assert_eq!(
-        text.matches("39.627    79.254   173.576").count(),
+        text.matches("39.627    79.254   174.729").count(),
         3,
         "{text}"
     );
     assert!(
-        text.contains("all 5 bends made; final shape vs desired curve: max 4.6883 mm"),
+        text.contains("all 5 bends made; final shape vs desired curve: max 4.7456 mm"),
         "{text}"
     );
 }
@@ -338,7 +338,7 @@ fn machine_and_material_print_the_limits_and_refuse_a_wire_too_thick() {
         "{text}"
     );
     assert!(
-        text.contains("a 90° bend is commanded as 94.322°"),
+        text.contains("a 90° bend is commanded as 95.475°"),
         "{text}"
     );
     // A 5 mm wire on the 10 mm roller would stretch its outer fibre 20 %.

@@ -208,7 +208,7 @@ fn a_squares_corners_keep_their_vertices_and_report_their_rounding() {
         "{text}"
     );
     assert_eq!(
-        text.matches("the wire passes 4.688 mm from the corner")
+        text.matches("the wire passes 4.746 mm from the corner")
             .count(),
         3,
         "{text}"

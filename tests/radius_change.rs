@@ -213,7 +213,7 @@ fn a_u_turn_tighter_than_the_wire_names_the_length_it_needs() {
         text.contains("turns 180.0°")
             && text.contains("more than one bend can (175°)")
             && text.contains("drawing gives 10.0")
-            && text.contains("that turn 12.6"),
+            && text.contains("that turn 12.9"),
         "{text}"
     );
 }

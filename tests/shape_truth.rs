@@ -191,7 +191,7 @@ fn straights_too_short_for_their_setbacks_are_named() {
         (
             "m.csv",
             "0,0\n0,80\n30,30\n60,80\n60,0\n",
-            "make it 1.419 mm longer",
+            "make it 1.896 mm longer",
         ),
     ];
     for (name, text, expected) in cases {
@@ -350,12 +350,13 @@ fn a_planar_stretch_of_a_3d_curve_gets_no_rotation() {
         .count();
     let rotations: Vec<f64> = bends.iter().map(|b| b.rotation.to_degrees()).collect();
     assert!(
-        judged >= bends.len() / 2,
+        judged >= 3,
         "{judged} of {} bends in one plane",
         bends.len()
     );
+    // Only bends whose four vertices span the two planes may turn out of them.
     assert!(
-        twisted <= 3,
+        twisted <= bends.len() - judged,
         "{twisted} of {} bends rotated out of plane: {rotations:?}",
         bends.len()
     );

@@ -71,6 +71,32 @@ fn law_text(spec: &LawSpec) -> String {
     }
 }
 
+/// What the physics law is made of on this machine: the wound arc's springback and the
+/// free span's share (docs/material.md).
+fn physics_breakdown(m: &Material, t: &Tooling) {
+    use wirebend::material::physics;
+    let (d, r, span) = (t.wire_diameter, t.bend_radius, t.free_span());
+    let (e, sy) = (m.youngs_modulus(), m.yield_stress());
+    let Ok((gain, offset)) = physics::springback_law(d, r, span, e, sy) else {
+        return;
+    };
+    let (lag, kept) = physics::free_span(d, r, span, e, sy);
+    let ninety = 90f64.to_radians();
+    println!(
+        "  physics: the wound arc keeps {:.2} % of its angle; the {:.1} mm free span to the punch lags the wrap by {:.2}° and keeps {:.2}° itself: released = {gain:.4} × commanded − {:.2}°",
+        gain * 100.0,
+        span * 1e3,
+        lag.to_degrees(),
+        kept.to_degrees(),
+        offset.to_degrees()
+    );
+    println!(
+        "  a 90° bend needs {:.2}° (the wound arc alone would say {:.2}°)",
+        ((ninety + offset) / gain).to_degrees(),
+        (ninety / gain).to_degrees()
+    );
+}
+
 fn show(m: &Material, args: &Args) -> Result<()> {
     println!("material: {} — {}", m.name, m.description);
     println!("source: {}", m.source);
@@ -125,6 +151,12 @@ fn show(m: &Material, args: &Args) -> Result<()> {
             format!("{} counter-clockwise, {} clockwise", parts[0], parts[1])
         };
         println!("  {released:>5.0}° needs {both}");
+    }
+    let physics = [&s.both, &s.positive, &s.negative]
+        .iter()
+        .any(|l| matches!(l, Some(LawSpec::Physics {})));
+    if physics {
+        physics_breakdown(m, &t);
     }
     println!(
         "  smallest bend radius {:.2} mm; torque margin {:.1}× ({:.3} N·m needed, {:.1} N·m at the punch)",

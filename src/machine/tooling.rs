@@ -138,7 +138,8 @@ impl Tooling {
                         available
                     )));
                 }
-                m.springback(d, bend_radius).map_err(Error::Invalid)?
+                let span = super::min_flange(r_c, r_s, c2c, d);
+                m.springback(d, bend_radius, span).map_err(Error::Invalid)?
             }
         };
         Ok(Tooling {
@@ -252,6 +253,17 @@ impl Tooling {
             }
         }
         Ok(())
+    }
+
+    /// The wire between the centre roller and the punch, unsupported while it bends (m):
+    /// the internal common tangent of the rollers' contact circles.
+    pub fn free_span(&self) -> f64 {
+        super::min_flange(
+            self.centre_radius,
+            self.side_radius,
+            self.centre_distance,
+            self.wire_diameter,
+        )
     }
 
     /// Punch travel limits (rad).

@@ -11,7 +11,8 @@ pub enum LawSpec {
     /// No springback: the wire keeps the wound angle.
     None {},
     /// Elastic unloading of an elastic–perfectly-plastic round section, from the
-    /// material's E and yield stress at the machine's bend radius (`physics.rs`).
+    /// material's E and yield stress at the machine's bend radius, with the free span
+    /// between the roller and the punch (`physics.rs`).
     Physics {},
     /// released = gain · commanded − offset_deg.
     Linear { gain: f64, offset_deg: f64 },
@@ -75,17 +76,18 @@ impl Law {
         }
     }
 
-    /// Checks a law written in a file, naming what is wrong (`what` names the law).
+    /// Checks a law written in a file, naming what is wrong; `physics` gives the physics
+    /// law's gain and offset (rad) on the machine it is for.
     pub fn from_spec(
         spec: &LawSpec,
-        physics_gain: impl FnOnce() -> Result<f64, String>,
+        physics: impl FnOnce() -> Result<(f64, f64), String>,
     ) -> Result<Law, String> {
         match spec {
             LawSpec::None {} => Ok(Law::Exact),
-            LawSpec::Physics {} => Ok(Law::Linear {
-                gain: physics_gain()?,
-                offset: 0.0,
-            }),
+            LawSpec::Physics {} => {
+                let (gain, offset) = physics()?;
+                Ok(Law::Linear { gain, offset })
+            }
             LawSpec::Linear { gain, offset_deg } => {
                 if !(gain.is_finite() && *gain > 0.0) {
                     return Err(format!("gain must be a positive number, got {gain}"));

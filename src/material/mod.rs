@@ -352,7 +352,7 @@ impl Material {
         };
         for (key, spec) in laws {
             // The physics law is checked against a tooling later; here only its form.
-            Law::from_spec(spec, || Ok(1.0)).map_err(|e| format!("{key}: {e}"))?;
+            Law::from_spec(spec, || Ok((1.0, 0.0))).map_err(|e| format!("{key}: {e}"))?;
         }
         Ok(())
     }
@@ -385,9 +385,15 @@ impl Material {
         self.density_kg_per_m3 * PI * diameter * diameter / 4.0 * length
     }
 
-    /// The springback laws for this wire on a bend radius `r` (m), or why it cannot
-    /// be bent there (the range, the strain limit, no yield).
-    pub fn springback(&self, diameter: f64, r: f64) -> std::result::Result<Springback, String> {
+    /// The springback laws for this wire on a bend radius `r` (m) with a free span
+    /// `span` (m) between the roller and the punch, or why it cannot be bent there (the
+    /// range, the strain limit, no yield).
+    pub fn springback(
+        &self,
+        diameter: f64,
+        r: f64,
+        span: f64,
+    ) -> std::result::Result<Springback, String> {
         if !self.fits(diameter) {
             return Err(format!(
                 "material \"{}\" is for {:.2}–{:.2} mm wire, not {:.3} mm",
@@ -410,8 +416,15 @@ impl Material {
                 self.min_bend_radius(diameter) * 1e3
             ));
         }
-        let gain =
-            || physics::springback_gain(diameter, r, self.youngs_modulus(), self.yield_stress());
+        let gain = || {
+            physics::springback_law(
+                diameter,
+                r,
+                span,
+                self.youngs_modulus(),
+                self.yield_stress(),
+            )
+        };
         let s = &self.springback;
         let (p, n) = match (&s.both, &s.positive, &s.negative) {
             (Some(b), _, _) => (b, b),
@@ -437,7 +450,7 @@ mod tests {
             assert_eq!(&back, m);
             // Every bundled wire bends on the default machine at its nominal diameter.
             let d = m.nominal_diameter_mm * 1e-3;
-            m.springback(d, 10e-3 + d / 2.0).unwrap();
+            m.springback(d, 10e-3 + d / 2.0, 15e-3).unwrap();
         }
         assert_eq!(
             Material::default_for(1.6e-3).unwrap().name,
@@ -452,11 +465,11 @@ mod tests {
     #[test]
     fn limits_are_named() {
         let m = Material::default_for(5e-3).unwrap();
-        let e = m.springback(5e-3, 12.5e-3).unwrap_err();
+        let e = m.springback(5e-3, 12.5e-3, 15e-3).unwrap_err();
         assert!(e.contains("20.0 %") && e.contains("limit"), "{e}");
         let e = Material::named(DEFAULT_MATERIAL)
             .unwrap()
-            .springback(2.6e-3, 11.3e-3)
+            .springback(2.6e-3, 11.3e-3, 15e-3)
             .unwrap_err();
         assert!(e.contains("1.55–1.65 mm"), "{e}");
         let text = Material::named(DEFAULT_MATERIAL)
@@ -480,7 +493,7 @@ mod tests {
             offset_deg: 1.0,
         });
         m.check("x").unwrap();
-        let sb = m.springback(1.6e-3, 10.8e-3).unwrap();
+        let sb = m.springback(1.6e-3, 10.8e-3, 15e-3).unwrap();
         assert!(!sb.symmetric());
         let c = sb.commanded(-1.0, Direction::Negative).unwrap().commanded;
         assert!((c + (1.0 + 1f64.to_radians()) / 0.95).abs() < 1e-12);

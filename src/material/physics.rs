@@ -9,6 +9,16 @@
 //! large rollers and soft, thin wire, where the plain formula over-predicts springback.
 //! Strain hardening and the Bauschinger effect are neglected: that is what the linear
 //! and table laws (calibrated from coupons) are for.
+//!
+//! The free span: between the point where the wire leaves the centre roller and the
+//! punch, a length L of wire carries the bending moment without support, falling from
+//! M_R = M(1/R) at the roller to nothing at the punch, M(x) = M_R (1 − x/L). It bends,
+//! elastically and (near the roller) plastically, to κ(x) = M⁻¹(M(x)). Its tip then
+//! lies δ = ∫ κ(x)(L − x) dx further round than a straight span's, so the punch that
+//! the machine drives to wind θ_c (on rigid geometry) winds only θ_c − δ/L on the
+//! roller; on release the span keeps its plastic curvature, ∫ (κ − M/EI) dx. The kept
+//! angle is then g·(θ_c − δ/L) + ∫ (κ − M/EI) dx: a proportional law with an offset,
+//! released = g·θ_c − offset, offset = g·δ/L − ∫ (κ − M/EI) dx.
 
 /// Bending moment (N·m) of a round section of radius `a` (m) bent to curvature `kappa`
 /// (1/m), elastic–perfectly-plastic with modulus `e` and yield stress `sy` (Pa).
@@ -47,6 +57,63 @@ pub fn springback_gain(d: f64, r: f64, e: f64, sy: f64) -> Result<f64, String> {
     let inertia = std::f64::consts::PI * a.powi(4) / 4.0;
     let dk = moment(a, kappa, e, sy) / (e * inertia);
     Ok(1.0 - r * dk)
+}
+
+/// Curvature (1/m) at which a round section of radius `a` carries `m` (N·m), the inverse
+/// of [`moment`]; infinite at or beyond the fully plastic moment.
+pub fn curvature_for(a: f64, m: f64, e: f64, sy: f64) -> f64 {
+    let inertia = std::f64::consts::PI * a.powi(4) / 4.0;
+    let first_yield = sy * inertia / a;
+    if m <= first_yield {
+        return m / (e * inertia);
+    }
+    if m >= 4.0 * sy * a.powi(3) / 3.0 {
+        return f64::INFINITY;
+    }
+    // The moment rises monotonically with curvature: bisect on the log of κ.
+    let (mut lo, mut hi) = (sy / (e * a), sy / (e * a));
+    while moment(a, hi, e, sy) < m {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = (lo * hi).sqrt();
+        if moment(a, mid, e, sy) < m {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo <= 1e-12 * hi {
+            break;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// What the free span of length `span` (m) does to a bend at radius `r`: the wrap the
+/// punch no longer winds (δ/L, rad) and the plastic angle the span keeps (rad).
+pub fn free_span(d: f64, r: f64, span: f64, e: f64, sy: f64) -> (f64, f64) {
+    let a = d / 2.0;
+    let inertia = std::f64::consts::PI * a.powi(4) / 4.0;
+    let root = moment(a, 1.0 / r, e, sy);
+    let n = 4000;
+    let dx = span / n as f64;
+    let (mut lag, mut kept) = (0.0, 0.0);
+    for i in 0..n {
+        let x = (i as f64 + 0.5) * dx;
+        let m = root * (1.0 - x / span);
+        let kappa = curvature_for(a, m, e, sy).min(1.0 / r);
+        lag += kappa * (span - x) * dx;
+        kept += (kappa - m / (e * inertia)) * dx;
+    }
+    (lag / span, kept)
+}
+
+/// The physics law's gain and offset (rad), released = gain · commanded − offset, for a
+/// wire of diameter `d` bent at centre-line radius `r` with a free span `span` (m).
+pub fn springback_law(d: f64, r: f64, span: f64, e: f64, sy: f64) -> Result<(f64, f64), String> {
+    let gain = springback_gain(d, r, e, sy)?;
+    let (lag, kept) = free_span(d, r, span, e, sy);
+    Ok((gain, gain * lag - kept))
 }
 
 #[cfg(test)]
@@ -99,5 +166,34 @@ mod tests {
             (1.0 - g) * 90.0
         );
         assert!(springback_gain(0.5e-3, 1.0, 200e9, 400e6).is_err());
+    }
+
+    #[test]
+    fn curvature_inverts_the_moment() {
+        let (a, e, sy) = (0.8e-3, 200e9, 400e6);
+        for kappa in [10.0, 400.0, 600.0, 92.6, 5000.0] {
+            let m = moment(a, kappa, e, sy);
+            let back = curvature_for(a, m, e, sy);
+            assert!((back - kappa).abs() < 1e-8 * kappa, "{kappa}: {back}");
+        }
+    }
+
+    /// A span that stays elastic everywhere is a cantilever under a tip load: its tip
+    /// lags by F·L³/(3EI) = M_R·L²/(3EI), and it keeps nothing.
+    #[test]
+    fn an_elastic_span_is_a_cantilever() {
+        let (d, e, sy): (f64, f64, f64) = (1.6e-3, 200e9, 400e6);
+        let a = d / 2.0;
+        let inertia = std::f64::consts::PI * a.powi(4) / 4.0;
+        // A bend radius where the root moment stays below first yield.
+        let r = 1.5 * e * a / sy;
+        let (span, m) = (15e-3, moment(a, 1.0 / r, e, sy));
+        let (lag, kept) = free_span(d, r, span, e, sy);
+        let cantilever = m * span * span / (3.0 * e * inertia) / span;
+        assert!(
+            (lag - cantilever).abs() < 1e-6 * cantilever,
+            "{lag} vs {cantilever}"
+        );
+        assert!(kept.abs() < 1e-12);
     }
 }

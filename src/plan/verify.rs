@@ -717,7 +717,9 @@ fn check_motions(
         let ready_ok = match motion.kind {
             LegKind::Approach => motion.punch_ready_at == Some(0),
             LegKind::Pull => motion.punch_ready_at == Some(last_index),
-            LegKind::PickAndPlace => motion.punch_ready_at.is_some_and(|i| i <= last_index),
+            // Not at its end, where the wire lies in the rollers at the next bend's
+            // placement and the punch's way to its start runs into it (that is a pull's).
+            LegKind::PickAndPlace => motion.punch_ready_at.is_some_and(|i| i < last_index),
             LegKind::Retreat | LegKind::Regrasp => motion.punch_ready_at.is_none(),
         };
         if !ready_ok {

@@ -280,7 +280,7 @@ fn bend_problems(
         let p = bent_points[i];
         bent_samples.s[i] < winding.s
             && m.in_slab(p)
-            && (p - punch_centre).truncate().length() < m.rho - CONTACT_TOLERANCE
+            && (p - punch_centre).truncate().length() < m.rho - m.press
     }) {
         out.push(format!(
             "at the end of the bend the punch stands on the held wire at s = {:.1} mm",
