@@ -121,3 +121,79 @@ fn a_perfect_part_registers_onto_its_plan() {
         assert!(m.deviation_max < 0.3e-3, "{} mm", m.deviation_max * 1e3);
     }
 }
+
+/// Twenty random one-sided views of the chair (visible half-surface, 0.1 mm noise, 10 %
+/// strays, each bend off by up to 2°): every bend measured within 0.5°, or flagged with
+/// an uncertainty that covers its error.
+#[test]
+fn one_sided_views_of_the_chair_measure_or_say_how_unsure() {
+    let seed = std::env::var("SEED")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(2032);
+    let views = std::env::var("VIEWS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(seed);
+    let set = planned("examples/parts/chair3d.csv");
+    let (mut worst, mut covered, mut bends) = (0.0f64, 0usize, 0usize);
+    for view_no in 0..views {
+        let errors: Vec<f64> = (0..set.bends.len())
+            .map(|_| rng.random_range(-2.0..2.0))
+            .collect();
+        let truth = as_bent(&set, &errors);
+        let view = Vec3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+        .normalize();
+        let pose = random_pose(&mut rng);
+        let scan = surface_scan(&truth, &pose, view, 60_000, 0.1e-3, 0.1, &mut rng);
+        let m = measure(&set, &scan, None).unwrap();
+        assert_eq!(m.kind, ScanKind::Surface);
+        for (b, e) in m.bends.iter().zip(&errors) {
+            let got = b
+                .measured
+                .unwrap_or_else(|| panic!("view {view_no} bend {}: {:?}", b.bend + 1, b.why_not));
+            let err = ((got - b.planned).to_degrees() - e).abs();
+            let u = b.uncertainty.expect("a measured bend has one").to_degrees();
+            worst = worst.max(err);
+            bends += 1;
+            covered += usize::from(err <= u);
+            assert!(
+                err < 0.5 || (b.unsure && err <= u),
+                "view {view_no} bend {}: off by {err:.3}°, uncertainty ±{u:.3}°, unsure {}",
+                b.bend + 1,
+                b.unsure
+            );
+        }
+    }
+    eprintln!("worst {worst:.3}°; the uncertainty covers {covered} of {bends} errors");
+    // The uncertainty is a 95 % bound: most errors lie within it.
+    assert!(
+        covered as f64 >= 0.85 * bends as f64,
+        "{covered} of {bends}"
+    );
+}
+
+/// A scan written in metres but read as millimetres is 1000× too small: refused with
+/// the units to give, not measured as a part with no bends.
+#[test]
+fn a_scan_in_other_units_is_refused_with_the_units_hint() {
+    let mut rng = Xoshiro256PlusPlus::seed_from_u64(3);
+    let set = planned("examples/parts/chair3d.csv");
+    let scan = centreline_scan(&set, &Frame::IDENTITY, 0.2e-3, 0.05e-3, &mut rng);
+    let metres: Vec<Vec3> = scan.iter().map(|p| *p * 1e-3).collect();
+    let e = measure(&set, &metres, None).unwrap_err().to_string();
+    assert!(e.contains("--units m"), "{e}");
+    let inches: Vec<Vec3> = scan.iter().map(|p| *p / 25.4).collect();
+    let e = measure(&set, &inches, None).unwrap_err().to_string();
+    assert!(e.contains("--units in"), "{e}");
+    // A scan of something else entirely: the registration says it failed.
+    let other = planned("examples/parts/zigzag10.csv");
+    let wrong = centreline_scan(&other, &Frame::IDENTITY, 0.2e-3, 0.05e-3, &mut rng);
+    let e = measure(&set, &wrong, None).unwrap_err().to_string();
+    assert!(e.contains("registration failed"), "{e}");
+}

@@ -64,12 +64,22 @@ pub fn lra_rows(set: &BendSet) -> Vec<LraRow> {
 /// CSV: `bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm,A_commanded_deg`;
 /// the last row (`end`) is the free straight and leaves the bend columns empty.
 pub fn lra_csv(set: &BendSet) -> String {
-    let mut out = String::from(
-        "bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm,A_commanded_deg\n",
-    );
-    for r in lra_rows(set) {
+    lra_csv_of(&lra_rows(set), None)
+}
+
+/// The CSV of `rows`, with a last column `direction` when `directions` gives each
+/// bend's (by bend number − 1; `None` for a bend not made).
+pub fn lra_csv_of(rows: &[LraRow], directions: Option<&[Option<&str>]>) -> String {
+    let mut out =
+        String::from("bend,L_mm,R_deg,R_cumulative_deg,A_deg,CLR_mm,lift_deg,s_mm,A_commanded_deg");
+    out += if directions.is_some() {
+        ",direction\n"
+    } else {
+        "\n"
+    };
+    for r in rows {
         match r.bend {
-            Some(n) => writeln!(
+            Some(n) => write!(
                 out,
                 "{n},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
                 r.feed_mm,
@@ -81,9 +91,15 @@ pub fn lra_csv(set: &BendSet) -> String {
                 r.s_mm,
                 r.commanded_deg
             ),
-            None => writeln!(out, "end,{:.4},,,,,,{:.4},", r.feed_mm, r.s_mm),
+            None => write!(out, "end,{:.4},,,,,,{:.4},", r.feed_mm, r.s_mm),
         }
         .expect("writing to a String cannot fail");
+        if let Some(d) = directions {
+            let made = r.bend.and_then(|n| d.get(n - 1).copied().flatten());
+            out.push(',');
+            out.push_str(made.unwrap_or(""));
+        }
+        out.push('\n');
     }
     out
 }

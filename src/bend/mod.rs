@@ -20,7 +20,7 @@ pub use build::{
 pub use fit::{FitMethod, FitOptions};
 pub use forward::{Winding, arc_piece, bend_screw, forward_chain, twisted_frame};
 pub use lift::{LiftNote, lift_where_possible, with_lift};
-pub use lra::{LraRow, lra_csv, lra_rows, lra_table};
+pub use lra::{LraRow, lra_csv, lra_csv_of, lra_rows, lra_table};
 
 use crate::geom::{Frame, Vec3};
 use crate::{Error, Result};

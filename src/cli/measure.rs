@@ -51,6 +51,10 @@ struct BendRow {
     error_deg: Option<f64>,
     rotation_planned_deg: Option<f64>,
     rotation_measured_deg: Option<f64>,
+    /// How far the measured angle may be off (95 %), from its straights.
+    uncertainty_deg: Option<f64>,
+    /// Above the 0.5° limit: not used to calibrate.
+    unsure: bool,
     #[serde(skip_serializing_if = "Option::is_none")]
     not_measured: Option<String>,
 }
@@ -64,6 +68,8 @@ struct Report {
     stray_points: usize,
     deviation_max_mm: f64,
     deviation_rms_mm: f64,
+    /// The share of the scan's points within 5 mm of the registered shape.
+    explained: f64,
     bends: Vec<BendRow>,
 }
 
@@ -99,7 +105,13 @@ pub fn run(args: Args) -> Result<ExitCode> {
         m.deviation_max * 1e3,
         m.deviation_rms * 1e3
     );
-    println!("bend   planned  commanded   measured     error   rotation planned/measured");
+    println!(
+        "after registration: {:.0} % of the scan's points lie within 5 mm of the planned shape",
+        m.explained * 100.0
+    );
+    println!(
+        "bend   planned  commanded   measured     error  uncertainty  rotation planned/measured"
+    );
     let mut rows = Vec::new();
     for b in &m.bends {
         let Some(step) = plan.sequence.iter().find(|s| s.bend == b.bend) else {
@@ -115,16 +127,28 @@ pub fn run(args: Args) -> Result<ExitCode> {
             error_deg: b.measured.map(|v| (v - b.planned).to_degrees()),
             rotation_planned_deg: deg(b.rotation_planned),
             rotation_measured_deg: deg(b.rotation_measured),
+            uncertainty_deg: deg(b.uncertainty),
+            unsure: b.unsure,
             not_measured: b.why_not.clone(),
         };
         let f = |v: Option<f64>| v.map_or("–".to_string(), |x| format!("{x:.3}°"));
+        let unsure = if row.unsure {
+            format!(
+                "  (unsure: more than ±{:.1}°; scan its straights more fully; not used to calibrate)",
+                wirebend::measure::UNSURE.to_degrees()
+            )
+        } else {
+            String::new()
+        };
         println!(
-            "{:>4}  {:>8.3}°  {:>8.3}°  {:>9}  {:>8}   {} / {}{}",
+            "{:>4}  {:>8.3}°  {:>8.3}°  {:>9}  {:>8}  {:>10}   {} / {}{}{unsure}",
             row.bend,
             row.planned_deg,
             row.commanded_deg,
             f(row.measured_deg),
             row.error_deg.map_or("–".into(), |e| format!("{e:+.3}°")),
+            row.uncertainty_deg
+                .map_or("–".into(), |u| format!("±{u:.3}°")),
             f(row.rotation_planned_deg),
             f(row.rotation_measured_deg),
             row.not_measured
@@ -142,6 +166,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             stray_points: m.stray_points,
             deviation_max_mm: m.deviation_max * 1e3,
             deviation_rms_mm: m.deviation_rms * 1e3,
+            explained: m.explained,
             bends: rows.clone(),
         };
         write_file(path, &(serde_json::to_string_pretty(&report)? + "\n"))?;
@@ -165,7 +190,7 @@ pub fn run(args: Args) -> Result<ExitCode> {
             .max()
             .unwrap_or(0);
         let first = material.measurements.len();
-        for r in &rows {
+        for r in rows.iter().filter(|r| !r.unsure) {
             if let Some(measured) = r.measured_deg {
                 material.measurements.push(Measurement {
                     commanded_deg: r.commanded_deg,

@@ -633,7 +633,7 @@ pub fn sequence_figure(plan: &Plan) -> String {
 /// and an isometric sketch with the bend numbers.
 pub fn bend_table_figure(plan: &Plan) -> String {
     let set = &plan.bend_set;
-    let rows = crate::bend::lra_rows(set);
+    let (rows, _) = crate::export::plan_bend_rows(plan);
     let (width, row_h) = (1000.0, 22.0);
     let order: Vec<String> = plan
         .sequence

@@ -9,6 +9,7 @@
 //! end, each found near where the previous ones' fits put it, so the part's own
 //! bend errors (which move the far end by millimetres) do not lose it.
 
+mod cylinder;
 mod grid;
 
 pub mod synthetic;
@@ -48,9 +49,18 @@ pub struct BendMeasurement {
     /// between them, planned and measured.
     pub rotation_planned: Option<f64>,
     pub rotation_measured: Option<f64>,
+    /// How far the measured angle may be from the part's (rad, 95 %): from its two
+    /// straights' lengths and their points' scatter about the fitted axes.
+    pub uncertainty: Option<f64>,
+    /// The uncertainty is above [`UNSURE`]: the angle is not to be trusted (nor used
+    /// for calibration) without a better scan.
+    pub unsure: bool,
     /// Why a bend could not be measured.
     pub why_not: Option<String>,
 }
+
+/// A measured angle less certain than this (95 %) is flagged (rad).
+pub const UNSURE: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 impl BendMeasurement {
     fn unmeasured(bend: usize, planned: f64, why: String) -> BendMeasurement {
@@ -60,6 +70,8 @@ impl BendMeasurement {
             measured: None,
             rotation_planned: None,
             rotation_measured: None,
+            uncertainty: None,
+            unsure: false,
             why_not: Some(why),
         }
     }
@@ -77,13 +89,21 @@ pub struct Measured {
     pub deviation_rms: f64,
     pub used_points: usize,
     pub stray_points: usize,
+    /// The share of the scan's points the registered shape explains (within 5 mm).
+    pub explained: f64,
 }
+
+/// Fewer of the scan's points than this near the registered shape, and the
+/// registration has failed.
+const EXPLAINED: f64 = 0.5;
 
 /// Model points along the expected shape (m).
 const MODEL_SPACING: f64 = 0.5e-3;
 /// ICP iterations from each start, and in all for the best one (it settles after
 /// `COARSE`: sliding along a long straight converges slowly).
 const COARSE: usize = 30;
+/// ICP iterations every one of the 24 starts gets before the four best go on.
+const SCREEN: usize = 6;
 const ITERATIONS: usize = 120;
 /// Scan points used for registration.
 const REGISTRATION_POINTS: usize = 1500;
@@ -115,34 +135,49 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         .map(|k| chain.frame_at(length * k as f64 / n_model as f64).pos)
         .collect();
     let d = set.wire_diameter;
+    check_scale(&model, scan)?;
 
-    // Registration: scan → wire coordinates.
+    // Registration: scan → wire coordinates, from each of the 24 ways the principal
+    // axes can be matched (a part's axes of similar spread swap between scans).
     let grid = Grid::new(model.clone(), 2e-3);
     let stride = (scan.len() / REGISTRATION_POINTS).max(1);
     let sample: Vec<Vec3> = scan.iter().step_by(stride).copied().collect();
     let (cm, rm, _) = principal_axes(&model);
     let (cs, rs, _) = principal_axes(&sample);
     let size = model.iter().map(|p| p.distance(cm)).fold(0.0, f64::max);
-    let mut best: Option<(f64, Frame)> = None;
-    for flip in [
-        [1.0, 1.0, 1.0],
-        [1.0, -1.0, -1.0],
-        [-1.0, 1.0, -1.0],
-        [-1.0, -1.0, 1.0],
-    ] {
-        let f = Mat3::from_diagonal(Vec3::from_array(flip));
-        // Wire → scan: cm ↦ cs, model axes ↦ scan axes (up to the flip).
-        let rot = proper(rs * f * rm.transpose());
-        let pose = Frame::new(rot, cs - rot * cm);
-        let (score, refined) = icp(&grid, &sample, pose.inverse(), size, 0..COARSE);
-        if best.as_ref().is_none_or(|(s, _)| score < *s) {
-            best = Some((score, refined));
-        }
-    }
-    // Only the best start is settled.
-    let (_, coarse) = best.expect("four starts");
+    // A few iterations from every start pick the four most promising, which are
+    // carried through the coarse stage; the best of those is settled.
+    let mut starts: Vec<(f64, Frame)> = axis_matchings()
+        .into_iter()
+        .map(|f| {
+            // Wire → scan: cm ↦ cs, model axes ↦ scan axes (up to the matching).
+            let rot = proper(rs * f * rm.transpose());
+            let pose = Frame::new(rot, cs - rot * cm);
+            icp(&grid, &sample, pose.inverse(), size, 0..SCREEN)
+        })
+        .collect();
+    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let coarse = starts
+        .into_iter()
+        .take(4)
+        .map(|(_, pose)| icp(&grid, &sample, pose, size, SCREEN..COARSE))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, pose)| pose)
+        .expect("24 starts");
     let (_, to_wire) = icp(&grid, &sample, coarse, size, COARSE..ITERATIONS);
     let points: Vec<Vec3> = scan.iter().map(|&p| to_wire.point(p)).collect();
+    let explained = points
+        .iter()
+        .filter(|&&p| grid.nearest(p, STRAY).is_some())
+        .count() as f64
+        / points.len() as f64;
+    if explained < EXPLAINED {
+        return Err(Error::Invalid(format!(
+            "registration failed: the best of 24 starting poses puts only {:.0} % of the scan's points within {:.0} mm of the planned shape; is this scan of this part (and in its units)?",
+            explained * 100.0,
+            STRAY * 1e3
+        )));
+    }
 
     // The expected straights, and which two each bend lies between.
     let mut straights: Vec<Straight> = Vec::new();
@@ -172,6 +207,7 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
     let mut correction = Frame::IDENTITY;
     let mut residuals: Vec<f64> = Vec::new();
     let mut fitted: Vec<Option<(Vec3, Vec3)>> = Vec::with_capacity(straights.len());
+    let mut assigned: Vec<Vec<Vec3>> = Vec::with_capacity(straights.len());
     for st in &straights {
         let len = st.a.distance(st.b);
         let trim = (2e-3 + d).min(0.25 * len);
@@ -192,6 +228,7 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         };
         let Some((centre, u)) = fit_line(&mine) else {
             fitted.push(None);
+            assigned.push(Vec::new());
             continue;
         };
         residuals.extend(
@@ -209,6 +246,7 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
             .then(&Frame::from_translation(-mid));
         correction = step.then(&correction);
         fitted.push(Some((centre, u)));
+        assigned.push(mine);
     }
     // Which kind of scan: centre-line points lie on their straight's fitted line,
     // surface points about a wire radius off it.
@@ -232,8 +270,24 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
             used += 1;
         }
     }
+    // Each straight's axis, a cylinder's for a surface cloud (its points lie a radius in
+    // front of the axis, on the side the camera saw), with its direction's spread.
+    let axes: Vec<Option<cylinder::AxisFit>> = fitted
+        .iter()
+        .zip(&assigned)
+        .map(|(line, mine)| {
+            let (c, u) = (*line)?;
+            let fit = cylinder::axis_fit(mine, (c, u), offset)?;
+            let dir = if fit.dir.dot(u) < 0.0 {
+                -fit.dir
+            } else {
+                fit.dir
+            };
+            Some(cylinder::AxisFit { dir, ..fit })
+        })
+        .collect();
     let expected_dir = |k: usize| (straights[k].b - straights[k].a).normalize();
-    let measured_dir = |k: usize| fitted[k].map(|(_, u)| u);
+    let measured_dir = |k: usize| axes[k].map(|a| a.dir);
     let bends = (0..set.bends.len())
         .map(|i| {
             let planned = set.bends[i].angle.abs();
@@ -250,6 +304,8 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
                 );
             };
             let measured = ub.cross(ua).length().atan2(ub.dot(ua));
+            let spread = |k: usize| axes[k].map_or(f64::INFINITY, |a| a.sigma);
+            let uncertainty = 2.0 * spread(kb).hypot(spread(ka));
             // The plane's rotation from the previous bend's, about the straight between.
             let rotation = |dir: &dyn Fn(usize) -> Option<Vec3>| -> Option<f64> {
                 let prev = i.checked_sub(1)?;
@@ -270,6 +326,9 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
                 measured: Some(measured),
                 rotation_planned: rotation(&|k| Some(expected_dir(k))),
                 rotation_measured: rotation(&measured_dir),
+                uncertainty: Some(uncertainty),
+                // An infinite or NaN uncertainty is unsure too.
+                unsure: uncertainty.is_nan() || uncertainty > UNSURE,
                 why_not: None,
             }
         })
@@ -286,7 +345,70 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         },
         used_points: used,
         stray_points: points.len() - used,
+        explained,
     })
+}
+
+/// A scan whose size is far from the plan's was read in other units: refused with the
+/// likely cause, rather than measured as no bends.
+fn check_scale(model: &[Vec3], scan: &[Vec3]) -> Result<()> {
+    let extent = |p: &[Vec3]| {
+        let (lo, hi) = p.iter().fold(
+            (Vec3::splat(f64::INFINITY), Vec3::splat(f64::NEG_INFINITY)),
+            |(lo, hi), &q| (lo.min(q), hi.max(q)),
+        );
+        (hi - lo).length()
+    };
+    let (part, seen) = (extent(model), extent(scan));
+    let ratio = seen / part;
+    if ratio.is_finite() && (0.1..=10.0).contains(&ratio) {
+        return Ok(());
+    }
+    let hint = if ratio < 0.1 {
+        if (ratio * 1000.0 - 1.0).abs() < 0.9 {
+            " (1000× smaller: was it written in metres? give --units m)".to_string()
+        } else if (ratio * 25.4 - 1.0).abs() < 0.9 {
+            " (25× smaller: was it written in inches? give --units in)".to_string()
+        } else {
+            String::new()
+        }
+    } else if (ratio / 1000.0 - 1.0).abs() < 0.9 {
+        " (1000× larger: was it written in micrometres, or read with the wrong --units?)".into()
+    } else {
+        String::new()
+    };
+    Err(Error::Invalid(format!(
+        "the scan spans {:.3} mm, the planned part {:.1} mm: not the same size{hint}",
+        seen * 1e3,
+        part * 1e3
+    )))
+}
+
+/// The 24 proper ways to match one set of principal axes onto another: each
+/// permutation of the axes with the signs that keep it a rotation.
+fn axis_matchings() -> Vec<Mat3> {
+    let mut out = Vec::new();
+    for perm in [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ] {
+        for signs in 0..8u8 {
+            let col = |i: usize| {
+                let mut v = [0.0; 3];
+                v[perm[i]] = if signs & (1 << i) == 0 { 1.0 } else { -1.0 };
+                Vec3::from_array(v)
+            };
+            let m = Mat3::from_cols(col(0), col(1), col(2));
+            if m.determinant() > 0.0 {
+                out.push(m);
+            }
+        }
+    }
+    out
 }
 
 /// The nearest proper rotation to `m` (principal axes may come as a reflection).
