@@ -885,7 +885,7 @@ fn plan_bend_set_once(
     let t = Instant::now();
     if let (Some(m), Some(_)) = (&tooling.material, plan.final_shape.vs_bend_set) {
         plan.final_shape.envelope = Some(super::envelope::envelope(
-            &set,
+            &plan.bend_set,
             m.angle_sigma_deg,
             settings.seed,
         ));
@@ -1093,6 +1093,23 @@ pub fn thin(points: &[Vec3], max: usize) -> Vec<Vec3> {
     }
 }
 
+/// The bend set as the plan makes it: when the material's two directions spring back
+/// differently, each bend made carries the commanded angle of the direction it is made
+/// in (the set was laid out with their mean before the directions were chosen), so its
+/// released arcs, its table and its shape are the part the cell makes.
+fn as_made(set: &BendSet, state: &PlanState, tooling: &Tooling) -> BendSet {
+    let mut out = set.clone();
+    if tooling.springback.symmetric() {
+        return out;
+    }
+    for p in &state.steps {
+        if let Some(b) = out.bends.get_mut(p.bend) {
+            b.commanded = p.machine.commanded;
+        }
+    }
+    out
+}
+
 #[allow(clippy::too_many_arguments)]
 fn assemble(
     checker: &PlanChecker,
@@ -1105,6 +1122,8 @@ fn assemble(
     status: Status,
     blocked: Option<BlockedReport>,
 ) -> Plan {
+    let as_made = as_made(set, state, tooling);
+    let set = &as_made;
     let mut sequence = Vec::new();
     for p in &state.steps {
         let park = p.machine.park_angle();
