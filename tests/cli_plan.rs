@@ -714,7 +714,7 @@ fn figures_show_each_bend_and_each_step() {
     for view in ["from above", "from the front", "from the side", "isometric"] {
         assert!(curve.contains(view), "{view} missing");
     }
-    assert_eq!(curve.matches(">held end</text>").count(), 4);
+    assert_eq!(curve.matches(">held side</text>").count(), 4);
     assert_eq!(
         curve.matches(" mm</text>").count(),
         4,
@@ -1042,7 +1042,7 @@ fn figure_is_readable(svg: &str) -> Result<(), String> {
     if !svg.contains(" mm</text>") {
         return Err("no scale bar".into());
     }
-    if !svg.contains(">held end</text>") {
+    if !svg.contains(">held end</text>") && !svg.contains(">held side</text>") {
         return Err("the held end is not marked".into());
     }
     if !svg.contains("marker-end=\"url(#arrow)\"") {

@@ -396,6 +396,17 @@ fn views_for(points: &[Vec3]) -> (Vec<Proj>, usize) {
 }
 
 fn held_end_mark(s: &mut String, panel: &Panel, at: Vec3, labels: &mut Labels, towards: Vec3) {
+    marked_end(s, panel, (at, towards), labels, "held end");
+}
+
+/// A black square at `at` with `text` beside it, away from `towards`.
+fn marked_end(
+    s: &mut String,
+    panel: &Panel,
+    (at, towards): (Vec3, Vec3),
+    labels: &mut Labels,
+    text: &str,
+) {
     let (x, y) = panel.xy(at);
     let (tx, ty) = panel.xy(towards);
     let _ = writeln!(
@@ -405,11 +416,12 @@ fn held_end_mark(s: &mut String, panel: &Panel, at: Vec3, labels: &mut Labels, t
         y - 4.5
     );
     labels.boxes.push((x - 6.0, y - 6.0, x + 6.0, y + 6.0));
-    let (lx, ly) = labels.place((x, y), (x - tx, y - ty), "held end");
+    let (lx, ly) = labels.place((x, y), (x - tx, y - ty), text);
     let _ = writeln!(
         s,
-        "<text x=\"{lx:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"middle\">held end</text>",
-        ly + 4.0
+        "<text x=\"{lx:.1}\" y=\"{:.1}\" font-size=\"11\" text-anchor=\"middle\">{}</text>",
+        ly + 4.0,
+        crate::export::xml_escape(text)
     );
 }
 
@@ -460,12 +472,13 @@ pub fn curve_figure(plan: &Plan) -> String {
     )];
     lines.extend(wrap(
         &format!(
-            "Grey: the curve ({} points); {fit}; green: the finished part as the plan predicts it{}; bends numbered from the held end as in bends.csv. Units: mm.",
+            "Grey: the curve ({} points); {fit}; green: the finished part as the plan predicts it{}; bends numbered from the held end as in bends.csv; the black square is the first drawn point on the held side, {:.1} mm from the stock's held end (the grip allowance). Units: mm.",
             plan.input.point_count,
             plan.final_shape.measure.as_ref().map_or(String::new(), |m| format!(
                 ", within {:.3} mm of the curve both ways beyond each sharp corner's rounding",
                 m.worst() * 1e3
-            ))
+            )),
+            plan.bend_set.grip_allowance * 1e3
         ),
         width - 20.0,
     ));
@@ -498,10 +511,11 @@ pub fn curve_figure(plan: &Plan) -> String {
             let (x, y) = panel.xy(*p);
             labels.boxes.push((x - 3.0, y - 3.0, x + 3.0, y + 3.0));
         }
+        // The drawing starts here; the stock's held end is the grip allowance before it.
         if let (Some(&first), Some(&next)) =
             (desired.first(), desired.get(desired.len().min(5) - 1))
         {
-            held_end_mark(&mut s, panel, first, &mut labels, next);
+            marked_end(&mut s, panel, (first, next), &mut labels, "held side");
         }
         let centroid = {
             let c = poly.iter().fold(Vec3::ZERO, |a, &p| a + p) / poly.len().max(1) as f64;
