@@ -698,6 +698,37 @@ fn figures_show_each_bend_and_each_step() {
     // The bend table: a row per bend and the free end, the order, the cut length.
     assert!(table.contains(">end</text>") && table.contains("Bend in this order: "));
     assert!(table.contains("cut length "));
+    // No "-0.0" anywhere, and no panel title cut short.
+    for svg in [&curve, &sequence, &table] {
+        assert!(!svg.contains(">-0.0<") && !svg.contains(">-0.00<"), "{svg}");
+    }
+    assert!(!sequence.contains('…'), "a title is cut: {sequence}");
+    // Each bold column title fits its column (8.2 px a bold character): the next
+    // title's right edge lies at least that far to the right.
+    let titles: Vec<(f64, usize)> = table
+        .lines()
+        .filter(|l| l.contains("font-weight=\"bold\" text-anchor=\"end\""))
+        .map(|l| {
+            let x: f64 = l
+                .split("x=\"")
+                .nth(1)
+                .unwrap()
+                .split('"')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            let text = l.split('>').nth(1).unwrap().split('<').next().unwrap();
+            (x, text.chars().count())
+        })
+        .collect();
+    assert!(titles.len() >= 7, "{titles:?}");
+    for w in titles.windows(2) {
+        assert!(
+            w[1].0 - w[0].0 >= 8.2 * w[1].1 as f64,
+            "titles overlap: {titles:?}"
+        );
+    }
     // A 3D part gets three orthographic views and an isometric one.
     let chair = out_dir("figures-3d");
     let o = wirebend(&[

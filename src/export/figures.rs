@@ -395,6 +395,20 @@ fn views_for(points: &[Vec3]) -> (Vec<Proj>, usize) {
     }
 }
 
+/// `x` with `decimals` decimals, never "-0.0": a rotation of −0.01° reads 0.0.
+fn shown(x: f64, decimals: usize) -> String {
+    let text = format!("{x:.decimals$}");
+    if text
+        .trim_start_matches('-')
+        .chars()
+        .all(|c| c == '0' || c == '.')
+    {
+        text.trim_start_matches('-').to_string()
+    } else {
+        text
+    }
+}
+
 fn held_end_mark(s: &mut String, panel: &Panel, at: Vec3, labels: &mut Labels, towards: Vec3) {
     marked_end(s, panel, (at, towards), labels, "held end");
 }
@@ -574,12 +588,12 @@ pub fn sequence_figure(plan: &Plan) -> String {
                 })
             });
             let turning = match step.direction {
-                crate::sim::Direction::Positive => "counter-clockwise",
-                crate::sim::Direction::Negative => "clockwise",
+                crate::sim::Direction::Positive => "ccw",
+                crate::sim::Direction::Negative => "cw",
             };
             let title = match bend {
                 Some(b) => format!(
-                    "{}. bend {}: {:.0}°, punch {turning}",
+                    "{}. bend {}: {:.0}°, {turning}",
                     k + 1,
                     step.bend + 1,
                     b.angle.to_degrees(),
@@ -608,7 +622,7 @@ pub fn sequence_figure(plan: &Plan) -> String {
     )];
     lines.extend(wrap(
         &format!(
-            "The wire after each bend, in bending order; the new bend red. View: {}, one scale for all. Units: mm.",
+            "The wire after each bend, in bending order; the new bend red; ccw / cw: the punch turns counter-clockwise / clockwise seen from above (cw: the wire turned over). View: {}, one scale for all. Units: mm.",
             proj.name
         ),
         width - 20.0,
@@ -685,6 +699,9 @@ pub fn bend_table_figure(plan: &Plan) -> String {
         ("radius CLR (mm)", 120.0),
         ("from held end (mm)", 130.0),
     ];
+    // Bold header text is about 8.2 px a character: no column narrower than its title.
+    let columns =
+        columns.map(|(name, cw)| (name, cw.max(8.2 * name.chars().count() as f64 + 14.0)));
     let table_w: f64 = columns.iter().map(|c| c.1).sum();
     let height = (top + row_h * (rows.len() + 2) as f64 + 40.0).max(top + 360.0);
     let mut s = String::new();
@@ -720,9 +737,9 @@ pub fn bend_table_figure(plan: &Plan) -> String {
             Some(b) => vec![
                 b.to_string(),
                 format!("{:.1}", r.feed_mm),
-                format!("{:.1}", r.rotation_deg),
-                format!("{:.1}", r.angle_deg),
-                format!("{:.2}", r.commanded_deg),
+                shown(r.rotation_deg, 1),
+                shown(r.angle_deg, 1),
+                shown(r.commanded_deg, 2),
                 format!("{:.2}", r.clr_mm),
                 format!("{:.1}", r.s_mm),
             ],
