@@ -429,7 +429,17 @@ fn an_impossible_shape_exits_2_with_reasons_per_bend() {
     assert_eq!(o.status.code(), Some(2), "{text}{}", stderr(&o));
     assert!(text.contains("no plan exists"), "{text}");
     assert!(text.contains("blocked at bend"), "{text}");
-    assert!(text.contains("  bend 1: "), "{text}");
+    // The counts per bend are for --verbose (and plan.json).
+    assert!(!text.contains("  bend 1: "), "{text}");
+    assert!(text.contains("--verbose lists, bend by bend"), "{text}");
+    let o = wirebend(&[
+        "plan",
+        curve.to_str().unwrap(),
+        "-o",
+        dir.to_str().unwrap(),
+        "--verbose",
+    ]);
+    assert!(stdout(&o).contains("  bend 1: "), "{}", stdout(&o));
     let plan = read_plan(&dir);
     assert_eq!(plan.status, Status::NoPlan);
     // Its bends are the polyline's sharp corners: a finer fit would bend the same, so

@@ -534,7 +534,8 @@ fn print_summary(
                 "{}",
                 match plan.status {
                     Status::NoPlan => "no plan exists: no bend order can be made",
-                    Status::LimitReached => "no plan found within the time limit",
+                    Status::LimitReached =>
+                        "no plan found within the time limit: the search had not finished, so a longer --time-limit may find one",
                     _ => "a plan was found but failed its own verification (a bug in wirebend)",
                 }
             );
@@ -543,7 +544,12 @@ fn print_summary(
             }
             if let Some(b) = &plan.blocked {
                 println!("blocked at bend {}: {}", b.bend + 1, b.reason);
-                for (i, counts) in b.counts.iter().enumerate() {
+                if !verbose && b.counts.iter().any(|c| !c.is_empty()) {
+                    println!(
+                        "(--verbose lists, bend by bend, what blocked it how often; plan.json keeps them in blocked.counts)"
+                    );
+                }
+                for (i, counts) in b.counts.iter().enumerate().filter(|_| verbose) {
                     if counts.is_empty() {
                         continue;
                     }

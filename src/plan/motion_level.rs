@@ -189,21 +189,29 @@ impl std::fmt::Display for Blocked {
                     t.gripper_collides, t.no_ik, t.arm_collides
                 )
             }
-            Blocked::Motion {
-                track,
-                leg,
-                failure,
-            } => write!(
+            // The grasp's and the arm posture's numbers are the planner's own; they go
+            // to the trace (`--trace`), not to the user.
+            Blocked::Motion { leg, failure, .. } => write!(
                 f,
-                "the robot cannot move the wire into placement {} with grasp {} (posture {}): {} failed, {}",
-                leg + 1,
-                track.grasp,
-                track.branch,
+                "the robot cannot move the wire to where this bend needs it ({} move of the wire on this grasp): the {} failed, {}",
+                ordinal(leg + 1),
                 phase_name(failure.phase),
                 failure.why
             ),
         }
     }
+}
+
+/// "1st", "2nd", "3rd", "4th", … "11th", "21st".
+fn ordinal(n: usize) -> String {
+    let suffix = match (n % 10, n % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{n}{suffix}")
 }
 
 pub fn phase_name(p: Phase) -> &'static str {

@@ -4,11 +4,22 @@ use std::path::PathBuf;
 use std::process::{Command, Output};
 
 pub fn wirebend(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_wirebend"))
+    let o = Command::new(env!("CARGO_BIN_EXE_wirebend"))
         .args(args)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
-        .expect("the binary runs")
+        .expect("the binary runs");
+    // What the user reads speaks of the part, never of the planner's own numbering.
+    if !args.contains(&"--trace") && !args.contains(&"--verbose") {
+        let text = String::from_utf8_lossy(&o.stdout);
+        for internal in ["(posture ", "into placement "] {
+            assert!(
+                !text.contains(internal),
+                "{args:?} prints the planner's numbering ({internal}): {text}"
+            );
+        }
+    }
+    o
 }
 
 /// A file in this test process's own temporary folder.
