@@ -288,6 +288,36 @@ pub fn write_outputs(plan: &Plan, hooks: &ScriptHooks, dir: &Path) -> Result<Vec
     Ok(files.iter().map(|f| f.0).collect())
 }
 
+/// The wire's own weight: the longest stretch the gripper holds out unsupported (either
+/// side of a grasp, as when the robot moves the wire between bends) hangs w·L⁴/(8EI) at
+/// its end. Said when it is more than the tolerance (always with `verbose`): the plan's
+/// shapes are rigid, so the real wire lies that much lower there.
+fn sag_line(plan: &wirebend::plan::document::Plan, verbose: bool) -> Option<String> {
+    let material = plan.material.as_ref()?;
+    let set = &plan.bend_set;
+    let (s, arm) = plan
+        .grasps
+        .iter()
+        .map(|g| (g.s, g.s.max(set.stock_length - g.s)))
+        .max_by(|a, b| a.1.total_cmp(&b.1))?;
+    let sag = material.cantilever_sag(set.wire_diameter, arm);
+    let tolerance = plan.input.tolerance.unwrap_or(f64::INFINITY);
+    (verbose || sag > tolerance).then(|| {
+        format!(
+            "sag: held {:.1} mm from the held end, up to {:.1} mm of wire stands out from the gripper and its end hangs up to {:.2} mm under its own weight ({}; the plan's shapes are rigid{})",
+            s * 1e3,
+            arm * 1e3,
+            sag * 1e3,
+            material.name,
+            if sag > tolerance {
+                format!(", so this is more than the {:.3} mm tolerance: support the wire or expect it", tolerance * 1e3)
+            } else {
+                String::new()
+            }
+        )
+    })
+}
+
 fn print_summary(
     plan: &Plan,
     curve: &wirebend::shape::Curve,
@@ -496,6 +526,9 @@ fn print_summary(
                 );
             }
             println!("{shape}");
+            if let Some(line) = sag_line(plan, verbose) {
+                println!("{line}");
+            }
             if verbose {
                 if let Some(p) = program {
                     let planned: f64 = plan

@@ -380,6 +380,14 @@ impl Material {
         self.yield_stress() * diameter.powi(3) / 6.0
     }
 
+    /// How far the free end of a straight cantilever of this wire, `length` m long and
+    /// held level, hangs under its own weight (m): w·L⁴/(8·E·I), w = ρ·g·A.
+    pub fn cantilever_sag(&self, diameter: f64, length: f64) -> f64 {
+        let weight = self.density_kg_per_m3 * 9.81 * PI * diameter * diameter / 4.0;
+        let inertia = PI * diameter.powi(4) / 64.0;
+        weight * length.powi(4) / (8.0 * self.youngs_modulus() * inertia)
+    }
+
     /// Mass of `length` m of wire of `diameter` m (kg).
     pub fn mass(&self, diameter: f64, length: f64) -> f64 {
         self.density_kg_per_m3 * PI * diameter * diameter / 4.0 * length
@@ -480,6 +488,16 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("max_strain"), "{e}");
+    }
+
+    /// The figure: a 300 mm cantilever of 1.6 mm steel sags about 2 mm; and the
+    /// formula's L⁴.
+    #[test]
+    fn a_long_wire_hangs_by_its_fourth_power() {
+        let m = Material::named(DEFAULT_MATERIAL).unwrap();
+        let sag = m.cantilever_sag(1.6e-3, 0.3);
+        assert!((sag - 2.4e-3).abs() < 0.1e-3, "{} mm", sag * 1e3);
+        assert!((m.cantilever_sag(1.6e-3, 0.15) * 16.0 - sag).abs() < 1e-12);
     }
 
     #[test]
