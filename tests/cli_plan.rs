@@ -1262,3 +1262,54 @@ fn the_cuts_are_named_everywhere_with_the_bend_sets_lengths() {
         set.stock_length * 1e3
     )));
 }
+
+/// What the plan took by default is one line: each default the user did not give, and
+/// none that was given.
+#[test]
+fn the_summary_names_every_default_taken() {
+    let dir = out_dir("defaults");
+    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
+    let text = stdout(&o);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("defaults: "))
+        .expect("a defaults line");
+    for taken in [
+        "the built-in machine",
+        "the built-in cell",
+        "material galvanised-steel-1.6",
+        "1.60 mm wire",
+        "a 1.000 mm tolerance",
+        "the held end chosen by the planner",
+    ] {
+        assert!(line.contains(taken), "{taken}: {line}");
+    }
+    let o = wirebend(&[
+        "plan",
+        "examples/square.csv",
+        "-o",
+        dir.to_str().unwrap(),
+        "--material",
+        "galvanised-steel-1.6",
+        "--wire-diameter",
+        "1.6",
+        "--tolerance",
+        "0.8",
+        "--hold",
+        "start",
+    ]);
+    let text = stdout(&o);
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("defaults: "))
+        .expect("a defaults line");
+    for given in [
+        "material galvanised",
+        "mm wire",
+        "mm tolerance",
+        "held end chosen",
+    ] {
+        assert!(!line.contains(given), "{given}: {line}");
+    }
+    assert!(line.contains("the built-in machine"), "{line}");
+}

@@ -104,6 +104,41 @@ pub enum Hold {
     Auto,
 }
 
+/// What the plan took by default rather than from the user, in one line: each of these
+/// changes the part or the cell it is for.
+fn defaults_line(
+    curve_args: &CurveArgs,
+    o: &PlanOptions,
+    tooling: &wirebend::machine::Tooling,
+) -> String {
+    let mut taken = Vec::new();
+    if curve_args.machine.is_none() {
+        taken.push(format!("the built-in machine \"{}\"", tooling.machine.name));
+    }
+    if o.cell.is_none() {
+        taken.push("the built-in cell".to_string());
+    }
+    if curve_args.material.is_none() {
+        taken.push(format!("material {}", tooling.material_name()));
+    }
+    if curve_args.wire_diameter.is_none() {
+        taken.push(format!("{:.2} mm wire", tooling.wire_diameter * 1e3));
+    }
+    if curve_args.tolerance == defaults::TOLERANCE_MM {
+        taken.push(format!("a {:.3} mm tolerance", curve_args.tolerance));
+    }
+    if matches!(o.hold, Hold::Auto) {
+        taken.push("the held end chosen by the planner".to_string());
+    }
+    if taken.is_empty() {
+        return "defaults: none; every choice above was given".to_string();
+    }
+    format!(
+        "defaults: {} (--machine, --cell, --material, --wire-diameter, --tolerance and --hold choose them)",
+        taken.join(", ")
+    )
+}
+
 pub fn run(args: Args) -> Result<ExitCode> {
     run_with(&args.curve, &args.options)
 }
@@ -153,6 +188,7 @@ pub fn run_with(curve_args: &CurveArgs, o: &PlanOptions) -> Result<ExitCode> {
     plan.stats.phase_seconds.insert("read".into(), read_time);
     let written = write_outputs(&plan, &hooks, &o.output)?;
     print_summary(&plan, &curve, &o.output, &written, o.verbose);
+    println!("{}", defaults_line(curve_args, o, &tooling));
     println!("total: {:.2} s", started.elapsed().as_secs_f64());
     Ok(match plan.status {
         Status::Planned => ExitCode::SUCCESS,
