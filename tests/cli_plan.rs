@@ -429,6 +429,14 @@ fn an_impossible_shape_exits_2_with_reasons_per_bend() {
     assert_eq!(o.status.code(), Some(2), "{text}{}", stderr(&o));
     assert!(text.contains("no plan exists"), "{text}");
     assert!(text.contains("blocked at bend"), "{text}");
+    // Where on the drawing: the blocked bend's nearest input line (the file's lines 1–6).
+    let at = text
+        .split("(near input line ")
+        .nth(1)
+        .and_then(|t| t.split(')').next())
+        .and_then(|l| l.parse::<usize>().ok())
+        .expect("the blocked bend's input line");
+    assert!((2..=5).contains(&at), "{text}");
     // The counts per bend are for --verbose (and plan.json).
     assert!(!text.contains("  bend 1: "), "{text}");
     assert!(text.contains("--verbose lists, bend by bend"), "{text}");

@@ -104,6 +104,20 @@ pub enum Hold {
     Auto,
 }
 
+/// The input line nearest bend `i`'s middle, as the bend set lays it out (in the
+/// curve's coordinates): where on the user's drawing a bend is.
+fn bend_line(plan: &Plan, curve: &wirebend::shape::Curve, i: usize) -> Option<usize> {
+    let set = &plan.bend_set;
+    let bend = set.bends.get(i)?;
+    let mid = wirebend::bend::forward_chain(set).point_at(bend.s + 0.5 * set.arc_length(i));
+    curve
+        .points
+        .iter()
+        .zip(&curve.lines)
+        .min_by(|a, b| a.0.distance(mid).total_cmp(&b.0.distance(mid)))
+        .map(|(_, &line)| line)
+}
+
 /// What the plan took by default rather than from the user, in one line: each of these
 /// changes the part or the cell it is for.
 fn defaults_line(
@@ -612,7 +626,9 @@ fn print_summary(
                 println!("longest feasible start: bends {}", order.join(", "));
             }
             if let Some(b) = &plan.blocked {
-                println!("blocked at bend {}: {}", b.bend + 1, b.reason);
+                let near = bend_line(plan, curve, b.bend)
+                    .map_or(String::new(), |l| format!(" (near input line {l})"));
+                println!("blocked at bend {}{near}: {}", b.bend + 1, b.reason);
                 if !verbose && b.counts.iter().any(|c| !c.is_empty()) {
                     println!(
                         "(--verbose lists, bend by bend, what blocked it how often; plan.json keeps them in blocked.counts)"
