@@ -24,6 +24,16 @@ fn approach(state: &WireState, placement: &Frame, axis: [f64; 2], half_height: f
         .fold(f64::INFINITY, f64::min)
 }
 
+/// The tooling the plan was made with: its own machine, material and wire.
+fn tooling_of(plan: &Plan) -> Tooling {
+    Tooling::with_material(
+        plan.machine.clone(),
+        plan.material.clone(),
+        plan.bend_set.wire_diameter,
+    )
+    .unwrap()
+}
+
 fn planned(part: &str) -> Plan {
     planned_in(part, "")
 }
@@ -47,12 +57,7 @@ fn planned_in(part: &str, tag: &str) -> Plan {
 fn rollers_touch_the_wire_exactly(part: &str) {
     let plan = planned(part);
     let set = &plan.bend_set;
-    let tooling = Tooling::with_material(
-        plan.machine.clone(),
-        plan.material.clone(),
-        set.wire_diameter,
-    )
-    .unwrap();
+    let tooling = tooling_of(&plan);
     let rho = tooling.side_radius + set.wire_diameter / 2.0;
     let (c, h) = (tooling.centre_distance, tooling.roller_half_height);
     let sim = Simulator::new(tooling);
@@ -152,12 +157,7 @@ fn machine_program_makes_the_bend_set(part: &str) {
         .collect();
     assert_eq!(steps.len(), plan.sequence.len(), "{part}");
     let set = &plan.bend_set;
-    let tooling = Tooling::with_material(
-        plan.machine.clone(),
-        plan.material.clone(),
-        set.wire_diameter,
-    )
-    .unwrap();
+    let tooling = tooling_of(&plan);
     let rho = tooling.side_radius + set.wire_diameter / 2.0;
     let (c, h, r) = (
         tooling.centre_distance,

@@ -18,27 +18,21 @@ pub fn plan_json(plan: &Plan) -> String {
     serde_json::to_string_pretty(plan).expect("a plan serialises") + "\n"
 }
 
-/// The plan's bend table rows: the bend set's, each bend's commanded angle and released
-/// radius those of the direction the plan makes it in (a material whose directions
-/// differ winds them differently), and that direction by bend.
+/// The plan's bend table rows and each bend's direction (`None` for one not made). The
+/// plan's bend set already carries each made bend's commanded angle for its own
+/// direction (the planner's `as_made`), so its rows are what machine.txt winds.
 pub fn plan_bend_rows(plan: &Plan) -> (Vec<crate::bend::LraRow>, Vec<Option<&'static str>>) {
     let set = &plan.bend_set;
-    let mut rows = crate::bend::lra_rows(set);
     let mut directions: Vec<Option<&'static str>> = vec![None; set.bends.len()];
     for step in &plan.sequence {
-        let (Some(row), Some(bend)) = (rows.get_mut(step.bend), set.bends.get(step.bend)) else {
-            continue;
-        };
-        row.commanded_deg = step.commanded_angle.to_degrees();
-        if bend.angle != 0.0 {
-            row.clr_mm = set.bend_radius * step.commanded_angle / bend.angle * 1e3;
+        if let Some(d) = directions.get_mut(step.bend) {
+            *d = Some(match step.direction {
+                crate::material::Direction::Positive => "positive",
+                crate::material::Direction::Negative => "negative",
+            });
         }
-        directions[step.bend] = Some(match step.direction {
-            crate::material::Direction::Positive => "positive",
-            crate::material::Direction::Negative => "negative",
-        });
     }
-    (rows, directions)
+    (crate::bend::lra_rows(set), directions)
 }
 
 /// The bend table (bends.csv) of the plan ([`plan_bend_rows`]), with each bend's

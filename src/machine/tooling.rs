@@ -240,12 +240,14 @@ impl Tooling {
                 .commanded;
             // Laid out with the directions' mean, or (in a plan) with the commanded
             // angle of the direction the bend is made in.
-            let as_made = crate::material::Direction::BOTH.iter().any(|&d| {
-                self.springback
-                    .commanded(b.angle, d)
-                    .is_ok_and(|c| (c.commanded - b.commanded).abs() <= COMMANDED_AGREEMENT)
-            });
-            if (expected - b.commanded).abs() > COMMANDED_AGREEMENT && !as_made {
+            let as_made = || {
+                crate::material::Direction::BOTH.iter().any(|&d| {
+                    self.springback
+                        .commanded(b.angle, d)
+                        .is_ok_and(|c| (c.commanded - b.commanded).abs() <= COMMANDED_AGREEMENT)
+                })
+            };
+            if (expected - b.commanded).abs() > COMMANDED_AGREEMENT && !as_made() {
                 return Err(Error::Bend {
                     index: i,
                     message: format!(

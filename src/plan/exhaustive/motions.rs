@@ -49,36 +49,38 @@ pub fn check_sweep(sweep: &Sweep) -> (usize, Option<Touch>) {
         let points = Posed::new(samples.placed(&f));
         (samples, points, w.diameter / 2.0)
     });
-    let tracked = |q: &Joints| -> Vec<Vec3> {
-        let mut points: Vec<Vec3> = sweep
-            .cell
-            .placed_robot_links(q, sweep.hand)
-            .iter()
-            .flat_map(|(_, _, shape)| corners(shape))
-            .collect();
-        if let Some((h, samples)) = &held {
+    let context = Context {
+        cell: sweep.cell,
+        pairs: &pairs,
+        held: held.as_ref().map(|(h, s)| (*h, s)),
+        lying: lying.as_ref(),
+    };
+    // Each sample is posed once: its shapes and wire serve both the move measure and
+    // the contact test.
+    let pose = |q: &Joints| -> Pose {
+        let parts = sweep.cell.placed_robot_links(q, sweep.hand);
+        let wire = held.as_ref().map(|(h, samples)| {
             let to_world = sweep.cell.tcp(q).then(&h.to_tcp);
-            points.extend(samples.placed(&to_world));
+            samples.placed(&to_world)
+        });
+        let mut tracked: Vec<Vec3> = parts.iter().flat_map(|(_, _, s)| corners(s)).collect();
+        tracked.extend(wire.iter().flatten().copied());
+        Pose {
+            parts,
+            wire,
+            tracked,
         }
-        points
     };
     let mut tested = 0;
     for (w, pair) in sweep.path.windows(2).enumerate() {
         let (a, b) = (pair[0], pair[1]);
         let mut t = 0.0f64;
         let mut dt = 1.0f64;
-        let mut here = tracked(&a);
+        let mut here = pose(&a);
         loop {
-            let q = crate::motion::lerp(&a, &b, t);
             tested += 1;
-            let context = Context {
-                cell: sweep.cell,
-                hand: sweep.hand,
-                pairs: &pairs,
-                held: held.as_ref().map(|(h, s)| (*h, s)),
-                lying: lying.as_ref(),
-            };
-            if let Some((why, parts)) = context.contact(&q) {
+            if let Some((why, parts)) = context.contact(&here) {
+                let q = crate::motion::lerp(&a, &b, t);
                 return (
                     tested,
                     Some((format!("near waypoint {w}: {why}"), parts, q)),
@@ -89,8 +91,8 @@ pub fn check_sweep(sweep: &Sweep) -> (usize, Option<Touch>) {
             }
             loop {
                 let next = (t + dt).min(1.0);
-                let there = tracked(&crate::motion::lerp(&a, &b, next));
-                if largest_move(&here, &there) <= RESOLUTION || dt < 1e-12 {
+                let there = pose(&crate::motion::lerp(&a, &b, next));
+                if largest_move(&here.tracked, &there.tracked) <= RESOLUTION || dt < 1e-12 {
                     (t, here) = (next, there);
                     dt *= 2.0;
                     break;
@@ -102,26 +104,33 @@ pub fn check_sweep(sweep: &Sweep) -> (usize, Option<Touch>) {
     (tested, None)
 }
 
+/// One configuration posed: its robot parts, the held wire's samples in the world, and
+/// the points whose moves bound every point of both.
+struct Pose {
+    parts: Vec<(&'static str, usize, Shape)>,
+    wire: Option<Vec<Vec3>>,
+    tracked: Vec<Vec3>,
+}
+
 /// What one configuration is tested against.
 struct Context<'a> {
     cell: &'a Cell,
-    hand: &'a HandE,
     pairs: &'a [(usize, usize)],
     held: Option<(&'a Held<'a>, &'a Samples)>,
     lying: Option<&'a (Samples, Posed, f64)>,
 }
 
 impl Context<'_> {
-    /// What touches at `q`, and the two things by name.
-    fn contact(&self, q: &Joints) -> Option<(String, Vec<String>)> {
-        let parts = self.cell.placed_robot_links(q, self.hand);
+    /// What touches in `pose`, and the two things by name.
+    fn contact(&self, pose: &Pose) -> Option<(String, Vec<String>)> {
+        let parts = &pose.parts;
         for &(i, j) in self.pairs {
             if shapes_meet(&parts[i].2, &parts[j].2) {
                 let (a, b) = (parts[i].0.to_string(), parts[j].0.to_string());
                 return Some((format!("self-collision of {a} and {b}"), vec![a, b]));
             }
         }
-        for (name, link, shape) in &parts {
+        for (name, link, shape) in parts {
             if *link > 0 && shapes_meet(shape, self.cell.table.shape()) {
                 return Some((format!("{name} hits the table"), both(name, "table")));
             }
@@ -146,8 +155,7 @@ impl Context<'_> {
             }
         }
         let (held, samples) = self.held?;
-        let to_world = self.cell.tcp(q).then(&held.to_tcp);
-        let wire = Posed::new(samples.placed(&to_world));
+        let wire = Posed::new(pose.wire.clone()?);
         let points = &wire.points;
         let r = held.wire.diameter / 2.0;
         // The stretch between the pads is held, not hit.
@@ -155,7 +163,7 @@ impl Context<'_> {
         let gripped =
             |k: usize| samples.s[k + 1] > held.grip_s - pad && samples.s[k] < held.grip_s + pad;
         let at = |k: usize| format!("the held wire at s = {:.1} mm", samples.s[k] * 1e3);
-        for (name, link, shape) in &parts {
+        for (name, link, shape) in parts {
             if let Some(k) = wire.first_touch(r, shape, |k| *link == 6 && gripped(k)) {
                 return Some((format!("{} hits {name}", at(k)), both("held wire", name)));
             }
