@@ -165,14 +165,18 @@ impl<'a> Fitter<'a> {
         }
         let w = self.work;
         let (first, last) = points;
-        let distance = |p: Vec3| {
-            let mut d = f64::INFINITY;
-            for (e, c) in corners.iter().enumerate() {
-                if let Corner::Arc(a) = c {
-                    d = d.min(a.distance(p));
-                }
-                if e + 1 < corners.len() {
-                    d = d.min(point_segment_distance(p, c.exit(), corners[e + 1].enter()));
+        let pieces = pieces_of(&corners);
+        // The piece nearest the previous work point is the best first guess for this one.
+        let mut nearest_piece = 0;
+        let mut distance = |p: Vec3| {
+            let mut d = pieces[nearest_piece].distance(p);
+            for (e, piece) in pieces.iter().enumerate() {
+                if e != nearest_piece && !piece.farther_than(p, d) {
+                    let here = piece.distance(p);
+                    if here < d {
+                        d = here;
+                        nearest_piece = e;
+                    }
                 }
             }
             d
@@ -193,15 +197,11 @@ impl<'a> Fitter<'a> {
         }
         // The wire against the curve: a few points of every piece, each to the nearest
         // work segment of a slightly wider stretch.
+        // Probes run along the wire, so each starts from the previous one's nearest point.
+        let mut guess = self.anchors[lo];
         let mut probe = |p: Vec3| {
-            let (mut best, mut near) = (f64::INFINITY, from);
-            for j in from..=to {
-                let d = w.points[j].distance_squared(p);
-                if d < best {
-                    best = d;
-                    near = j;
-                }
-            }
+            let (best, near) = nearest_work_point(w, p, from, to, guess);
+            guess = near;
             let mut d = best.sqrt();
             if near > 0 {
                 d = d.min(point_segment_distance(
@@ -495,6 +495,116 @@ impl<'a> Fitter<'a> {
     }
 }
 
+/// One piece of the rounded polyline, with a ball that holds it: a point farther from
+/// the ball than the best distance so far cannot be nearer to the piece, so most pieces
+/// cost one squared distance instead of an exact one. The ball has the chord as its
+/// diameter: it holds a straight, and an arc under 180° (by Thales, every point of the
+/// minor arc sees its chord at an obtuse angle).
+struct Piece {
+    shape: PieceShape,
+    middle: Vec3,
+    half_chord: f64,
+}
+
+enum PieceShape {
+    Arc(RoundedCorner),
+    Straight(Vec3, Vec3),
+}
+
+/// Slack on the ball test (m), far above rounding: a piece it skips is truly farther.
+const BALL_SLACK: f64 = 1e-9;
+
+impl Piece {
+    fn new(shape: PieceShape) -> Piece {
+        let (a, b) = match &shape {
+            PieceShape::Arc(arc) => (arc.enter, arc.exit),
+            PieceShape::Straight(a, b) => (*a, *b),
+        };
+        Piece {
+            shape,
+            middle: (a + b) * 0.5,
+            half_chord: 0.5 * a.distance(b) + BALL_SLACK,
+        }
+    }
+
+    fn distance(&self, p: Vec3) -> f64 {
+        match &self.shape {
+            PieceShape::Arc(a) => a.distance(p),
+            PieceShape::Straight(a, b) => point_segment_distance(p, *a, *b),
+        }
+    }
+
+    /// True when the piece lies farther than `d` from `p`.
+    fn farther_than(&self, p: Vec3, d: f64) -> bool {
+        let reach = d + self.half_chord;
+        p.distance_squared(self.middle) > reach * reach
+    }
+}
+
+/// The arcs and straights of corners in order (a straight joins each corner to the next).
+fn pieces_of(corners: &[Corner]) -> Vec<Piece> {
+    let mut pieces = Vec::with_capacity(2 * corners.len());
+    for (e, c) in corners.iter().enumerate() {
+        if let Corner::Arc(a) = c {
+            pieces.push(Piece::new(PieceShape::Arc(*a)));
+        }
+        if let Some(next) = corners.get(e + 1) {
+            pieces.push(Piece::new(PieceShape::Straight(c.exit(), next.enter())));
+        }
+    }
+    if pieces.is_empty() {
+        // A lone point (a window of one corner): its distance is to itself.
+        let p = corners[0].enter();
+        pieces.push(Piece::new(PieceShape::Straight(p, p)));
+    }
+    pieces
+}
+
+/// The first index in `from..=to` whose arc length is at least `reach` (or `to + 1`),
+/// galloping from `from`: skips are mostly short.
+fn first_reaching(arc_length: &[f64], from: usize, to: usize, reach: f64) -> usize {
+    let (mut lo, mut step) = (from, 1);
+    while lo <= to && arc_length[lo] < reach {
+        let next = lo + step;
+        if next > to || arc_length[next] >= reach {
+            let end = next.min(to + 1);
+            return lo + 1 + arc_length[lo + 1..end].partition_point(|&s| s < reach);
+        }
+        lo = next;
+        step *= 2;
+    }
+    lo
+}
+
+/// The work point in `from..=to` nearest `p`, as its squared distance and index (the
+/// first of equals), starting from the guess `near`. Work points are never farther
+/// apart in space than along the input, so from a point at distance d the next
+/// `d − best` of arc length cannot hold a nearer one and is skipped.
+fn nearest_work_point(w: &WorkCurve, p: Vec3, from: usize, to: usize, near: usize) -> (f64, usize) {
+    let mut near = near.clamp(from, to);
+    let mut best = w.points[near].distance_squared(p);
+    let mut best_distance = best.sqrt();
+    let mut j = from;
+    while j <= to {
+        let d2 = w.points[j].distance_squared(p);
+        if d2 < best || (d2 == best && j < near) {
+            best = d2;
+            best_distance = d2.sqrt();
+            near = j;
+            j += 1;
+            continue;
+        }
+        let gap = d2.sqrt() - best_distance - BALL_SLACK;
+        let reach = w.arc_length[j] + gap;
+        j += 1;
+        if gap > 0.0 {
+            j = first_reaching(&w.arc_length, j, to, reach);
+        }
+    }
+    (best, near)
+}
+
+
 /// Fewest vertices within `target` (m) of excess, starting from `indices` (work point
 /// indices, both ends included).
 pub fn fit<'a>(
@@ -649,4 +759,94 @@ fn greedy<'a>(
         }
     }
     f
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// A wandering work curve whose arc lengths run ahead of its chords by `stretch`,
+    /// as a thinned input's do.
+    fn work_curve(turns: &[(f64, f64)], stretch: &[f64]) -> WorkCurve {
+        let mut points = vec![Vec3::ZERO];
+        let mut arc_length = vec![0.0];
+        let mut heading = Vec3::X;
+        for (&(yaw, pitch), &extra) in turns.iter().zip(stretch) {
+            heading = (heading + Vec3::new(yaw.cos(), yaw.sin(), pitch) * 0.7).normalize();
+            let step = 0.5e-3;
+            points.push(*points.last().unwrap() + heading * step);
+            arc_length.push(arc_length.last().unwrap() + step * (1.0 + extra));
+        }
+        let n = points.len();
+        WorkCurve {
+            points,
+            arc_length,
+            slack: vec![0.0; n],
+            source: (0..n).collect(),
+            corners: vec![],
+            short_straights: vec![],
+            tolerance: 1e-3,
+            expected_length: 0.0,
+            length_allowance: 0.0,
+            plane: None,
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 200, rng_seed: proptest::test_runner::RngSeed::Fixed(7), ..ProptestConfig::default() })]
+
+        /// The skipping search finds what a scan of every point finds, first of equals.
+        #[test]
+        fn the_nearest_work_point_is_the_scans(
+            turns in proptest::collection::vec((-3.2f64..3.2, -1.0f64..1.0), 40..200),
+            stretch in proptest::collection::vec(0.0f64..0.5, 200),
+            probe in (-0.05f64..0.05, -0.05f64..0.05, -0.02f64..0.02),
+            range in (0usize..40, 0usize..400),
+            guess in 0usize..400,
+        ) {
+            let w = work_curve(&turns, &stretch);
+            let last = w.points.len() - 1;
+            let from = range.0.min(last);
+            let to = (from + range.1).min(last);
+            let p = Vec3::new(probe.0, probe.1, probe.2);
+            let mut scan = (f64::INFINITY, from);
+            for j in from..=to {
+                let d = w.points[j].distance_squared(p);
+                if d < scan.0 {
+                    scan = (d, j);
+                }
+            }
+            prop_assert_eq!(nearest_work_point(&w, p, from, to, guess), scan);
+        }
+
+        /// The ball test never calls a piece farther than d when a point of it lies
+        /// within d: every point of an arc or a straight, and points off it.
+        #[test]
+        fn the_ball_holds_its_piece(
+            angle in 0.01f64..3.05,
+            radius in 1e-3f64..0.05,
+            direction in (-3.2f64..3.2, -1.5f64..1.5),
+            at in 0.0f64..=1.0,
+            offset in (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0),
+            scale in 0.0f64..0.02,
+        ) {
+            let outgoing = Vec3::new(angle.cos(), angle.sin(), 0.0);
+            let Some(corner) = RoundedCorner::new(Vec3::ZERO, Vec3::X, outgoing, radius) else {
+                return Ok(());
+            };
+            let (yaw, pitch) = direction;
+            let b = Vec3::new(yaw.cos() * pitch.cos(), yaw.sin() * pitch.cos(), pitch.sin()) * radius;
+            let off = Vec3::new(offset.0, offset.1, offset.2) * scale;
+            let pieces = [
+                (Piece::new(PieceShape::Arc(corner)), corner.point(at)),
+                (Piece::new(PieceShape::Straight(Vec3::ZERO, b)), b * at),
+            ];
+            for (piece, on) in pieces {
+                let p = on + off;
+                prop_assert!(!piece.farther_than(p, off.length()));
+                prop_assert!(piece.distance(p) <= off.length() + 1e-12);
+            }
+        }
+    }
 }
