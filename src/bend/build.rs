@@ -254,8 +254,7 @@ fn build(
     params: &BendParams,
     lines: Option<&[usize]>,
 ) -> std::result::Result<Built, Failure> {
-    let r = params.bend_radius;
-    if !(r > 0.0 && params.wire_diameter > 0.0 && params.grip_allowance >= 0.0) {
+    if !(params.bend_radius > 0.0 && params.wire_diameter > 0.0 && params.grip_allowance >= 0.0) {
         return fail(Error::Invalid(
             "bend radius and wire diameter must be positive, the grip allowance zero or more"
                 .into(),
@@ -266,22 +265,54 @@ fn build(
             "a polyline needs at least two points".into(),
         ));
     }
-    let mut pts: Vec<Vec3> = polyline.to_vec();
-    let mut source_index: Vec<usize> = (0..pts.len()).collect();
-    let mut merges = Vec::new();
+    let (pts, source_index, straight_vertices) = without_straight_vertices(polyline);
+    let settled = settle_short_edges(pts, source_index, params, lines)?;
+    let (bends, extrapolated) = lay_bends(&settled, params);
+    let bend_set = bend_set_of(&settled, bends, params);
+    bend_set.validate()?;
+    Ok(Built {
+        bend_set,
+        vertices: settled.pts,
+        source_index: settled.source_index,
+        merges: settled.merges,
+        straight_vertices,
+        extrapolated,
+    })
+}
 
-    // Vertices the polyline runs straight through are not bends.
-    let g = geometry(&pts);
-    let keep: Vec<bool> = (0..pts.len())
-        .map(|j| j == 0 || j == pts.len() - 1 || g.angles[j] >= STRAIGHT_ANGLE)
+/// The polyline without the vertices it runs straight through (they are not bends),
+/// each kept vertex's input index, and how many went.
+fn without_straight_vertices(polyline: &[Vec3]) -> (Vec<Vec3>, Vec<usize>, usize) {
+    let g = geometry(polyline);
+    let n = polyline.len();
+    let kept: Vec<usize> = (0..n)
+        .filter(|&j| j == 0 || j == n - 1 || g.angles[j] >= STRAIGHT_ANGLE)
         .collect();
-    let straight_vertices = keep.iter().filter(|k| !**k).count();
-    let mut k = keep.iter();
-    pts.retain(|_| *k.next().unwrap());
-    let mut k = keep.iter();
-    source_index.retain(|_| *k.next().unwrap());
+    let pts = kept.iter().map(|&j| polyline[j]).collect();
+    (pts, kept.clone(), n - kept.len())
+}
 
-    let (g, commanded) = loop {
+/// A polyline whose every edge holds its bends' setbacks, with its geometry and
+/// commanded angles, and the merges that made it so.
+struct Settled {
+    pts: Vec<Vec3>,
+    source_index: Vec<usize>,
+    merges: Vec<Merge>,
+    g: Geometry,
+    commanded: Vec<f64>,
+}
+
+/// Checks that every edge holds the setbacks of the released arcs at its ends; an
+/// interior edge that does not is merged away with `--merge-short`, else named.
+fn settle_short_edges(
+    mut pts: Vec<Vec3>,
+    mut source_index: Vec<usize>,
+    params: &BendParams,
+    lines: Option<&[usize]>,
+) -> std::result::Result<Settled, Failure> {
+    let r = params.bend_radius;
+    let mut merges = Vec::new();
+    loop {
         let g = geometry(&pts);
         let m = pts.len() - 1; // number of edges; bends are vertices 1..m-1
         let commanded = commanded_angles(&g, params, &source_index, lines)?;
@@ -295,16 +326,17 @@ fn build(
         };
         // First edge holds bend 1's setback; the last edge its bend's setback (the
         // free flange is topped up separately); edges between bends hold both.
-        let mut short = None;
-        for e in 0..m {
-            let needed = setback(e) + setback(e + 1);
-            if g.lengths[e] < needed - 1e-12 {
-                short = Some((e, needed));
-                break;
-            }
-        }
+        let short = (0..m)
+            .map(|e| (e, setback(e) + setback(e + 1)))
+            .find(|&(e, needed)| g.lengths[e] < needed - 1e-12);
         let Some((e, needed)) = short else {
-            break (g, commanded);
+            return Ok(Settled {
+                pts,
+                source_index,
+                merges,
+                g,
+                commanded,
+            });
         };
         let available = g.lengths[e];
         let interior = e >= 1 && e + 1 < m;
@@ -336,22 +368,22 @@ fn build(
         pts[e] = vertex;
         pts.remove(e + 1);
         source_index.remove(e + 1);
-    };
+    }
+}
 
-    let m = pts.len() - 1;
-    let u0 = g.dirs[0];
-    let axes: Vec<Vec3> = (1..m)
+/// The bend axis at each interior vertex (index j − 1 for vertex j).
+fn bend_axes(g: &Geometry, m: usize) -> Vec<Vec3> {
+    (1..m)
         .map(|j| g.dirs[j - 1].cross(g.dirs[j]).normalize())
-        .collect();
-    let z0 = axes
-        .first()
-        .copied()
-        .unwrap_or_else(|| u0.any_orthonormal_vector());
-    let start_frame = Frame::new(
-        Mat3::from_cols(u0.cross(z0), u0, z0),
-        pts[0] - u0 * params.grip_allowance,
-    );
+        .collect()
+}
 
+/// The LRA bends of a settled polyline, and those whose commanded angle lies beyond
+/// the springback table's data.
+fn lay_bends(settled: &Settled, params: &BendParams) -> (Vec<Bend>, Vec<usize>) {
+    let (g, commanded, r) = (&settled.g, &settled.commanded, params.bend_radius);
+    let m = settled.pts.len() - 1;
+    let axes = bend_axes(g, m);
     let mut bends = Vec::with_capacity(m.saturating_sub(1));
     let mut extrapolated = Vec::new();
     let mut s = params.grip_allowance; // arc length at the current vertex's edge start
@@ -383,32 +415,47 @@ fn build(
         s = start + wound * r;
         prev_setback = t;
     }
+    (bends, extrapolated)
+}
+
+/// The bend set of `bends` on a settled polyline: its start frame, the stock and the
+/// free end's trim.
+fn bend_set_of(settled: &Settled, bends: Vec<Bend>, params: &BendParams) -> BendSet {
+    let (g, pts, r) = (&settled.g, &settled.pts, params.bend_radius);
+    let m = pts.len() - 1;
+    let u0 = g.dirs[0];
+    let z0 = bend_axes(g, m.min(2))
+        .first()
+        .copied()
+        .unwrap_or_else(|| u0.any_orthonormal_vector());
+    let start_frame = Frame::new(
+        Mat3::from_cols(u0.cross(z0), u0, z0),
+        pts[0] - u0 * params.grip_allowance,
+    );
+    // The wire after the last bend's arc: the free end, topped up to a flange.
+    let (s, prev_setback) = match bends.last() {
+        Some(b) => (
+            b.s + b.commanded * r,
+            r * b.commanded / b.angle * (b.angle / 2.0).tan(),
+        ),
+        None => (params.grip_allowance, 0.0),
+    };
     let free = g.lengths[m - 1] - prev_setback;
     let trim_allowance = if bends.is_empty() {
         0.0
     } else {
         (params.min_flange + params.free_end_margin - free).max(0.0)
     };
-    let stock_length = s + free + trim_allowance;
-    let bend_set = BendSet {
+    BendSet {
         format: BENDSET_FORMAT,
         wire_diameter: params.wire_diameter,
         bend_radius: r,
         grip_allowance: params.grip_allowance,
         trim_allowance,
-        stock_length,
+        stock_length: s + free + trim_allowance,
         start_frame,
         bends,
-    };
-    bend_set.validate()?;
-    Ok(Built {
-        bend_set,
-        vertices: pts,
-        source_index,
-        merges,
-        straight_vertices,
-        extrapolated,
-    })
+    }
 }
 
 /// A curve fitted and turned into a bend set.

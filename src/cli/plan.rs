@@ -435,218 +435,240 @@ fn print_summary(
             None => ", no material given: bends are not compensated for springback".into(),
         }
     );
-    let bends_of = |steps: &[wirebend::plan::document::PlanStep]| -> String {
-        let names: Vec<String> = steps.iter().map(|s| (s.bend + 1).to_string()).collect();
-        match names.len() {
-            0 => String::new(),
-            1 => format!("bend {}", names[0]),
-            _ => format!(
-                "bends {} and {}",
-                names[..names.len() - 1].join(", "),
-                names[names.len() - 1]
-            ),
-        }
-    };
     let order: Vec<String> = plan
         .sequence
         .iter()
         .map(|s| (s.bend + 1).to_string())
         .collect();
     match plan.status {
-        Status::Planned => {
-            let turning = |d: wirebend::sim::Direction| -> Vec<wirebend::plan::document::PlanStep> {
-                plan.sequence
-                    .iter()
-                    .filter(|s| s.direction == d)
-                    .cloned()
-                    .collect()
-            };
-            let ccw = turning(wirebend::sim::Direction::Positive);
-            let cw = turning(wirebend::sim::Direction::Negative);
-            let mut how = Vec::new();
-            if !ccw.is_empty() {
-                how.push(format!("counter-clockwise for {}", bends_of(&ccw)));
-            }
-            if !cw.is_empty() {
-                how.push(format!(
-                    "clockwise for {} (the wire turned over)",
-                    bends_of(&cw)
-                ));
-            }
-            let lifted: Vec<wirebend::plan::document::PlanStep> = plan
-                .sequence
-                .iter()
-                .filter(|s| s.choice == wirebend::plan::document::Rotation::Lift)
-                .cloned()
-                .collect();
-            println!(
-                "order: {} (numbered from the held end, as in bends.csv); the punch turns {}{}",
-                order.join(", "),
-                how.join(", "),
-                if lifted.is_empty() {
-                    String::new()
-                } else {
-                    format!(
-                        "; {} turned by lifting the wire instead of twisting it",
-                        bends_of(&lifted)
-                    )
-                }
-            );
-            let n = plan.sequence.len();
-            let holds: Vec<String> = plan
-                .grasps
-                .iter()
-                .enumerate()
-                .map(|(k, g)| {
-                    let until = plan.grasps.get(k + 1).map_or(n, |next| next.from_step);
-                    let steps = &plan.sequence[g.from_step.min(n)..until.min(n)];
-                    // A regrasp at the same place changes how the hand sits round the wire.
-                    let turned = match k.checked_sub(1).map(|p| &plan.grasps[p]) {
-                        Some(p) if (p.s - g.s).abs() < 0.05e-3 => {
-                            let d = (g.roll - p.roll).to_degrees().rem_euclid(360.0);
-                            let d = if d > 180.0 { d - 360.0 } else { d };
-                            let over = if p.flipped != g.flipped {
-                                ", the gripper turned over"
-                            } else {
-                                ""
-                            };
-                            format!(" (approached {d:+.0}° about the wire from before{over})")
-                        }
-                        _ => String::new(),
-                    };
-                    format!(
-                        "{:.1} mm from the held end{turned} for {}",
-                        g.s * 1e3,
-                        bends_of(steps)
-                    )
-                })
-                .collect();
-            println!(
-                "gripper: holds the wire {}{}",
-                holds.join(", then "),
-                if plan.grasps.len() == 1 {
-                    " (one grasp throughout)"
-                } else {
-                    ""
-                }
-            );
-            let kinds = |k: LegKind| plan.motions.iter().filter(|m| m.kind == k).count();
-            let mut moves = vec![plural(
-                kinds(LegKind::Pull),
-                "pull through the rollers",
-                "pulls through the rollers",
-            )];
-            moves.push(plural(
-                kinds(LegKind::PickAndPlace),
-                "re-placement (lift out, move, place again)",
-                "re-placements (lift out, move, place again)",
-            ));
-            moves.push(plural(
-                kinds(LegKind::Regrasp),
-                "regrasp while the machine holds the wire",
-                "regrasps while the machine holds the wire",
-            ));
-            println!("robot: {}", moves.join(", "));
-            let program = wirebend::plan::program::plan_program(plan);
-            println!(
-                "cycle time: about {:.0} s{}",
-                plan.stats.cycle_time,
-                program
-                    .map(|p| format!(
-                        " (robot program: {} in {} mode, from home and back)",
-                        plural(p.commands, "move", "moves"),
-                        plan.robot_motion
-                    ))
-                    .unwrap_or_default()
-            );
-            let mut shape = match &plan.final_shape.measure {
-                Some(m) => shape_sentence(m, plan, curve),
-                None => format!(
-                    "shape: the finished part is predicted within {:.3} mm of the bend set's shape",
-                    plan.final_shape.deviation_max * 1e3
-                ),
-            };
-            if let Some(e) = &plan.final_shape.envelope {
-                shape += &format!(
-                    "; {:.0} % of real parts within {:.3} mm of that (±{:.1} % at 95 % confidence, {} samples), with bend angles scattering {:.2}° about the material's springback",
-                    e.confidence * 100.0,
-                    e.deviation * 1e3,
-                    e.precision * 100.0,
-                    e.samples,
-                    e.sigma_deg
-                );
-            }
-            println!("{shape}");
-            if let Some(line) = sag_line(plan, verbose) {
-                println!("{line}");
-            }
-            if verbose {
-                if let Some(p) = program {
-                    let planned: f64 = plan
-                        .motions
-                        .iter()
-                        .map(|m| m.t.last().copied().unwrap_or(0.0))
-                        .chain(plan.home.iter().flat_map(|h| {
-                            [&h.out, &h.back].map(|l| l.t.last().copied().unwrap_or(0.0))
-                        }))
-                        .sum();
-                    println!(
-                        "robot program: the arm moves {:.1} s as programmed, {planned:.1} s as planned",
-                        p.arm_seconds
-                    );
-                }
-                for (k, g) in plan.grasps.iter().enumerate() {
-                    println!(
-                        "grasp {}: candidate {} at s = {:.1} mm, approach {:.0}° about the wire{}, arm posture {} (IK branch)",
-                        k + 1,
-                        g.index,
-                        g.s * 1e3,
-                        g.roll.to_degrees(),
-                        if g.flipped { ", gripper turned" } else { "" },
-                        g.branch
-                    );
-                }
-                println!(
-                    "fidelity: the simulated wire is within {:.2e} mm of the bend set's exact shape; mean distance to the curve {:.3} mm",
-                    plan.final_shape.vs_bend_set.unwrap_or(f64::NAN) * 1e3,
-                    plan.final_shape.deviation_mean * 1e3
-                );
-            }
-        }
+        Status::Planned => print_planned(plan, curve, &order, verbose),
         Status::NoPlan | Status::LimitReached | Status::Rejected => {
-            println!(
-                "{}",
-                match plan.status {
-                    Status::NoPlan =>
-                        "no plan exists: no bend order can be made (the search ran to its end, so a longer --time-limit would not help)",
-                    Status::LimitReached =>
-                        "no plan found within the time limit: the search had not finished, so a longer --time-limit may find one",
-                    _ => "a plan was found but failed its own verification (a bug in wirebend)",
-                }
-            );
-            if !order.is_empty() {
-                println!("longest feasible start: bends {}", order.join(", "));
-            }
-            if let Some(b) = &plan.blocked {
-                let near = bend_line(plan, curve, b.bend)
-                    .map_or(String::new(), |l| format!(" (near input line {l})"));
-                println!("blocked at bend {}{near}: {}", b.bend + 1, b.reason);
-                if !verbose && b.counts.iter().any(|c| !c.is_empty()) {
-                    println!(
-                        "(--verbose lists, bend by bend, what blocked it how often; plan.json keeps them in blocked.counts)"
-                    );
-                }
-                for (i, counts) in b.counts.iter().enumerate().filter(|_| verbose) {
-                    if counts.is_empty() {
-                        continue;
-                    }
-                    let parts: Vec<String> =
-                        counts.iter().map(|(k, v)| format!("{k} ×{v}")).collect();
-                    println!("  bend {}: {}", i + 1, parts.join(", "));
-                }
-            }
+            print_failure(plan, curve, &order, verbose)
         }
     }
+    print_files(plan, dir, written, verbose);
+}
+
+/// "bend 3" or "bends 1, 2 and 4", numbered as in bends.csv.
+fn bends_of(steps: &[wirebend::plan::document::PlanStep]) -> String {
+    let names: Vec<String> = steps.iter().map(|s| (s.bend + 1).to_string()).collect();
+    match names.len() {
+        0 => String::new(),
+        1 => format!("bend {}", names[0]),
+        _ => format!(
+            "bends {} and {}",
+            names[..names.len() - 1].join(", "),
+            names[names.len() - 1]
+        ),
+    }
+}
+
+/// The summary of a plan made: order, gripper, robot moves, cycle, shape.
+fn print_planned(plan: &Plan, curve: &wirebend::shape::Curve, order: &[String], verbose: bool) {
+    let turning = |d: wirebend::sim::Direction| -> Vec<wirebend::plan::document::PlanStep> {
+        plan.sequence
+            .iter()
+            .filter(|s| s.direction == d)
+            .cloned()
+            .collect()
+    };
+    let ccw = turning(wirebend::sim::Direction::Positive);
+    let cw = turning(wirebend::sim::Direction::Negative);
+    let mut how = Vec::new();
+    if !ccw.is_empty() {
+        how.push(format!("counter-clockwise for {}", bends_of(&ccw)));
+    }
+    if !cw.is_empty() {
+        how.push(format!(
+            "clockwise for {} (the wire turned over)",
+            bends_of(&cw)
+        ));
+    }
+    let lifted: Vec<wirebend::plan::document::PlanStep> = plan
+        .sequence
+        .iter()
+        .filter(|s| s.choice == wirebend::plan::document::Rotation::Lift)
+        .cloned()
+        .collect();
+    println!(
+        "order: {} (numbered from the held end, as in bends.csv); the punch turns {}{}",
+        order.join(", "),
+        how.join(", "),
+        if lifted.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; {} turned by lifting the wire instead of twisting it",
+                bends_of(&lifted)
+            )
+        }
+    );
+    let n = plan.sequence.len();
+    let holds: Vec<String> = plan
+        .grasps
+        .iter()
+        .enumerate()
+        .map(|(k, g)| {
+            let until = plan.grasps.get(k + 1).map_or(n, |next| next.from_step);
+            let steps = &plan.sequence[g.from_step.min(n)..until.min(n)];
+            // A regrasp at the same place changes how the hand sits round the wire.
+            let turned = match k.checked_sub(1).map(|p| &plan.grasps[p]) {
+                Some(p) if (p.s - g.s).abs() < 0.05e-3 => {
+                    let d = (g.roll - p.roll).to_degrees().rem_euclid(360.0);
+                    let d = if d > 180.0 { d - 360.0 } else { d };
+                    let over = if p.flipped != g.flipped {
+                        ", the gripper turned over"
+                    } else {
+                        ""
+                    };
+                    format!(" (approached {d:+.0}° about the wire from before{over})")
+                }
+                _ => String::new(),
+            };
+            format!(
+                "{:.1} mm from the held end{turned} for {}",
+                g.s * 1e3,
+                bends_of(steps)
+            )
+        })
+        .collect();
+    println!(
+        "gripper: holds the wire {}{}",
+        holds.join(", then "),
+        if plan.grasps.len() == 1 {
+            " (one grasp throughout)"
+        } else {
+            ""
+        }
+    );
+    let kinds = |k: LegKind| plan.motions.iter().filter(|m| m.kind == k).count();
+    let mut moves = vec![plural(
+        kinds(LegKind::Pull),
+        "pull through the rollers",
+        "pulls through the rollers",
+    )];
+    moves.push(plural(
+        kinds(LegKind::PickAndPlace),
+        "re-placement (lift out, move, place again)",
+        "re-placements (lift out, move, place again)",
+    ));
+    moves.push(plural(
+        kinds(LegKind::Regrasp),
+        "regrasp while the machine holds the wire",
+        "regrasps while the machine holds the wire",
+    ));
+    println!("robot: {}", moves.join(", "));
+    let program = wirebend::plan::program::plan_program(plan);
+    println!(
+        "cycle time: about {:.0} s{}",
+        plan.stats.cycle_time,
+        program
+            .map(|p| format!(
+                " (robot program: {} in {} mode, from home and back)",
+                plural(p.commands, "move", "moves"),
+                plan.robot_motion
+            ))
+            .unwrap_or_default()
+    );
+    let mut shape = match &plan.final_shape.measure {
+        Some(m) => shape_sentence(m, plan, curve),
+        None => format!(
+            "shape: the finished part is predicted within {:.3} mm of the bend set's shape",
+            plan.final_shape.deviation_max * 1e3
+        ),
+    };
+    if let Some(e) = &plan.final_shape.envelope {
+        shape += &format!(
+            "; {:.0} % of real parts within {:.3} mm of that (±{:.1} % at 95 % confidence, {} samples), with bend angles scattering {:.2}° about the material's springback",
+            e.confidence * 100.0,
+            e.deviation * 1e3,
+            e.precision * 100.0,
+            e.samples,
+            e.sigma_deg
+        );
+    }
+    println!("{shape}");
+    if let Some(line) = sag_line(plan, verbose) {
+        println!("{line}");
+    }
+    if verbose {
+        print_planned_details(plan, program);
+    }
+}
+
+/// `--verbose`'s figures of a plan made: the program's time against the plan's, each
+/// grasp, the simulation's fidelity.
+fn print_planned_details(plan: &Plan, program: Option<wirebend::plan::program::ProgramSummary>) {
+    if let Some(p) = program {
+        let planned: f64 = plan
+            .motions
+            .iter()
+            .map(|m| m.t.last().copied().unwrap_or(0.0))
+            .chain(
+                plan.home
+                    .iter()
+                    .flat_map(|h| [&h.out, &h.back].map(|l| l.t.last().copied().unwrap_or(0.0))),
+            )
+            .sum();
+        println!(
+            "robot program: the arm moves {:.1} s as programmed, {planned:.1} s as planned",
+            p.arm_seconds
+        );
+    }
+    for (k, g) in plan.grasps.iter().enumerate() {
+        println!(
+            "grasp {}: candidate {} at s = {:.1} mm, approach {:.0}° about the wire{}, arm posture {} (IK branch)",
+            k + 1,
+            g.index,
+            g.s * 1e3,
+            g.roll.to_degrees(),
+            if g.flipped { ", gripper turned" } else { "" },
+            g.branch
+        );
+    }
+    println!(
+        "fidelity: the simulated wire is within {:.2e} mm of the bend set's exact shape; mean distance to the curve {:.3} mm",
+        plan.final_shape.vs_bend_set.unwrap_or(f64::NAN) * 1e3,
+        plan.final_shape.deviation_mean * 1e3
+    );
+}
+
+/// The verdict of a failed run and what blocked it.
+fn print_failure(plan: &Plan, curve: &wirebend::shape::Curve, order: &[String], verbose: bool) {
+    println!(
+        "{}",
+        match plan.status {
+            Status::NoPlan =>
+                "no plan exists: no bend order can be made (the search ran to its end, so a longer --time-limit would not help)",
+            Status::LimitReached =>
+                "no plan found within the time limit: the search had not finished, so a longer --time-limit may find one",
+            _ => "a plan was found but failed its own verification (a bug in wirebend)",
+        }
+    );
+    if !order.is_empty() {
+        println!("longest feasible start: bends {}", order.join(", "));
+    }
+    if let Some(b) = &plan.blocked {
+        let near = bend_line(plan, curve, b.bend)
+            .map_or(String::new(), |l| format!(" (near input line {l})"));
+        println!("blocked at bend {}{near}: {}", b.bend + 1, b.reason);
+        if !verbose && b.counts.iter().any(|c| !c.is_empty()) {
+            println!(
+                "(--verbose lists, bend by bend, what blocked it how often; plan.json keeps them in blocked.counts)"
+            );
+        }
+        for (i, counts) in b.counts.iter().enumerate().filter(|_| verbose) {
+            if counts.is_empty() {
+                continue;
+            }
+            let parts: Vec<String> = counts.iter().map(|(k, v)| format!("{k} ×{v}")).collect();
+            println!("  bend {}: {}", i + 1, parts.join(", "));
+        }
+    }
+}
+
+/// The planner's phases (with `--verbose`) and the files written.
+fn print_files(plan: &Plan, dir: &Path, written: &[&str], verbose: bool) {
     if verbose {
         let phases: Vec<String> = plan
             .stats

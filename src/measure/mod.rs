@@ -136,118 +136,10 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         .collect();
     let d = set.wire_diameter;
     check_scale(&model, scan)?;
-
-    // Registration: scan → wire coordinates, from each of the 24 ways the principal
-    // axes can be matched (a part's axes of similar spread swap between scans).
     let grid = Grid::new(model.clone(), 2e-3);
-    let stride = (scan.len() / REGISTRATION_POINTS).max(1);
-    let sample: Vec<Vec3> = scan.iter().step_by(stride).copied().collect();
-    let (cm, rm, _) = principal_axes(&model);
-    let (cs, rs, _) = principal_axes(&sample);
-    let size = model.iter().map(|p| p.distance(cm)).fold(0.0, f64::max);
-    // A few iterations from every start pick the four most promising, which are
-    // carried through the coarse stage; the best of those is settled.
-    let mut starts: Vec<(f64, Frame)> = axis_matchings()
-        .into_iter()
-        .map(|f| {
-            // Wire → scan: cm ↦ cs, model axes ↦ scan axes (up to the matching).
-            let rot = proper(rs * f * rm.transpose());
-            let pose = Frame::new(rot, cs - rot * cm);
-            icp(&grid, &sample, pose.inverse(), size, 0..SCREEN)
-        })
-        .collect();
-    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let coarse = starts
-        .into_iter()
-        .take(4)
-        .map(|(_, pose)| icp(&grid, &sample, pose, size, SCREEN..COARSE))
-        .min_by(|a, b| a.0.total_cmp(&b.0))
-        .map(|(_, pose)| pose)
-        .expect("24 starts");
-    let (_, to_wire) = icp(&grid, &sample, coarse, size, COARSE..ITERATIONS);
-    let points: Vec<Vec3> = scan.iter().map(|&p| to_wire.point(p)).collect();
-    let explained = points
-        .iter()
-        .filter(|&&p| grid.nearest(p, STRAY).is_some())
-        .count() as f64
-        / points.len() as f64;
-    if explained < EXPLAINED {
-        return Err(Error::Invalid(format!(
-            "registration failed: the best of 24 starting poses puts only {:.0} % of the scan's points within {:.0} mm of the planned shape; is this scan of this part (and in its units)?",
-            explained * 100.0,
-            STRAY * 1e3
-        )));
-    }
-
-    // The expected straights, and which two each bend lies between.
-    let mut straights: Vec<Straight> = Vec::new();
-    let mut before = vec![None; set.bends.len()];
-    let mut after = vec![None; set.bends.len()];
-    for piece in &chain.pieces {
-        if piece.screw.is_some() {
-            continue;
-        }
-        let (s0, s1) = (piece.s0, piece.s0 + piece.length);
-        let k = straights.len();
-        for (i, b) in set.bends.iter().enumerate() {
-            if (b.s - s1).abs() < 1e-9 {
-                before[i] = Some(k);
-            }
-            if (set.arc_end(i) - s0).abs() < 1e-9 {
-                after[i] = Some(k);
-            }
-        }
-        straights.push(Straight {
-            a: piece.start.pos,
-            b: piece.end_frame().pos,
-        });
-    }
-
-    // Fit the straights from the held end on, each where the earlier fits predict it.
-    let mut correction = Frame::IDENTITY;
-    let mut residuals: Vec<f64> = Vec::new();
-    let mut fitted: Vec<Option<(Vec3, Vec3)>> = Vec::with_capacity(straights.len());
-    let mut assigned: Vec<Vec<Vec3>> = Vec::with_capacity(straights.len());
-    for st in &straights {
-        let len = st.a.distance(st.b);
-        let trim = (2e-3 + d).min(0.25 * len);
-        let dir0 = (st.b - st.a).normalize_or_zero();
-        let (a, b) = (
-            correction.point(st.a + dir0 * trim),
-            correction.point(st.b - dir0 * trim),
-        );
-        let reach = ASSIGN + d;
-        let mine: Vec<Vec3> = if len - 2.0 * trim < 1e-3 {
-            Vec::new()
-        } else {
-            points
-                .iter()
-                .copied()
-                .filter(|&p| point_segment_distance(p, a, b) <= reach)
-                .collect()
-        };
-        let Some((centre, u)) = fit_line(&mine) else {
-            fitted.push(None);
-            assigned.push(Vec::new());
-            continue;
-        };
-        residuals.extend(
-            mine.iter()
-                .map(|&p| (p - centre - u * (p - centre).dot(u)).length()),
-        );
-        let predicted = (b - a).normalize();
-        let u = if u.dot(predicted) < 0.0 { -u } else { u };
-        // Move the prediction of what follows onto this fit.
-        let mid = (a + b) * 0.5;
-        let on_line = centre + u * (mid - centre).dot(u);
-        let turn = rotation_between(predicted, u);
-        let step = Frame::from_translation(on_line)
-            .then(&Frame::from_rotation(turn))
-            .then(&Frame::from_translation(-mid));
-        correction = step.then(&correction);
-        fitted.push(Some((centre, u)));
-        assigned.push(mine);
-    }
+    let (to_wire, points, explained) = register(&grid, &model, scan)?;
+    let (straights, before, after) = expected_straights(set, &chain);
+    let (mut residuals, fitted, assigned) = fit_straights(&straights, &points, d);
     // Which kind of scan: centre-line points lie on their straight's fitted line,
     // surface points about a wire radius off it.
     residuals.sort_by(f64::total_cmp);
@@ -303,6 +195,138 @@ pub fn measure(set: &BendSet, scan: &[Vec3], kind: Option<ScanKind>) -> Result<M
         stray_points: points.len() - used,
         explained,
     })
+}
+
+/// Registration: the frame taking scan points to wire coordinates, the scan in them,
+/// and the share of its points the planned shape explains. Tried from each of the 24
+/// ways the principal axes can be matched (a part's axes of similar spread swap
+/// between scans).
+fn register(grid: &Grid, model: &[Vec3], scan: &[Vec3]) -> Result<(Frame, Vec<Vec3>, f64)> {
+    let stride = (scan.len() / REGISTRATION_POINTS).max(1);
+    let sample: Vec<Vec3> = scan.iter().step_by(stride).copied().collect();
+    let (cm, rm, _) = principal_axes(model);
+    let (cs, rs, _) = principal_axes(&sample);
+    let size = model.iter().map(|p| p.distance(cm)).fold(0.0, f64::max);
+    // A few iterations from every start pick the four most promising, which are
+    // carried through the coarse stage; the best of those is settled.
+    let mut starts: Vec<(f64, Frame)> = axis_matchings()
+        .into_iter()
+        .map(|f| {
+            // Wire → scan: cm ↦ cs, model axes ↦ scan axes (up to the matching).
+            let rot = proper(rs * f * rm.transpose());
+            let pose = Frame::new(rot, cs - rot * cm);
+            icp(grid, &sample, pose.inverse(), size, 0..SCREEN)
+        })
+        .collect();
+    starts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let coarse = starts
+        .into_iter()
+        .take(4)
+        .map(|(_, pose)| icp(grid, &sample, pose, size, SCREEN..COARSE))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, pose)| pose)
+        .expect("24 starts");
+    let (_, to_wire) = icp(grid, &sample, coarse, size, COARSE..ITERATIONS);
+    let points: Vec<Vec3> = scan.iter().map(|&p| to_wire.point(p)).collect();
+    let explained = points
+        .iter()
+        .filter(|&&p| grid.nearest(p, STRAY).is_some())
+        .count() as f64
+        / points.len() as f64;
+    if explained < EXPLAINED {
+        return Err(Error::Invalid(format!(
+            "registration failed: the best of 24 starting poses puts only {:.0} % of the scan's points within {:.0} mm of the planned shape; is this scan of this part (and in its units)?",
+            explained * 100.0,
+            STRAY * 1e3
+        )));
+    }
+    Ok((to_wire, points, explained))
+}
+
+/// The expected straights, and per bend the straight before and after it.
+#[allow(clippy::type_complexity)]
+fn expected_straights(
+    set: &BendSet,
+    chain: &crate::geom::Chain,
+) -> (Vec<Straight>, Vec<Option<usize>>, Vec<Option<usize>>) {
+    let mut straights: Vec<Straight> = Vec::new();
+    let mut before = vec![None; set.bends.len()];
+    let mut after = vec![None; set.bends.len()];
+    for piece in &chain.pieces {
+        if piece.screw.is_some() {
+            continue;
+        }
+        let (s0, s1) = (piece.s0, piece.s0 + piece.length);
+        let k = straights.len();
+        for (i, b) in set.bends.iter().enumerate() {
+            if (b.s - s1).abs() < 1e-9 {
+                before[i] = Some(k);
+            }
+            if (set.arc_end(i) - s0).abs() < 1e-9 {
+                after[i] = Some(k);
+            }
+        }
+        straights.push(Straight {
+            a: piece.start.pos,
+            b: piece.end_frame().pos,
+        });
+    }
+    (straights, before, after)
+}
+
+/// The straights fitted from the held end on, each where the earlier fits predict it:
+/// the points' distances from their lines, each straight's line and its points.
+#[allow(clippy::type_complexity)]
+fn fit_straights(
+    straights: &[Straight],
+    points: &[Vec3],
+    d: f64,
+) -> (Vec<f64>, Vec<Option<(Vec3, Vec3)>>, Vec<Vec<Vec3>>) {
+    let mut correction = Frame::IDENTITY;
+    let mut residuals: Vec<f64> = Vec::new();
+    let mut fitted: Vec<Option<(Vec3, Vec3)>> = Vec::with_capacity(straights.len());
+    let mut assigned: Vec<Vec<Vec3>> = Vec::with_capacity(straights.len());
+    for st in straights {
+        let len = st.a.distance(st.b);
+        let trim = (2e-3 + d).min(0.25 * len);
+        let dir0 = (st.b - st.a).normalize_or_zero();
+        let (a, b) = (
+            correction.point(st.a + dir0 * trim),
+            correction.point(st.b - dir0 * trim),
+        );
+        let reach = ASSIGN + d;
+        let mine: Vec<Vec3> = if len - 2.0 * trim < 1e-3 {
+            Vec::new()
+        } else {
+            points
+                .iter()
+                .copied()
+                .filter(|&p| point_segment_distance(p, a, b) <= reach)
+                .collect()
+        };
+        let Some((centre, u)) = fit_line(&mine) else {
+            fitted.push(None);
+            assigned.push(Vec::new());
+            continue;
+        };
+        residuals.extend(
+            mine.iter()
+                .map(|&p| (p - centre - u * (p - centre).dot(u)).length()),
+        );
+        let predicted = (b - a).normalize();
+        let u = if u.dot(predicted) < 0.0 { -u } else { u };
+        // Move the prediction of what follows onto this fit.
+        let mid = (a + b) * 0.5;
+        let on_line = centre + u * (mid - centre).dot(u);
+        let turn = rotation_between(predicted, u);
+        let step = Frame::from_translation(on_line)
+            .then(&Frame::from_rotation(turn))
+            .then(&Frame::from_translation(-mid));
+        correction = step.then(&correction);
+        fitted.push(Some((centre, u)));
+        assigned.push(mine);
+    }
+    (residuals, fitted, assigned)
 }
 
 /// Bend `i` measured from the fitted axes of the straights on either side (`sides`:

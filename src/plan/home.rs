@@ -5,10 +5,15 @@
 //! first) and at the last bend's park angle on the way back (it returns to zero after).
 
 use super::document::{FreeMotion, HomeMoves, Plan};
+use super::motion_level::{PlanChecker, PlanState, SegmentLegs, default_rrt};
+use crate::machine::Tooling;
 use crate::motion::{
     CORNER, MotionFailure, RrtConfig, rrt_connect, shortcut, time_parameterise_smooth,
 };
-use crate::robot::{Cell, HandE, Joints};
+use crate::robot::{Cell, CellFile, HandE, Joints};
+
+/// RRT-Connect iterations of the moves from and to home.
+pub const HOME_RRT_ITERATIONS: usize = 5_000;
 
 /// Where the punch stands on the way out (its zero) and on the way back (the last
 /// bend's park angle), rad.
@@ -108,4 +113,44 @@ fn free_path(
         t: timed.t,
         q: timed.q,
     })
+}
+
+/// The moves from home to the first leg's start and from the last leg's end back home
+/// (s), planned as `plan` will plan them (same seed, same budget), or `None` when one
+/// has no path: they differ from plan to plan by seconds, so finalists are ranked
+/// with them.
+pub fn home_seconds(
+    cell_file: &CellFile,
+    checker: &PlanChecker,
+    tooling: &Tooling,
+    state: &PlanState,
+    legs: &SegmentLegs,
+    seed: u64,
+) -> Option<f64> {
+    let all = || legs.iter().flat_map(|(_, l)| l.iter());
+    let first = all().next().and_then(|l| l.path.first())?;
+    let last = all().last().and_then(|l| l.path.last())?;
+    let park = state
+        .steps
+        .last()
+        .map_or(tooling.punch_zero, |p| p.machine.park);
+    let home = plan_home_between(
+        checker.cell,
+        &crate::robot::HandE::open_around(checker.set.wire_diameter),
+        &cell_file.home(),
+        first,
+        last,
+        (tooling.punch_zero, park),
+        &home_rrt(checker.cell, seed),
+    )
+    .ok()?;
+    Some(home.out.t.last().copied().unwrap_or(0.0) + home.back.t.last().copied().unwrap_or(0.0))
+}
+
+/// The moves from and to home cross the whole cell, once per plan: the full budget.
+pub fn home_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
+    RrtConfig {
+        max_iterations: HOME_RRT_ITERATIONS,
+        ..default_rrt(cell, seed.wrapping_add(0x4f4d45))
+    }
 }

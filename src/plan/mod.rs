@@ -12,6 +12,7 @@ pub mod hooks;
 pub mod last_bend;
 pub mod leg_cache;
 pub mod motion_level;
+pub mod orders;
 pub mod planner;
 pub mod program;
 pub mod shape_check;

@@ -5,15 +5,14 @@ use super::document::*;
 use super::motion_level::{
     Blocked, LegCache, LegKind, MotionConfig, PlanChecker, PlanState, SegmentLegs,
 };
-use super::{Step, TaskChecker, pick_and_places, regrasp_then_time};
+use super::orders::{OrderSearch, SearchSettings, Searched, task_level};
+use super::pick_and_places;
 use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
 use crate::machine::Tooling;
-use crate::motion::{CORNER, RrtConfig, time_parameterise_smooth};
+use crate::motion::{CORNER, time_parameterise_smooth};
 use crate::robot::{CellFile, HandE};
-use crate::search::{
-    Answer, Checker, DoneSet, Limits, Mode, PrefixTrie, ProgressHook, run, run_knowing_dead,
-};
+use crate::search::{Answer, Checker, PrefixTrie, ProgressHook};
 use crate::shape::Curve;
 use crate::sim::Simulator;
 use std::collections::BTreeMap;
@@ -182,8 +181,7 @@ pub enum Setting {
 /// (the full budget is [`default_rrt`]'s).
 pub const FIRST_PASS_TRANSIT_ITERATIONS: usize = 400;
 
-/// RRT-Connect iterations of the moves from and to home.
-pub const HOME_RRT_ITERATIONS: usize = 5_000;
+pub use super::home::HOME_RRT_ITERATIONS;
 
 pub use super::derived::{
     DESIRED_POINTS, SHAPE_CHORD, corner_rounding, shape_measure, thin, world_points,
@@ -297,7 +295,7 @@ pub fn plan(
         let retry = limited
             .filter(|_| ends.len() > 1 && proofs + 1 == ends.len() && left >= RETRY_AT_LEAST);
         if let Some(end) = retry
-            && let Some(mut p) = search_again(
+            && let Some(p) = search_again(
                 curve,
                 tooling,
                 cell_file,
@@ -307,28 +305,18 @@ pub fn plan(
                 progress,
             )
         {
-            match p.status {
-                Status::Planned => return Ok(planned(p, level, &tried, tolerance, progress)),
-                Status::NoPlan => {
-                    proofs += 1;
-                    let said = fit_tried(tolerance, &p, end);
-                    let mine = format!("holding its {end}");
-                    if let Some(t) = tried.iter_mut().rev().find(|t| t.contains(&mine)) {
-                        *t = said;
-                    }
-                    finer_limit = None;
-                    if level == 0 {
-                        first = Some(p);
-                    }
-                }
-                _ => match finer_limit.take() {
-                    Some(f) => {
-                        p.input.notes = f.input.notes;
-                        finer_limit = Some(p);
-                    }
-                    None if level == 0 => first = Some(p),
-                    None => {}
-                },
+            let retried = Retried {
+                plan: p,
+                end,
+                level,
+                tolerance,
+            };
+            let level_state = LevelState {
+                proofs: &mut proofs,
+                finer_limit: &mut finer_limit,
+            };
+            if let Some(p) = retried.settle(level_state, &mut tried, &mut first) {
+                return Ok(planned(p, level, &tried, tolerance, progress));
             }
         }
         if let Some(p) = finer_limit {
@@ -367,6 +355,63 @@ fn unplanned(
     Ok(p)
 }
 
+/// A second search of the end a fit's share left undecided.
+struct Retried {
+    plan: Plan,
+    end: HeldEnd,
+    level: u32,
+    tolerance: f64,
+}
+
+/// What a fit level has decided so far: the held ends proved to have no plan, and the
+/// undecided finer fit that is the answer unless another end plans.
+struct LevelState<'a> {
+    proofs: &'a mut usize,
+    finer_limit: &'a mut Option<Plan>,
+}
+
+impl Retried {
+    /// The plan to return when the second search planned; otherwise its verdict goes
+    /// into the level's state, what was tried, and the first fit's plan.
+    fn settle(
+        self,
+        level: LevelState,
+        tried: &mut [String],
+        first: &mut Option<Plan>,
+    ) -> Option<Plan> {
+        let Retried {
+            plan: mut p,
+            end,
+            level: fit_level,
+            tolerance,
+        } = self;
+        match p.status {
+            Status::Planned => return Some(p),
+            Status::NoPlan => {
+                *level.proofs += 1;
+                let said = fit_tried(tolerance, &p, end);
+                let mine = format!("holding its {end}");
+                if let Some(t) = tried.iter_mut().rev().find(|t| t.contains(&mine)) {
+                    *t = said;
+                }
+                *level.finer_limit = None;
+                if fit_level == 0 {
+                    *first = Some(p);
+                }
+            }
+            _ => match level.finer_limit.take() {
+                Some(f) => {
+                    p.input.notes = f.input.notes;
+                    *level.finer_limit = Some(p);
+                }
+                None if fit_level == 0 => *first = Some(p),
+                None => {}
+            },
+        }
+        None
+    }
+}
+
 /// How long past the time limit a failed search may spend finding the longest start of
 /// the free-end-first order for its report.
 const REPORT_SLACK: Duration = Duration::from_millis(500);
@@ -381,9 +426,7 @@ pub const REFINE_FACTOR: f64 = 0.8;
 /// The least time worth a second search of a held end the first share left undecided.
 const RETRY_AT_LEAST: Duration = Duration::from_secs(2);
 
-/// With `--best`: how many of the search's last improvements (of the fewest regrasps
-/// and pick-and-places) get their transits planned, to keep the shortest cycle.
-pub const BEST_FINALISTS: usize = 4;
+pub use super::orders::BEST_FINALISTS;
 
 impl Settings {
     /// These settings for one fit at `tolerance` and held end, with `time` of the limit:
@@ -709,203 +752,90 @@ fn plan_bend_set_once(
         set.bends.len(),
         checker.track_count()
     ));
-    // Lazy motion: the search plans pick-and-place transits only for a complete order;
-    // a transit that fails is cached as a failure and the search runs again.
     let mut trie = PrefixTrie::default();
     // The task level first: it is the motion level's relaxation, about fifty times
     // cheaper a prefix, so its "no order" is the plan's too (and says the same as
     // `search`), and every prefix it rules out and every set of bends it proves a dead
     // end prunes the motion level's search.
     let task_phase = Instant::now();
-    let task = task_level(&sim, &set, &checker.config.directions, settings, &mut trie);
-    phases.insert("task level".into(), task_phase.elapsed().as_secs_f64());
-    let mut stats = crate::search::Stats::default();
-    // What the task level knows, kept for a second pass (below).
-    let task_trie = trie.clone();
-    let task_dead = task.dead.clone();
-    let mut known_dead = Some(task.dead);
-    let mut completed = None;
-    let mut previous: Option<Vec<usize>> = None;
-    // Per bend, what blocked it over every round (for a limit reached too).
-    let mut counts: Vec<BTreeMap<String, u64>> = vec![BTreeMap::new(); set.bends.len()];
-    // Two passes. Transits that exist take few iterations (at most 68 on the random
-    // sets, 734 on the parts), but one that does not exist spends the whole budget,
-    // about every other complete order: the first pass gives each transit
-    // `first_pass_transit_iterations`. Only if it ends with no plan and some transit ran
-    // out of iterations are those transits forgotten, with every prefix the pass ruled
-    // out, and the search runs again at the full budget.
-    checker.set_transit_iterations(settings.first_pass_transit_iterations);
-    let mut full_budget = false;
-    let answer = loop {
-        let answer = loop {
-            let limits = Limits {
-                time: Some(search_deadline.saturating_duration_since(Instant::now())),
-                nodes: None,
-                cancel: None,
-                progress: settings.progress.clone(),
-            };
-            let cost =
-                |done: &[usize], next: usize, step: &Step| regrasp_then_time(done, next, step);
-            let mode = if settings.best {
-                Mode::Best(&cost)
-            } else {
-                Mode::First
-            };
-            // One engine and one trie for both modes: a failure recorded in one round (a
-            // transit that could not be planned) prunes every later round.
-            let round = match &task.answer {
-                Answer::NoOrder { blocked, examples } => crate::search::Run {
-                    answer: Answer::NoOrder {
-                        blocked: blocked.clone(),
-                        examples: examples
-                            .iter()
-                            .map(|e| e.clone().map(Blocked::Bend))
-                            .collect(),
-                    },
-                    solutions: Vec::new(),
-                    complete: true,
-                    stats: Default::default(),
-                    counts: blocked.clone(),
-                    dead: Default::default(),
-                },
-                _ => run_knowing_dead(
-                    &checker,
-                    &limits,
-                    mode,
-                    &mut trie,
-                    known_dead.take().unwrap_or_default(),
-                ),
-            };
-            known_dead = Some(round.dead);
-            for (sum, round_counts) in counts.iter_mut().zip(&round.counts) {
-                for (k, v) in round_counts {
-                    *sum.entry((*k).to_string()).or_default() += v;
-                }
-            }
-            let answer = round.answer;
-            stats.nodes += round.stats.nodes;
-            stats.checks += round.stats.checks;
-            stats.trie_prunes += round.stats.trie_prunes;
-            stats.deepest = stats.deepest.max(round.stats.deepest);
-            let Answer::Found { order, .. } = &answer else {
-                break answer;
-            };
-            let order = order.clone();
-            // With `--best` the search ranks orders of as many regrasps and pick-and-places
-            // by an estimate of their time (a transit as one straight joint move); the last
-            // few improvements are planned in full and the shortest cycle is kept.
-            let finalists: Vec<crate::search::Solution<Step>> = if settings.best {
-                let cost = |s: &crate::search::Solution<Step>| s.cost.floor();
-                let floor = round.solutions.last().map(cost);
-                round
-                    .solutions
-                    .into_iter()
-                    .rev()
-                    .filter(|s| Some(cost(s)) == floor)
-                    .take(BEST_FINALISTS)
-                    .collect()
-            } else {
-                Vec::new()
-            };
-            let mut kept: Option<(f64, Answer<Blocked, Step>, PlanState, SegmentLegs)> = None;
-            let tried: Vec<(Vec<usize>, Answer<Blocked, Step>)> = if finalists.is_empty() {
-                vec![(order.clone(), answer)]
-            } else {
-                finalists
-                    .into_iter()
-                    .map(|s| {
-                        let found = Answer::Found {
-                            order: s.order.clone(),
-                            choices: s.choices,
-                        };
-                        (s.order, found)
-                    })
-                    .collect()
-            };
-            let several = tried.len();
-            for (candidate, found) in tried {
-                let mut state = checker.initial();
-                for &b in &candidate {
-                    state = checker
-                        .check(&state, b)
-                        .map_err(|r| {
-                            crate::Error::Internal(format!(
-                                "the found order does not re-check at bend {}: {r}",
-                                b + 1
-                            ))
-                        })?
-                        .0;
-                }
-                progress("planning the transits of the order found");
-                let transits = Instant::now();
-                let legs = checker.complete_transits(&state);
-                // Among finalists the moves from and to home count too (a finalist whose
-                // home moves cannot be planned comes last).
-                let cycle = legs.as_ref().map(|l| {
-                    let home = (several > 1).then(|| {
-                        home_seconds(cell_file, &checker, tooling, &state, l, settings.seed)
-                            .unwrap_or(f64::INFINITY)
-                    });
-                    checker.cycle_seconds(&state, l) + home.unwrap_or(0.0)
-                });
-                tracing::debug!(
-                    order = ?candidate,
-                    planned = legs.is_some(),
-                    ?cycle,
-                    ms = transits.elapsed().as_secs_f64() * 1e3,
-                    "transits of a complete order"
-                );
-                if let (Some(legs), Some(cycle)) = (legs, cycle)
-                    && kept.as_ref().is_none_or(|k| cycle < k.0)
-                {
-                    kept = Some((cycle, found, state, legs));
-                }
-            }
-            if let Some((_, found, state, legs)) = kept {
-                completed = Some((state, legs));
-                break found;
-            }
-            // A failed transit is cached, so the next round sees it; should the same order
-            // come back regardless, it is recorded invalid rather than tried forever.
-            if previous.as_ref() == Some(&order) {
-                trie.insert(&order);
-            }
-            previous = Some(order);
-            if Instant::now() >= deadline {
-                break Answer::LimitReached;
-            }
-        };
-        let motion_level_said_no = matches!(answer, Answer::NoOrder { .. })
-            && !matches!(task.answer, Answer::NoOrder { .. });
-        if !full_budget && motion_level_said_no && Instant::now() < deadline {
-            let forgotten = cache.forget_transits_out_of_budget();
-            if forgotten > 0 {
-                tracing::debug!(
-                    forgotten,
-                    "no plan with the first pass's transit budget: searching again with the full budget"
-                );
-                full_budget = true;
-                phases.insert("search, first pass".into(), t.elapsed().as_secs_f64());
-                checker.set_transit_iterations(usize::MAX);
-                trie = task_trie.clone();
-                known_dead = Some(task_dead.clone());
-                previous = None;
-                continue;
-            }
-        }
-        break answer;
+    let search_settings = SearchSettings {
+        best: settings.best,
+        seed: settings.seed,
+        time_limit: settings.time_limit,
+        first_pass_transit_iterations: settings.first_pass_transit_iterations,
+        progress: settings.progress.clone(),
     };
+    let task = task_level(
+        &sim,
+        &set,
+        &checker.config.directions,
+        &search_settings,
+        &mut trie,
+    );
+    phases.insert("task level".into(), task_phase.elapsed().as_secs_f64());
+    let search = OrderSearch {
+        checker: &checker,
+        cache: &cache,
+        cell_file,
+        tooling,
+        settings: &search_settings,
+        progress_line: progress,
+        search_deadline,
+        deadline,
+    };
+    let searched = search.run(task, trie)?;
+    if let Some(at) = searched.second_pass_from {
+        phases.insert(
+            "search, first pass".into(),
+            at.duration_since(t).as_secs_f64(),
+        );
+    }
+    let stats = searched.stats.clone();
     phases.insert("search".into(), t.elapsed().as_secs_f64());
 
     let t = Instant::now();
     progress("assembling the plan");
-    let (status, state, legs, blocked) = match &answer {
+    let (status, state, legs, blocked) = outcome(searched, &checker, deadline, settings);
+    let mut plan = assemble(
+        &checker, &state, legs, tooling, cell_file, &set, input, status, blocked,
+    );
+    phases.insert("assembly".into(), t.elapsed().as_secs_f64());
+    finish(&mut plan, &checker, tooling, settings, &mut phases);
+    plan.stats.prefixes = stats.nodes;
+    plan.stats.checks = stats.checks;
+    plan.stats.trie_prunes = stats.trie_prunes;
+    plan.stats.phase_seconds = phases;
+    Ok(plan)
+}
+
+/// The search's answer as the plan's status, the state it reached (the longest start
+/// for a failure), the transits of a found order and, for a failure, what blocked it.
+fn outcome(
+    searched: Searched,
+    checker: &PlanChecker,
+    deadline: Instant,
+    settings: &Settings,
+) -> (
+    Status,
+    PlanState,
+    Option<SegmentLegs>,
+    Option<BlockedReport>,
+) {
+    let Searched {
+        answer,
+        mut completed,
+        stats,
+        counts,
+        ..
+    } = searched;
+    let set = checker.set;
+    match &answer {
         Answer::Found { .. } => {
             let (state, legs) = completed.take().expect("a found order has its transits");
             (Status::Planned, state, Some(legs), None)
         }
         Answer::NoOrder { blocked, examples } => {
-            let (state, bend, reason) = longest_start(&checker, deadline + REPORT_SLACK);
+            let (state, bend, reason) = longest_start(checker, deadline + REPORT_SLACK);
             let counts = blocked
                 .iter()
                 .map(|m| m.iter().map(|(k, v)| ((*k).to_string(), *v)).collect())
@@ -926,7 +856,7 @@ fn plan_bend_set_once(
             )
         }
         Answer::LimitReached => {
-            let (state, bend, reason) = longest_start(&checker, deadline + REPORT_SLACK);
+            let (state, bend, reason) = longest_start(checker, deadline + REPORT_SLACK);
             (
                 Status::LimitReached,
                 state,
@@ -948,11 +878,18 @@ fn plan_bend_set_once(
                 }),
             )
         }
-    };
-    let mut plan = assemble(
-        &checker, &state, legs, tooling, cell_file, &set, input, status, blocked,
-    );
-    phases.insert("assembly".into(), t.elapsed().as_secs_f64());
+    }
+}
+
+/// The finished plan's envelope, home moves and cycle: the cycle the chosen robot
+/// program runs.
+fn finish(
+    plan: &mut Plan,
+    checker: &PlanChecker,
+    tooling: &Tooling,
+    settings: &Settings,
+    phases: &mut BTreeMap<String, f64>,
+) {
     let t = Instant::now();
     if let (Some(m), Some(_)) = (&tooling.material, plan.final_shape.vs_bend_set) {
         plan.final_shape.envelope = Some(super::envelope::envelope(
@@ -965,7 +902,11 @@ fn plan_bend_set_once(
     let t = Instant::now();
     plan.robot_motion = settings.robot_motion;
     if plan.status == Status::Planned {
-        match super::home::plan_home(&plan, checker.cell, &home_rrt(checker.cell, settings.seed)) {
+        match super::home::plan_home(
+            plan,
+            checker.cell,
+            &super::home::home_rrt(checker.cell, settings.seed),
+        ) {
             Ok(home) => {
                 plan.stats.cycle_time += home.out.t.last().copied().unwrap_or(0.0)
                     + home.back.t.last().copied().unwrap_or(0.0);
@@ -985,95 +926,11 @@ fn plan_bend_set_once(
     }
     // The cycle the chosen robot program runs: its moves as that mode executes them
     // (movej stops at every waypoint), from home and back, and the machine's steps.
-    if let Some(program) = super::program::plan_program(&plan) {
+    if let Some(program) = super::program::plan_program(plan) {
         let machine: f64 = plan.sequence.iter().map(|s| s.duration).sum();
         plan.stats.cycle_time = program.arm_seconds + machine;
     }
-    plan.stats.prefixes = stats.nodes;
-    plan.stats.checks = stats.checks;
-    plan.stats.trie_prunes = stats.trie_prunes;
     phases.insert("home moves".into(), t.elapsed().as_secs_f64());
-    plan.stats.phase_seconds = phases;
-    Ok(plan)
-}
-
-/// The moves from home to the first leg's start and from the last leg's end back home
-/// (s), planned as `plan` will plan them (same seed, same budget), or `None` when one
-/// has no path: they differ from plan to plan by seconds, so finalists are ranked
-/// with them.
-fn home_seconds(
-    cell_file: &CellFile,
-    checker: &PlanChecker,
-    tooling: &Tooling,
-    state: &PlanState,
-    legs: &SegmentLegs,
-    seed: u64,
-) -> Option<f64> {
-    let all = || legs.iter().flat_map(|(_, l)| l.iter());
-    let first = all().next().and_then(|l| l.path.first())?;
-    let last = all().last().and_then(|l| l.path.last())?;
-    let park = state
-        .steps
-        .last()
-        .map_or(tooling.punch_zero, |p| p.machine.park);
-    let home = super::home::plan_home_between(
-        checker.cell,
-        &crate::robot::HandE::open_around(checker.set.wire_diameter),
-        &cell_file.home(),
-        first,
-        last,
-        (tooling.punch_zero, park),
-        &home_rrt(checker.cell, seed),
-    )
-    .ok()?;
-    Some(home.out.t.last().copied().unwrap_or(0.0) + home.back.t.last().copied().unwrap_or(0.0))
-}
-
-/// The moves from and to home cross the whole cell, once per plan: the full budget.
-fn home_rrt(cell: &crate::robot::Cell, seed: u64) -> RrtConfig {
-    RrtConfig {
-        max_iterations: HOME_RRT_ITERATIONS,
-        ..default_rrt(cell, seed.wrapping_add(0x4f4d45))
-    }
-}
-
-/// What the task level alone (the simulator, with the plan's directions) says of the
-/// set, within half the time limit; its trie entries go into `trie`.
-struct TaskVerdict {
-    answer: Answer<crate::sim::Infeasible, Step>,
-    dead: std::collections::HashSet<DoneSet>,
-}
-
-fn task_level(
-    sim: &Simulator,
-    set: &BendSet,
-    directions: &[crate::sim::Direction],
-    settings: &Settings,
-    trie: &mut PrefixTrie,
-) -> TaskVerdict {
-    let proof_deadline = Instant::now() + settings.time_limit / 10;
-    if let Some(proof) = super::last_bend::prove_no_order(sim, set, directions, proof_deadline) {
-        return TaskVerdict {
-            answer: Answer::NoOrder {
-                blocked: proof.blocked,
-                examples: proof.examples,
-            },
-            dead: Default::default(),
-        };
-    }
-    let mut task = TaskChecker::new(sim, set);
-    task.directions = directions.to_vec();
-    let limits = Limits {
-        time: Some(settings.time_limit / 2),
-        nodes: None,
-        cancel: None,
-        progress: settings.progress.clone(),
-    };
-    let r = run(&task, &limits, Mode::First, trie);
-    TaskVerdict {
-        answer: r.answer,
-        dead: r.dead,
-    }
 }
 
 /// Where path waypoint `i` landed in the timed waypoints (repeated points are dropped

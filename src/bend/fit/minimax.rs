@@ -604,7 +604,6 @@ fn nearest_work_point(w: &WorkCurve, p: Vec3, from: usize, to: usize, near: usiz
     (best, near)
 }
 
-
 /// Fewest vertices within `target` (m) of excess, starting from `indices` (work point
 /// indices, both ends included).
 pub fn fit<'a>(
