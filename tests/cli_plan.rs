@@ -490,43 +490,9 @@ fn a_straight_curve_is_an_error_not_a_panic() {
     assert!(!stderr(&o).contains("panicked"));
 }
 
-#[test]
-fn corrupted_plans_are_reported_not_panicked_on() {
-    let dir = out_dir("corrupt");
-    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
-    assert_eq!(o.status.code(), Some(0));
-    let good = std::fs::read_to_string(dir.join("plan.json")).unwrap();
-
-    // Truncated: a parse error with its position, exit 1.
-    let cut = temp_file("cut.json", &good[..good.len() / 2]);
-    let c = wirebend(&["check", cut.to_str().unwrap()]);
-    assert_eq!(c.status.code(), Some(1));
-    assert!(
-        stderr(&c).contains("not a wirebend plan") && stderr(&c).contains("line"),
-        "{}",
-        stderr(&c)
-    );
-
-    let mut plan: serde_json::Value = serde_json::from_str(&good).unwrap();
-    // A bend that does not exist.
-    let mut bad = plan.clone();
-    bad["sequence"][0]["bend"] = 99.into();
-    let f = temp_file("bad-bend.json", &bad.to_string());
-    let c = wirebend(&["check", f.to_str().unwrap()]);
-    assert_eq!(c.status.code(), Some(2));
-    assert!(stdout(&c).contains("no such bend"), "{}", stdout(&c));
-    // A joint moved far off: the gripper no longer meets the wire, or the arm moves too
-    // fast; either way a violation.
-    let q = &mut plan["motions"][1]["q"];
-    let last = q.as_array().unwrap().len() - 1;
-    q[last][0] = (q[last][0].as_f64().unwrap() + 0.5).into();
-    let f = temp_file("moved.json", &plan.to_string());
-    let c = wirebend(&["check", f.to_str().unwrap()]);
-    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
-    assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
-    // What the machine and the cell execute is re-derived, never trusted: each edit
-    // alone is a violation naming what was edited.
-    let edits: [(&str, Edit, &str); 18] = [
+/// Edits of what the machine and the cell execute, each with what `check` must say.
+fn executed_edits() -> [(&'static str, Edit, &'static str); 18] {
+    [
         (
             "home.json",
             |p| p["home"]["q"][0] = 0.5.into(),
@@ -636,7 +602,46 @@ fn corrupted_plans_are_reported_not_panicked_on() {
             |p| p["material"]["springback"]["both"]["law"] = "none".into(),
             "needs 90.0000°",
         ),
-    ];
+    ]
+}
+
+#[test]
+fn corrupted_plans_are_reported_not_panicked_on() {
+    let dir = out_dir("corrupt");
+    let o = wirebend(&["plan", "examples/square.csv", "-o", dir.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(0));
+    let good = std::fs::read_to_string(dir.join("plan.json")).unwrap();
+
+    // Truncated: a parse error with its position, exit 1.
+    let cut = temp_file("cut.json", &good[..good.len() / 2]);
+    let c = wirebend(&["check", cut.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(1));
+    assert!(
+        stderr(&c).contains("not a wirebend plan") && stderr(&c).contains("line"),
+        "{}",
+        stderr(&c)
+    );
+
+    let mut plan: serde_json::Value = serde_json::from_str(&good).unwrap();
+    // A bend that does not exist.
+    let mut bad = plan.clone();
+    bad["sequence"][0]["bend"] = 99.into();
+    let f = temp_file("bad-bend.json", &bad.to_string());
+    let c = wirebend(&["check", f.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2));
+    assert!(stdout(&c).contains("no such bend"), "{}", stdout(&c));
+    // A joint moved far off: the gripper no longer meets the wire, or the arm moves too
+    // fast; either way a violation.
+    let q = &mut plan["motions"][1]["q"];
+    let last = q.as_array().unwrap().len() - 1;
+    q[last][0] = (q[last][0].as_f64().unwrap() + 0.5).into();
+    let f = temp_file("moved.json", &plan.to_string());
+    let c = wirebend(&["check", f.to_str().unwrap()]);
+    assert_eq!(c.status.code(), Some(2), "{}", stdout(&c));
+    assert!(stdout(&c).contains("violation: motion 2"), "{}", stdout(&c));
+    // What the machine and the cell execute is re-derived, never trusted: each edit
+    // alone is a violation naming what was edited.
+    let edits = executed_edits();
     let pristine: serde_json::Value = serde_json::from_str(&good).unwrap();
     for (name, edit, says) in edits {
         let mut p = pristine.clone();

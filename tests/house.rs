@@ -105,9 +105,13 @@ fn no_two_source_files_use_each_other() {
         "files that use each other:\n{}",
         pairs.join("\n")
     );
-    // The analysis sees real uses: the planner uses the verifier.
+    // The analysis sees real uses: the planner uses the verifier, and one of the
+    // verifier's rooms another. (A room's mod.rs is its front: it names its own files
+    // bare and they use what it shares, which is not counted.)
     let planner = src.join("plan/planner.rs");
-    assert!(edges[&planner].contains(&src.join("plan/verify.rs")));
+    assert!(edges[&planner].contains(&src.join("plan/verify/mod.rs")));
+    let motions = src.join("plan/verify/motions.rs");
+    assert!(edges[&motions].contains(&src.join("plan/verify/dense.rs")));
 }
 
 #[test]

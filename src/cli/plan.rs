@@ -463,8 +463,8 @@ fn bends_of(steps: &[wirebend::plan::document::PlanStep]) -> String {
     }
 }
 
-/// The summary of a plan made: order, gripper, robot moves, cycle, shape.
-fn print_planned(plan: &Plan, curve: &wirebend::shape::Curve, order: &[String], verbose: bool) {
+/// The order, and how the punch turns for each bend.
+fn print_order(plan: &Plan, order: &[String]) {
     let turning = |d: wirebend::sim::Direction| -> Vec<wirebend::plan::document::PlanStep> {
         plan.sequence
             .iter()
@@ -503,6 +503,10 @@ fn print_planned(plan: &Plan, curve: &wirebend::shape::Curve, order: &[String], 
             )
         }
     );
+}
+
+/// Where the gripper holds the wire, grasp by grasp.
+fn print_gripper(plan: &Plan) {
     let n = plan.sequence.len();
     let holds: Vec<String> = plan
         .grasps
@@ -541,6 +545,12 @@ fn print_planned(plan: &Plan, curve: &wirebend::shape::Curve, order: &[String], 
             ""
         }
     );
+}
+
+/// The summary of a plan made: order, gripper, robot moves, cycle, shape.
+fn print_planned(plan: &Plan, curve: &wirebend::shape::Curve, order: &[String], verbose: bool) {
+    print_order(plan, order);
+    print_gripper(plan);
     let kinds = |k: LegKind| plan.motions.iter().filter(|m| m.kind == k).count();
     let mut moves = vec![plural(
         kinds(LegKind::Pull),

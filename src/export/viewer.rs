@@ -218,26 +218,76 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
         set.wire_diameter,
     )?;
     tooling.accepts(set)?;
-    let machine = &tooling.machine;
-    let cell = plan.cell.build(machine);
-    let gripper = HandE::closed_on(set.wire_diameter);
-    let sim = Simulator::new(tooling.clone());
-    let cumulative = set.cumulative_rotations();
-    let orbit = tooling.centre_distance;
-    let punch_at = |angle: f64| {
-        let p = cell
-            .machine_pose
-            .point(Vec3::new(orbit * angle.cos(), orbit * angle.sin(), 0.0));
-        mat(&Frame::new(cell.machine_pose.rot, p))
-    };
+    let cell = plan.cell.build(&tooling.machine);
     let solids: Vec<Solid> = cell
         .solids
         .iter()
         .filter(|s| s.id != crate::collide::PartId::Punch)
         .filter_map(|s| solid(&s.name, s.id.group(), s.shape()))
         .collect();
+    let shapes = wire_shapes(plan, &Simulator::new(tooling.clone()))?;
+    check_drawn_length(plan)?;
+    let drawing = Drawing {
+        plan,
+        cell,
+        gripper: HandE::closed_on(set.wire_diameter),
+        open: HandE::open_around(set.wire_diameter),
+        orbit: tooling.centre_distance,
+        zero: tooling.punch_zero,
+        speed: tooling.punch_speed,
+    };
+    let timeline = drawing.timeline(&shapes);
+    let (blocked, blocked_at) = blocked_of(plan, &shapes.finished);
+    Ok(Scene {
+        violations: marked(plan, &drawing.cell, violations, &timeline.motion_start),
+        fails_check: false,
+        robot_at_home: plan.motions.is_empty() && plan.sequence.is_empty(),
+        robot_posed: plan.motions.is_empty() && !plan.sequence.is_empty(),
+        status: format!("{:?}", plan.status),
+        headline: headline(plan),
+        blocked,
+        blocked_at,
+        solids,
+        punch_size: [
+            tooling.side_radius,
+            tooling.side_radius,
+            tooling.roller_half_height,
+        ],
+        wires: shapes.wires,
+        wire_radius: set.wire_diameter / 2.0,
+        envelope: envelope_scene(plan),
+        desired: plan
+            .input
+            .desired
+            .iter()
+            .map(|p| {
+                let v = vec3(p);
+                [v.x as f32, v.y as f32, v.z as f32]
+            })
+            .collect(),
+        duration: timeline.duration,
+        focus: drawing.cell.machine_pose.pos.to_array(),
+        keyframes: timeline.keyframes,
+        steps: timeline.steps,
+    })
+}
 
-    // Wire shapes: straight, then per step the partial winds and the result.
+/// The wire's shapes in wire coordinates: straight, then per step the partial winds
+/// and the result.
+struct WireShapes {
+    wires: Vec<Vec<[f32; 3]>>,
+    /// Index into `wires` of the wire after each step (0: the straight wire).
+    after_index: Vec<usize>,
+    /// The wire after each step, from the straight wire on.
+    states: Vec<WireState>,
+    /// Per step, the indices of its partial winds and its result.
+    stage_index: Vec<Vec<usize>>,
+    finished: WireState,
+}
+
+fn wire_shapes(plan: &Plan, sim: &Simulator) -> crate::Result<WireShapes> {
+    let set = &plan.bend_set;
+    let cumulative = set.cumulative_rotations();
     let mut wires = Vec::new();
     let mut state = WireState::straight(set);
     wires.push(points(&state));
@@ -284,15 +334,17 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
         wires.push(points(&state));
         stage_index.push(stages);
     }
+    Ok(WireShapes {
+        wires,
+        after_index,
+        states,
+        stage_index,
+        finished: state,
+    })
+}
 
-    let zero = tooling.punch_zero;
-    let speed = tooling.punch_speed;
-    let to_wire: Vec<Frame> = plan
-        .grasps
-        .iter()
-        .map(|g| g.tcp_in_wire.inverse())
-        .collect();
-    // A plan hours long (an edited timestamp) would make a page of gigabytes.
+/// A plan hours long (an edited timestamp) would make a page of gigabytes.
+fn check_drawn_length(plan: &Plan) -> crate::Result<()> {
     let drawn: f64 = plan
         .motions
         .iter()
@@ -309,14 +361,46 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
             "the plan takes {drawn:.0} s, more than the {MAX_DRAWN_SECONDS:.0} s the viewer draws"
         )));
     }
-    let mut keyframes = Vec::new();
-    let mut steps = Vec::new();
-    let mut motion_start = vec![f64::NAN; plan.motions.len()];
-    let mut t0 = 0.0;
-    // The fingers are drawn open while the robot regrasps, closed on the wire otherwise.
-    let open = HandE::open_around(set.wire_diameter);
-    let robot_at = |q: &Joints, hand: &HandE| {
-        let parts = cell.placed_robot(q, hand);
+    Ok(())
+}
+
+/// What every keyframe is drawn with: the cell, the hand closed on the wire and open
+/// (while the robot regrasps or moves without the wire), and the punch's orbit, zero
+/// and speed.
+struct Drawing<'p> {
+    plan: &'p Plan,
+    cell: crate::robot::Cell,
+    gripper: HandE,
+    open: HandE,
+    orbit: f64,
+    zero: f64,
+    speed: f64,
+}
+
+/// The keyframes and step panels in time, and when each motion starts (s).
+struct Timeline {
+    keyframes: Vec<Keyframe>,
+    steps: Vec<StepInfo>,
+    motion_start: Vec<f64>,
+    duration: f64,
+}
+
+/// The arm's capsules and the gripper's solids at `q`.
+type RobotDrawn = (Vec<[f64; 7]>, Vec<Solid>);
+
+impl Drawing<'_> {
+    fn punch_at(&self, angle: f64) -> [f64; 16] {
+        let cell = &self.cell;
+        let p = cell.machine_pose.point(Vec3::new(
+            self.orbit * angle.cos(),
+            self.orbit * angle.sin(),
+            0.0,
+        ));
+        mat(&Frame::new(cell.machine_pose.rot, p))
+    }
+
+    fn robot_at(&self, q: &Joints, hand: &HandE) -> RobotDrawn {
+        let parts = self.cell.placed_robot(q, hand);
         let mut capsules = Vec::new();
         let mut grip = Vec::new();
         for (name, s) in parts {
@@ -328,146 +412,178 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
             }
         }
         (capsules, grip)
-    };
-    let mut last_q: Option<Joints> = None;
-    let home = plan.cell.home();
-    let planned = plan.status == Status::Planned && !plan.motions.is_empty();
-    let mut park = zero;
-    // The robot's moves without the wire, from home to the load pose and back.
-    let free_move = |leg: &crate::plan::document::FreeMotion,
-                     t0: &mut f64,
-                     punch: f64,
-                     keyframes: &mut Vec<Keyframe>| {
+    }
+
+    /// Home and back (when planned), and before each step its motions, then the bend.
+    fn timeline(&self, shapes: &WireShapes) -> Timeline {
+        let plan = self.plan;
+        let mut line = Timeline {
+            keyframes: Vec::new(),
+            steps: Vec::new(),
+            motion_start: vec![f64::NAN; plan.motions.len()],
+            duration: 0.0,
+        };
+        let planned = plan.status == Status::Planned && !plan.motions.is_empty();
+        let mut park = self.zero;
+        let mut last_q: Option<Joints> = None;
+        if planned && let Some(h) = &plan.home {
+            self.free_move(&h.out, self.zero, &mut line);
+        }
+        for k in 0..=plan.sequence.len() {
+            if planned {
+                self.motions_before(k, park, shapes, &mut line, &mut last_q);
+            }
+            let Some(step) = plan.sequence.get(k) else {
+                break;
+            };
+            self.bend(k, last_q, shapes, &mut line);
+            park = step.punch_park;
+        }
+        if planned && let Some(h) = &plan.home {
+            self.free_move(&h.back, park, &mut line);
+        }
+        if line.keyframes.is_empty() {
+            let (capsules, gripper) = self.robot_at(&plan.cell.home(), &self.open);
+            line.keyframes.push(Keyframe {
+                t: 0.0,
+                capsules,
+                gripper,
+                punch: self.punch_at(self.zero),
+                wire: 0,
+                wire_pose: mat(&Frame::IDENTITY),
+                wire_shown: true,
+                step: None,
+            });
+        }
+        line
+    }
+
+    /// The robot's moves without the wire, from home to the load pose and back.
+    fn free_move(&self, leg: &crate::plan::document::FreeMotion, punch: f64, line: &mut Timeline) {
         let d = leg.t.last().copied().unwrap_or(0.0);
         let count = ((d * RATE).ceil() as usize).max(1);
         for i in 0..=count {
             let at = d * i as f64 / count as f64;
             let q = lerp_q(&leg.t, &leg.q, at);
-            let (capsules, gripper) = robot_at(&q, &open);
-            keyframes.push(Keyframe {
-                t: *t0 + at,
+            let (capsules, gripper) = self.robot_at(&q, &self.open);
+            line.keyframes.push(Keyframe {
+                t: line.duration + at,
                 capsules,
                 gripper,
-                punch: punch_at(punch),
+                punch: self.punch_at(punch),
                 wire: 0,
                 wire_pose: mat(&Frame::IDENTITY),
                 wire_shown: false,
                 step: None,
             });
         }
-        *t0 += d;
-    };
-    if planned && let Some(h) = &plan.home {
-        free_move(&h.out, &mut t0, zero, &mut keyframes);
+        line.duration += d;
     }
-    for k in 0..=plan.sequence.len() {
-        // The motions before step k (a regrasp, then the move into it), or the retreat
-        // after the last.
+
+    /// The motions before step k (a regrasp, then the move into it), or the retreat
+    /// after the last.
+    fn motions_before(
+        &self,
+        k: usize,
+        park: f64,
+        shapes: &WireShapes,
+        line: &mut Timeline,
+        last_q: &mut Option<Joints>,
+    ) {
+        let plan = self.plan;
         let before_step = plan
             .motions
             .iter()
             .enumerate()
             .filter(|(_, m)| m.bends_done == k);
-        for (index, m) in before_step.take_while(|_| planned) {
-            let Some(to_wire) = to_wire.get(m.grasp) else {
+        for (index, m) in before_step {
+            let Some(to_wire) = plan.grasps.get(m.grasp).map(|g| g.tcp_in_wire.inverse()) else {
                 break;
             };
             // While the robot regrasps, the wire lies still where the last bend left it.
             let lying = (m.kind == crate::plan::document::LegKind::Regrasp && k > 0)
                 .then(|| plan.sequence[k - 1].placement);
             let d = m.t.last().copied().unwrap_or(0.0);
-            motion_start[index] = t0;
+            let t0 = line.duration;
+            line.motion_start[index] = t0;
             let count = ((d * RATE).ceil() as usize).max(1);
             let ready_time = m
                 .punch_ready_at
                 .and_then(|i| m.t.get(i).copied())
                 .unwrap_or(f64::INFINITY);
             let next_park = plan.sequence.get(k).map_or(park, |s| s.punch_park);
+            let after = &shapes.after_index;
             for i in 0..=count {
                 let at = d * i as f64 / count as f64;
                 let q = lerp_q(&m.t, &m.q, at);
                 let punch = if at >= ready_time { next_park } else { park };
-                let hand = if lying.is_some() { &open } else { &gripper };
-                let (capsules, gripper) = robot_at(&q, hand);
-                keyframes.push(Keyframe {
+                let hand = if lying.is_some() {
+                    &self.open
+                } else {
+                    &self.gripper
+                };
+                let (capsules, gripper) = self.robot_at(&q, hand);
+                line.keyframes.push(Keyframe {
                     t: t0 + at,
                     capsules,
                     gripper,
-                    punch: punch_at(punch),
-                    wire: after_index[m.bends_done.min(after_index.len() - 1)],
-                    wire_pose: mat(&lying.unwrap_or_else(|| cell.tcp(&q).then(to_wire))),
+                    punch: self.punch_at(punch),
+                    wire: after[m.bends_done.min(after.len() - 1)],
+                    wire_pose: mat(&lying.unwrap_or_else(|| self.cell.tcp(&q).then(&to_wire))),
                     wire_shown: true,
                     step: m.into_step,
                 });
-                last_q = Some(q);
+                *last_q = Some(q);
             }
-            t0 += d;
+            line.duration += d;
         }
-        let Some(step) = plan.sequence.get(k) else {
-            break;
-        };
-        // The bend: punch to its start, winding, back to where it waits.
-        let b = &set.bends[step.bend];
-        let travel = |a: f64, c: f64| (a - c).abs() / speed;
+    }
+
+    /// Step k's bend: the punch to its start, the winding, back to where it waits.
+    fn bend(&self, k: usize, last_q: Option<Joints>, shapes: &WireShapes, line: &mut Timeline) {
+        let plan = self.plan;
+        let set = &plan.bend_set;
+        let step = &plan.sequence[k];
+        let travel = |a: f64, c: f64| (a - c).abs() / self.speed;
         // The punch is already where this bend starts from (it moved during the leg).
-        park = step.punch_park;
+        let park = step.punch_park;
         let (approach, wind, back) = (
             travel(park, step.punch_start),
             travel(step.punch_start, step.punch_end),
             travel(step.punch_end, step.punch_park),
         );
-        steps.push(StepInfo {
-            t: t0,
-            title: format!("{}. bend {}", k + 1, step.bend + 1),
-            lines: vec![
-                format!(
-                    "θ {:.1}° (wound {:.2}°), rotation {:.1}°, punch {}",
-                    b.angle.to_degrees(),
-                    step.commanded_angle.to_degrees(),
-                    b.rotation.to_degrees(),
-                    step.direction
-                ),
-                format!(
-                    "at s = {:.1} mm; plate {:.2}°",
-                    b.s * 1e3,
-                    step.plate_angle.to_degrees()
-                ),
-                format!(
-                    "punch {:.2}° → {:.2}°, parks at {:.2}°",
-                    step.punch_start.to_degrees(),
-                    step.punch_end.to_degrees(),
-                    step.punch_park.to_degrees()
-                ),
-                format!(
-                    "motor {} → {} steps",
-                    step.motor_start_steps, step.motor_end_steps
-                ),
-            ],
-        });
+        let t0 = line.duration;
+        line.steps.push(step_info(plan, k, t0));
         // Without motions (a failed plan) the robot holds the wire where this bend is
         // made, on the first grasp of the grip allowance it can take there; at its
         // home, open, if none.
         let (capsules, gripper) = match last_q {
-            Some(q) => robot_at(&q, &gripper),
-            None => match holding(&cell, &gripper, &states[k], &step.placement, set) {
-                Some(q) => robot_at(&q, &gripper),
-                None => robot_at(&home, &open),
+            Some(q) => self.robot_at(&q, &self.gripper),
+            None => match holding(
+                &self.cell,
+                &self.gripper,
+                &shapes.states[k],
+                &step.placement,
+                set,
+            ) {
+                Some(q) => self.robot_at(&q, &self.gripper),
+                None => self.robot_at(&plan.cell.home(), &self.open),
             },
         };
-        let stages = &stage_index[k];
         let mut frame = |t: f64, punch: f64, wire: usize| {
-            keyframes.push(Keyframe {
+            line.keyframes.push(Keyframe {
                 t,
                 capsules: capsules.clone(),
                 gripper: gripper.clone(),
-                punch: punch_at(punch.rem_euclid(TAU)),
+                punch: self.punch_at(punch.rem_euclid(TAU)),
                 wire,
                 wire_pose: mat(&step.placement),
                 wire_shown: true,
                 step: Some(k),
             });
         };
-        let before = after_index[k];
+        let stages = &shapes.stage_index[k];
+        let before = shapes.after_index[k];
         frame(t0, park, before);
         frame(t0 + approach, step.punch_start, before);
         for (i, &w) in stages.iter().enumerate() {
@@ -481,45 +597,67 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
         frame(
             t0 + approach + wind + back,
             step.punch_park,
-            after_index[k + 1],
+            shapes.after_index[k + 1],
         );
-        t0 += approach + wind + back;
-        park = step.punch_park;
+        line.duration += approach + wind + back;
     }
-    if planned && let Some(h) = &plan.home {
-        free_move(&h.back, &mut t0, park, &mut keyframes);
+}
+
+/// Step k's panel: the bend's angles, where it is made, the punch's way and the motor.
+fn step_info(plan: &Plan, k: usize, t: f64) -> StepInfo {
+    let step = &plan.sequence[k];
+    let b = &plan.bend_set.bends[step.bend];
+    StepInfo {
+        t,
+        title: format!("{}. bend {}", k + 1, step.bend + 1),
+        lines: vec![
+            format!(
+                "θ {:.1}° (wound {:.2}°), rotation {:.1}°, punch {}",
+                b.angle.to_degrees(),
+                step.commanded_angle.to_degrees(),
+                b.rotation.to_degrees(),
+                step.direction
+            ),
+            format!(
+                "at s = {:.1} mm; plate {:.2}°",
+                b.s * 1e3,
+                step.plate_angle.to_degrees()
+            ),
+            format!(
+                "punch {:.2}° → {:.2}°, parks at {:.2}°",
+                step.punch_start.to_degrees(),
+                step.punch_end.to_degrees(),
+                step.punch_park.to_degrees()
+            ),
+            format!(
+                "motor {} → {} steps",
+                step.motor_start_steps, step.motor_end_steps
+            ),
+        ],
     }
-    if keyframes.is_empty() {
-        let (capsules, gripper) = robot_at(&home, &open);
-        keyframes.push(Keyframe {
-            t: 0.0,
-            capsules,
-            gripper,
-            punch: punch_at(zero),
-            wire: 0,
-            wire_pose: mat(&Frame::IDENTITY),
-            wire_shown: true,
-            step: None,
-        });
-    }
-    let (blocked, blocked_at) = match &plan.blocked {
-        Some(b) => {
-            let at = set.bends.get(b.bend).map(|bend| {
-                let pose = plan
-                    .sequence
-                    .last()
-                    .map(|s| s.placement)
-                    .unwrap_or(Frame::IDENTITY);
-                pose.point(state.frame_at(bend.s).pos).to_array()
-            });
-            (
-                Some(format!("bend {} is blocked: {}", b.bend + 1, b.reason)),
-                at,
-            )
-        }
-        None => (None, None),
+}
+
+/// What blocked a failed plan, and the blocking bend's point (world) to mark.
+fn blocked_of(plan: &Plan, finished: &WireState) -> (Option<String>, Option<[f64; 3]>) {
+    let Some(b) = &plan.blocked else {
+        return (None, None);
     };
-    let headline = match plan.status {
+    let at = plan.bend_set.bends.get(b.bend).map(|bend| {
+        let pose = plan
+            .sequence
+            .last()
+            .map(|s| s.placement)
+            .unwrap_or(Frame::IDENTITY);
+        pose.point(finished.frame_at(bend.s).pos).to_array()
+    });
+    (
+        Some(format!("bend {} is blocked: {}", b.bend + 1, b.reason)),
+        at,
+    )
+}
+
+fn headline(plan: &Plan) -> String {
+    match plan.status {
         Status::Planned => {
             let n = |c: usize, one: &str, many: &str| {
                 format!("{c} {}", if c == 1 { one } else { many })
@@ -537,12 +675,21 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
         Status::NoPlan => format!(
             "no plan exists · {} of {} bends can be made in the longest start",
             plan.sequence.len(),
-            set.bends.len()
+            plan.bend_set.bends.len()
         ),
         Status::LimitReached => "no plan found within the time limit".into(),
         Status::Rejected => "rejected: the plan failed its own verification (a bug)".into(),
-    };
-    let marked = violations
+    }
+}
+
+/// The violations with a place in a motion, at the time the arm is nearest it.
+fn marked(
+    plan: &Plan,
+    cell: &crate::robot::Cell,
+    violations: &[Violation],
+    motion_start: &[f64],
+) -> Vec<ViolationScene> {
+    violations
         .iter()
         .filter_map(|v| Some((v, v.motion?, v.q?)))
         .map(|(v, motion, q)| {
@@ -564,57 +711,28 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
                 at,
             }
         })
-        .collect();
-    Ok(Scene {
-        violations: marked,
-        fails_check: false,
-        robot_at_home: plan.motions.is_empty() && plan.sequence.is_empty(),
-        robot_posed: plan.motions.is_empty() && !plan.sequence.is_empty(),
-        status: format!("{:?}", plan.status),
-        headline,
-        blocked,
-        blocked_at,
-        solids,
-        punch_size: [
-            tooling.side_radius,
-            tooling.side_radius,
-            tooling.roller_half_height,
-        ],
-        wires,
-        wire_radius: set.wire_diameter / 2.0,
-        envelope: plan.final_shape.envelope.as_ref().map(|e| {
-            let chain = crate::bend::forward_chain(set);
-            EnvelopeScene {
-                points: e
-                    .s
-                    .iter()
-                    .map(|&q| {
-                        let v = chain.point_at(q);
-                        [v.x as f32, v.y as f32, v.z as f32]
-                    })
-                    .collect(),
-                radius: e.radius.iter().map(|&r| r as f32).collect(),
-                label: format!(
-                    "{:.0} % of parts within {:.2} mm (bend angles ±{:.2}° 1σ)",
-                    e.confidence * 100.0,
-                    e.deviation * 1e3,
-                    e.sigma_deg
-                ),
-            }
-        }),
-        desired: plan
-            .input
-            .desired
+        .collect()
+}
+
+fn envelope_scene(plan: &Plan) -> Option<EnvelopeScene> {
+    let e = plan.final_shape.envelope.as_ref()?;
+    let chain = crate::bend::forward_chain(&plan.bend_set);
+    Some(EnvelopeScene {
+        points: e
+            .s
             .iter()
-            .map(|p| {
-                let v = vec3(p);
+            .map(|&q| {
+                let v = chain.point_at(q);
                 [v.x as f32, v.y as f32, v.z as f32]
             })
             .collect(),
-        duration: t0,
-        focus: cell.machine_pose.pos.to_array(),
-        keyframes,
-        steps,
+        radius: e.radius.iter().map(|&r| r as f32).collect(),
+        label: format!(
+            "{:.0} % of parts within {:.2} mm (bend angles ±{:.2}° 1σ)",
+            e.confidence * 100.0,
+            e.deviation * 1e3,
+            e.sigma_deg
+        ),
     })
 }
 

@@ -159,11 +159,7 @@ impl OrderSearch<'_, '_> {
     }
 
     /// Rounds until an order's transits are planned, none is left, or the time is up.
-    fn pass(
-        &self,
-        task: &TaskVerdict,
-        rounds: &mut Rounds,
-    ) -> crate::Result<PassEnd> {
+    fn pass(&self, task: &TaskVerdict, rounds: &mut Rounds) -> crate::Result<PassEnd> {
         loop {
             let round = self.round(task, rounds);
             let answer = round.answer;
