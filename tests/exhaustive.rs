@@ -1,7 +1,8 @@
 //! `check --exhaustive`, the second opinion that shares no shortcut with the planner:
 //! it passes every bundled plan, finds what the fast check finds when a waypoint is
 //! pushed into a roller, and finds bends placed or driven a little off without being
-//! told what the simulator derived.
+//! told what the simulator derived; and every bundled plan stays what it was (their
+//! hashes, tests/snapshots/bundled_plans.txt).
 mod common;
 use common::{stdout, wirebend};
 use wirebend::geom::{Frame, Vec3, rotation};
@@ -9,11 +10,29 @@ use wirebend::plan::document::{LegKind, Plan};
 use wirebend::plan::verify::{Kind, MotionRef, Violation, verify, verify_with};
 
 fn planned(curve: &str, name: &str) -> Plan {
+    wirebend::plan::verify::parse(&planned_text(curve, name), "plan.json").unwrap()
+}
+
+fn planned_text(curve: &str, name: &str) -> String {
     let dir = std::env::temp_dir().join(format!("wirebend-exh-{}-{name}", std::process::id()));
     let o = wirebend(&["plan", curve, "-o", dir.to_str().unwrap(), "--quiet"]);
     assert_eq!(o.status.code(), Some(0), "{curve}: {}", stdout(&o));
-    let text = std::fs::read_to_string(dir.join("plan.json")).unwrap();
-    wirebend::plan::verify::parse(&text, "plan.json").unwrap()
+    std::fs::read_to_string(dir.join("plan.json")).unwrap()
+}
+
+/// A plan's SHA-256 without what differs from run to run: its id (a hash of the rest,
+/// the source path included), where the curve was read and the phases' timings.
+fn plan_hash(text: &str) -> String {
+    use sha2::{Digest, Sha256};
+    let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("id");
+    o["input"].as_object_mut().unwrap().remove("source");
+    o["stats"].as_object_mut().unwrap().remove("phase_seconds");
+    Sha256::digest(v.to_string().as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 fn bundled() -> Vec<String> {
@@ -34,9 +53,12 @@ fn bundled() -> Vec<String> {
 fn every_bundled_plan_passes_the_exhaustive_check() {
     let curves = bundled();
     assert!(curves.len() >= 20, "{curves:?}");
+    let mut hashes = String::new();
     for curve in &curves {
         let name = curve.replace('/', "_");
-        let plan = planned(curve, &name);
+        let text = planned_text(curve, &name);
+        hashes += &format!("{curve} {}\n", plan_hash(&text));
+        let plan = wirebend::plan::verify::parse(&text, "plan.json").unwrap();
         let report = verify_with(&plan, true);
         assert!(
             report.violations.is_empty(),
@@ -46,6 +68,9 @@ fn every_bundled_plan_passes_the_exhaustive_check() {
         // The exhaustive samples come on top of the fast check's.
         assert!(report.configurations_checked > verify(&plan).configurations_checked);
     }
+    // A change meant to keep behaviour keeps every bundled plan, bit for bit.
+    common::matches_snapshot("tests/snapshots/bundled_plans.txt", &hashes)
+        .unwrap_or_else(|e| panic!("{e}"));
 }
 
 /// The last waypoint of the motion into the first bend moved 1 mm toward the centre
