@@ -3,7 +3,7 @@
 //! parry.
 
 use crate::geom::{Frame, Mat3, Vec3, segment_segment_distance2};
-use parry3d_f64::glamx::{DPose3, DQuat};
+use glamx::{DPose3, DQuat};
 use parry3d_f64::query::intersection_test;
 use parry3d_f64::shape::{Capsule, Cuboid, Cylinder};
 

@@ -19,7 +19,7 @@ pub use rdp::{Simplified, simplify};
 pub use rounded::RoundedCorner;
 pub use segment::segment_segment_distance2;
 
-pub use parry3d_f64::glamx::{DMat3 as Mat3, DVec3 as Vec3};
+pub use glamx::{DMat3 as Mat3, DVec3 as Vec3};
 
 /// Rotation matrix about a unit `axis` by `angle` (right-handed).
 pub fn rotation(axis: Vec3, angle: f64) -> Mat3 {

@@ -8,10 +8,7 @@ use rand::Rng;
 
 /// A standard normal sample.
 pub fn gauss(rng: &mut impl Rng) -> f64 {
-    // Box–Muller.
-    let u: f64 = rng.random_range(1e-12..1.0);
-    let v: f64 = rng.random_range(0.0..1.0);
-    (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
+    rng.sample(rand_distr::StandardNormal)
 }
 
 fn jitter(rng: &mut impl Rng, sigma: f64) -> Vec3 {

@@ -1,6 +1,6 @@
 use crate::geom::{Frame, Mat3};
 use crate::robot::{Arm, Joints};
-use parry3d_f64::glamx::DQuat;
+use glamx::DQuat;
 
 /// Why a straight Cartesian move fails, and where along it (0..1). `E` is what the
 /// validity test reports (a `Contact` in the planner).

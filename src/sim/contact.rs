@@ -1,7 +1,7 @@
 //! First contact of a roller moving on a circle about the centre axis with the wire's
 //! centre line grown by the contact distance — solved in closed form, not by sweeping.
 
-use parry3d_f64::glamx::DVec2 as Vec2;
+use glamx::DVec2 as Vec2;
 use std::f64::consts::TAU;
 
 /// Travel `u ∈ [0, max_travel]` at which the point `c·(cos(a0 + dir·u), sin(a0 + dir·u))`

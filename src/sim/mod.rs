@@ -20,7 +20,7 @@ use crate::collide::{Part, PartId, Shape};
 use crate::geom::{Chain, Frame, Vec3, rotation, segment_segment_distance2};
 use crate::machine::Tooling;
 use crate::wire::{Segment, WireState, split_segments};
-use parry3d_f64::glamx::DVec2 as Vec2;
+use glamx::DVec2 as Vec2;
 use serde::Serialize;
 use std::f64::consts::{PI, TAU};
 

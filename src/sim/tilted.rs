@@ -9,7 +9,7 @@
 //! projection on the bending plane, restricted to the rollers' slab.
 
 use crate::geom::Piece;
-use parry3d_f64::glamx::DVec2 as Vec2;
+use glamx::DVec2 as Vec2;
 
 /// The projection of one arc piece on the bending plane, where it lies in the slab.
 #[derive(Clone, Debug)]

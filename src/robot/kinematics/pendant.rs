@@ -5,7 +5,7 @@
 //! the pendant reads.
 
 use crate::geom::{Frame, Mat3, Vec3};
-use parry3d_f64::glamx::DQuat;
+use glamx::DQuat;
 
 /// x, y, z (m) and rx, ry, rz (rad) of `frame`.
 pub fn pose_of(frame: &Frame) -> [f64; 6] {
