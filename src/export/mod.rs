@@ -4,10 +4,12 @@
 pub mod figures;
 pub mod machine_program;
 pub mod set_check;
+pub mod summary;
 pub mod urscript;
 pub mod viewer;
 
 pub use machine_program::machine_program;
+pub use summary::Summary;
 pub use urscript::{ScriptHooks, urscript};
 pub use viewer::{viewer_html, viewer_page};
 
