@@ -424,10 +424,12 @@ fn bend_set_of(settled: &Settled, bends: Vec<Bend>, params: &BendParams) -> Bend
     let (g, pts, r) = (&settled.g, &settled.pts, params.bend_radius);
     let m = pts.len() - 1;
     let u0 = g.dirs[0];
-    let z0 = bend_axes(g, m.min(2))
-        .first()
-        .copied()
-        .unwrap_or_else(|| u0.any_orthonormal_vector());
+    // The first bend's axis, or any normal of a straight wire.
+    let z0 = if m >= 2 {
+        g.dirs[0].cross(g.dirs[1]).normalize()
+    } else {
+        u0.any_orthonormal_vector()
+    };
     let start_frame = Frame::new(
         Mat3::from_cols(u0.cross(z0), u0, z0),
         pts[0] - u0 * params.grip_allowance,

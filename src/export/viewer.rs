@@ -237,7 +237,8 @@ fn scene(plan: &Plan, violations: &[Violation]) -> crate::Result<Scene> {
         speed: tooling.punch_speed,
     };
     let timeline = drawing.timeline(&shapes);
-    let (blocked, blocked_at) = blocked_of(plan, &shapes.finished);
+    let finished = shapes.states.last().expect("starts with the straight wire");
+    let (blocked, blocked_at) = blocked_of(plan, finished);
     Ok(Scene {
         violations: marked(plan, &drawing.cell, violations, &timeline.motion_start),
         fails_check: false,
@@ -282,7 +283,6 @@ struct WireShapes {
     states: Vec<WireState>,
     /// Per step, the indices of its partial winds and its result.
     stage_index: Vec<Vec<usize>>,
-    finished: WireState,
 }
 
 fn wire_shapes(plan: &Plan, sim: &Simulator) -> crate::Result<WireShapes> {
@@ -339,7 +339,6 @@ fn wire_shapes(plan: &Plan, sim: &Simulator) -> crate::Result<WireShapes> {
         after_index,
         states,
         stage_index,
-        finished: state,
     })
 }
 

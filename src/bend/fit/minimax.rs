@@ -169,7 +169,11 @@ impl<'a> Fitter<'a> {
         // The piece nearest the previous work point is the best first guess for this one.
         let mut nearest_piece = 0;
         let mut distance = |p: Vec3| {
-            let mut d = pieces[nearest_piece].distance(p);
+            // A window of one point corner has no piece: nothing is near.
+            let Some(guess) = pieces.get(nearest_piece) else {
+                return f64::INFINITY;
+            };
+            let mut d = guess.distance(p);
             for (e, piece) in pieces.iter().enumerate() {
                 if e != nearest_piece && !piece.farther_than(p, d) {
                     let here = piece.distance(p);
@@ -551,11 +555,6 @@ fn pieces_of(corners: &[Corner]) -> Vec<Piece> {
         if let Some(next) = corners.get(e + 1) {
             pieces.push(Piece::new(PieceShape::Straight(c.exit(), next.enter())));
         }
-    }
-    if pieces.is_empty() {
-        // A lone point (a window of one corner): its distance is to itself.
-        let p = corners[0].enter();
-        pieces.push(Piece::new(PieceShape::Straight(p, p)));
     }
     pieces
 }
