@@ -35,6 +35,18 @@ pub const MAX_INPUT_BYTES: u64 = 512 << 20;
 /// path. Only regular files are read (a FIFO would block), and at most
 /// [`MAX_INPUT_BYTES`], so a runaway file is an error, not an exhausted memory.
 pub fn read_text(path: &std::path::Path) -> Result<String> {
+    let bytes = read_bytes(path)?;
+    String::from_utf8(bytes).map_err(|e| Error::Input {
+        file: path.display().to_string(),
+        message: format!(
+            "is not UTF-8 text (invalid byte at offset {})",
+            e.utf8_error().valid_up_to()
+        ),
+    })
+}
+
+/// Reads a regular file's bytes, up to [`MAX_INPUT_BYTES`].
+pub fn read_bytes(path: &std::path::Path) -> Result<Vec<u8>> {
     use std::io::Read;
     let io = |cause| Error::Io {
         path: path.display().to_string(),
@@ -67,13 +79,7 @@ pub fn read_text(path: &std::path::Path) -> Result<String> {
             ),
         });
     }
-    String::from_utf8(bytes).map_err(|e| Error::Input {
-        file: path.display().to_string(),
-        message: format!(
-            "is not UTF-8 text (invalid byte at offset {})",
-            e.utf8_error().valid_up_to()
-        ),
-    })
+    Ok(bytes)
 }
 
 /// Parses a TOML file into `T`; an error names `source` and the line.

@@ -30,6 +30,32 @@ pub fn curve(data: &[u8]) {
     }
 }
 
+/// A CAD file read as SVG, DXF and STEP, then the bend set of what each reads.
+pub fn cad(data: &[u8]) {
+    let pick = crate::shape::Pick::default();
+    let mut curves = Vec::new();
+    if let Ok(t) = std::str::from_utf8(data) {
+        for format in ["svg", "step"] {
+            curves.push(crate::shape::parse_curve_as(t, "fuzz", None, &pick, format));
+        }
+    }
+    curves.push(crate::shape::parse_curve_as_bytes(
+        data, "fuzz", None, &pick,
+    ));
+    for c in curves.into_iter().flatten() {
+        let tooling = crate::machine::Tooling::default();
+        let _ = crate::bend::bend_set_from_curve(
+            &c,
+            1e-3,
+            &tooling.bend_params(0.1, false),
+            &crate::bend::FitOptions {
+                effort: 2_000_000,
+                ..Default::default()
+            },
+        );
+    }
+}
+
 /// A plan.json, then everything `check` does with it, the viewer (with the violations
 /// marked when it fails), and for a plan that verifies its programs and figures.
 pub fn plan(data: &[u8]) {
@@ -99,8 +125,9 @@ pub fn measurements(data: &[u8]) {
 pub type Target = fn(&[u8]);
 
 /// Every target by name (the corpus folders' names).
-pub const TARGETS: [(&str, Target); 7] = [
+pub const TARGETS: [(&str, Target); 8] = [
     ("curve", curve),
+    ("cad", cad),
     ("plan", plan),
     ("machine", machine),
     ("cell", cell),

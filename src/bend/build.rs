@@ -794,6 +794,9 @@ fn fit_within(
         error,
         tight: false,
     };
+    if let Some(fc) = drawn_arcs_fit(curve, work, tolerance, params) {
+        return Ok(fc);
+    }
     let mut best = minimax_attempts(curve, work, tolerance, params, options).map_err(plain)?;
     if !best.fit.measure.within() && work.plane.is_some() {
         // Flat within the tolerance but not flat enough to fit in one plane.
@@ -852,6 +855,42 @@ fn fit_within(
          loosen the tolerance, or try --fit rdp",
         tolerance * 1e3,
     ))))
+}
+
+/// The part a curve drawn as straights and arcs names (a bend per arc where its
+/// straights' lines meet), when it is within the tolerance both ways.
+fn drawn_arcs_fit(
+    curve: &crate::shape::Curve,
+    work: &WorkCurve,
+    tolerance: f64,
+    params: &BendParams,
+) -> Option<FromCurve> {
+    let (vertices, source) = super::fit::straights::drawn_arc_vertices(&curve.points, tolerance)?;
+    let lines: Vec<usize> = source.iter().map(|&i| curve.lines[i]).collect();
+    let built = build(&vertices, params, Some(&lines)).ok()?;
+    let rdp_bends = crate::geom::simplify(&curve.points, tolerance)
+        .indices
+        .len()
+        .saturating_sub(2);
+    let fit = summary(
+        curve,
+        &built.bend_set,
+        &work.corners,
+        FitMethod::Minimax,
+        tolerance,
+        0.0,
+        rdp_bends,
+        vertices.len() - 2,
+    );
+    fit.measure.within().then(|| FromCurve {
+        fit: FitSummary {
+            fit_error: fit.measure.worst(),
+            ..fit
+        },
+        built,
+        resampled: None,
+        size_warning: None,
+    })
 }
 
 /// The minimax fit on `work`, measured exactly, and fitted once more aiming lower when

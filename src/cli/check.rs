@@ -351,7 +351,11 @@ fn reread_curve(
             Some(path) => {
                 // In the units the plan read it in, unless told otherwise.
                 let units = args.units.or(Some(plan.input.units));
-                let mut curve = wirebend::shape::read_curve(&path, units)?;
+                let pick = wirebend::shape::Pick {
+                    path: plan.input.svg_path.clone(),
+                    layer: plan.input.dxf_layer.clone(),
+                };
+                let mut curve = wirebend::shape::read_curve_picked(&path, units, &pick)?;
                 if plan.input.held_end == wirebend::plan::document::HeldEnd::End {
                     curve.points.reverse();
                 }

@@ -7,7 +7,7 @@ use wirebend::geom::Vec3;
 use wirebend::machine::{Machine, Tooling};
 use wirebend::material::Material;
 use wirebend::plan::planner::defaults;
-use wirebend::shape::{Curve, Units, read_curve};
+use wirebend::shape::{Curve, Pick, Units, read_curve_picked};
 
 /// Chord error of sampled shapes whose deviation from a curve is printed (m).
 pub use wirebend::geom::MEASURE_CHORD as SHAPE_CHORD_ERROR;
@@ -15,11 +15,20 @@ pub use wirebend::geom::MEASURE_CHORD as SHAPE_CHORD_ERROR;
 /// Options shared by every command that turns a curve into bends.
 #[derive(clap::Args, Clone, Debug)]
 pub struct CurveArgs {
-    /// Desired curve: CSV/TXT/XYZ point list or JSON {"units","points"}.
+    /// Desired curve: CSV/TXT/XYZ point list, JSON {"units","points"}, or a CAD file
+    /// (.svg, .dxf, .step/.stp; docs/input.md).
     pub curve: PathBuf,
-    /// Units of a text point file (JSON files say their own).
+    /// Units of a text point file or a unitless DXF (JSON, SVG, STEP and DXF files with
+    /// $INSUNITS say their own; a contradicting --units is an error).
     #[arg(long, value_parser = parse_units)]
     pub units: Option<Units>,
+    /// SVG: the id of the path or shape to read (default: the only stroked path, or the
+    /// longest, named in the output).
+    #[arg(long, value_name = "ID")]
+    pub path: Option<String>,
+    /// DXF: read only the entities on this layer (default: every model-space entity).
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
     /// Tolerance (mm): with the default fit, the largest distance of the bent wire
     /// (straights and released arcs) from the curve, away from the curve's sharp
     /// corners (their unavoidable rounding is reported per corner); with `--fit rdp`,
@@ -149,7 +158,11 @@ impl CurveArgs {
     }
 
     pub fn read(&self) -> Result<Curve> {
-        Ok(read_curve(&self.curve, self.units)?)
+        let pick = Pick {
+            path: self.path.clone(),
+            layer: self.layer.clone(),
+        };
+        Ok(read_curve_picked(&self.curve, self.units, &pick)?)
     }
 
     /// Reads, simplifies and converts the curve, printing what was done to it.
@@ -157,6 +170,17 @@ impl CurveArgs {
         let curve = self.read()?;
         let params = self.params(tooling)?;
         print_curve(&curve, &self.curve);
+        if let Some(d) = curve.wire_diameter
+            && (d - params.wire_diameter).abs() > 1e-6
+        {
+            anyhow::bail!(
+                "{} models the wire as a {:.3} mm tube but the plan bends {:.3} mm wire: give --wire-diameter {:.3} (or a material of that diameter), or model the part with the wire you bend",
+                self.curve.display(),
+                d * 1e3,
+                params.wire_diameter * 1e3,
+                d * 1e3
+            );
+        }
         let fc = bend_set_from_curve(&curve, self.tolerance * 1e-3, &params, &self.fit_options())
             .with_context(|| format!("cannot make a bend set of {}", self.curve.display()))?;
         println!("{}", fit_line(&fc));
@@ -303,6 +327,15 @@ pub fn print_curve(curve: &Curve, path: &Path) {
         if curve.planar { ", planar" } else { "" },
         curve.length() * 1e3
     );
+    if let Some(picked) = &curve.picked {
+        println!("note: {picked}");
+    }
+    if let Some(d) = curve.wire_diameter {
+        println!(
+            "note: the file models the wire as a {:.3} mm tube; its centreline is the curve",
+            d * 1e3
+        );
+    }
     if curve.duplicates_removed > 0 {
         println!(
             "note: removed {} consecutive duplicate point{}",

@@ -163,6 +163,12 @@ pub struct Input {
     /// What was done to turn the curve into bends that the user should know: a
     /// tightened tolerance, merged bends, extrapolated springback.
     pub notes: Vec<String>,
+    /// The SVG path (`--path`) the curve was read from; absent for every other input.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub svg_path: Option<String>,
+    /// The DXF layer (`--layer`) the curve was read from; absent when not picked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dxf_layer: Option<String>,
 }
 
 /// An optional field that must still be written (as `null` when absent): a plan with
@@ -197,6 +203,8 @@ impl Input {
             merge_short: false,
             tight_turns: false,
             notes: Vec::new(),
+            svg_path: None,
+            dxf_layer: None,
         }
     }
 }

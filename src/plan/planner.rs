@@ -610,6 +610,8 @@ fn plan_holding(
         merge_short: settings.merge_short,
         tight_turns,
         notes,
+        svg_path: curve.pick.path.clone(),
+        dxf_layer: curve.pick.layer.clone(),
     };
     // The fit's time counts against the limit: the whole command keeps its promise.
     let settings = Settings {

@@ -1,12 +1,15 @@
-//! Reading desired curves: text point lists (CSV, TXT, XYZ) and JSON, with units and
-//! validation. Every problem names the file and line; nothing is silently fixed.
+//! Reading desired curves: text point lists (CSV, TXT, XYZ), JSON and CAD files (SVG,
+//! DXF, STEP), with units and validation. Every problem names the file and line (or
+//! the CAD entity); nothing is silently fixed.
 
+pub mod cad;
 mod json;
 pub mod ply;
 pub mod smooth;
 mod text;
 mod units;
 
+pub use cad::Pick;
 pub use units::Units;
 
 use crate::geom::Vec3;
@@ -29,6 +32,12 @@ pub struct Curve {
     pub duplicates_removed: usize,
     /// True when the file had two columns (a planar curve, z = 0).
     pub planar: bool,
+    /// The wire diameter (m) a CAD file models, when it models the wire as a solid.
+    pub wire_diameter: Option<f64>,
+    /// Which of a CAD file's paths was read, when the file offered a choice.
+    pub picked: Option<String>,
+    /// The SVG path or DXF layer asked for (`check` reads the same again).
+    pub pick: Pick,
 }
 
 impl Curve {
@@ -37,20 +46,108 @@ impl Curve {
     }
 }
 
-/// Reads a curve file; `.json` is JSON, anything else a delimited text point list.
-/// A file that names its units (JSON's `units`, a text header's `x_in` or `x [m]`)
-/// is read in them; `units` must then agree. Otherwise `units`, or mm.
+/// Reads a curve file; `.json` is JSON, `.svg`, `.dxf`, `.step`/`.stp` are CAD files,
+/// anything else a delimited text point list. A file that names its units (JSON's
+/// `units`, a text header's `x_in` or `x [m]`, DXF's `$INSUNITS`, STEP's length unit;
+/// SVG is always mm) is read in them; `units` must then agree. Otherwise `units`, or mm.
 pub fn read_curve(path: &Path, units: Option<Units>) -> Result<Curve> {
+    read_curve_picked(path, units, &Pick::default())
+}
+
+/// [`read_curve`], reading the SVG path or DXF layer `pick` names.
+pub fn read_curve_picked(path: &Path, units: Option<Units>, pick: &Pick) -> Result<Curve> {
     let source = path.display().to_string();
-    let text = crate::error::read_text(path)?;
-    let is_json = path
+    let extension = path
         .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    if is_json {
-        json::parse(&text, &source, units)
-    } else {
-        text::parse(&text, &source, units)
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    if pick.path.is_some() && extension != "svg" {
+        return Err(Error::Invalid(format!(
+            "--path picks a path of an SVG file; {source} is not one"
+        )));
     }
+    if pick.layer.is_some() && extension != "dxf" {
+        return Err(Error::Invalid(format!(
+            "--layer picks a layer of a DXF file; {source} is not one"
+        )));
+    }
+    let mut curve = match extension.as_str() {
+        "dxf" => read_dxf(&crate::error::read_bytes(path)?, &source, units, pick),
+        _ => parse_curve_as(
+            &crate::error::read_text(path)?,
+            &source,
+            units,
+            pick,
+            &extension,
+        ),
+    }?;
+    curve.pick = pick.clone();
+    Ok(curve)
+}
+
+/// A curve from a file's text, read as the format `extension` names (`json`, `svg`,
+/// `dxf`, `step`/`stp`; anything else a point list).
+pub fn parse_curve_as(
+    text: &str,
+    source: &str,
+    units: Option<Units>,
+    pick: &Pick,
+    extension: &str,
+) -> Result<Curve> {
+    match extension {
+        "json" => json::parse(text, source, units),
+        "svg" => read_svg(text, source, units, pick),
+        "dxf" => read_dxf(text.as_bytes(), source, units, pick),
+        "step" | "stp" => read_step(text, source, units),
+        _ => text::parse(text, source, units),
+    }
+}
+
+/// A DXF (ASCII or binary) from its bytes.
+pub fn parse_curve_as_bytes(
+    bytes: &[u8],
+    source: &str,
+    units: Option<Units>,
+    pick: &Pick,
+) -> Result<Curve> {
+    read_dxf(bytes, source, units, pick)
+}
+
+fn read_svg(text: &str, source: &str, units: Option<Units>, pick: &Pick) -> Result<Curve> {
+    if let Some(u) = units.filter(|&u| u != Units::Mm) {
+        return Err(Error::Input {
+            file: source.to_string(),
+            message: format!(
+                "is an SVG, whose width, height and viewBox set its size (read in mm); --units {u} does not apply"
+            ),
+        });
+    }
+    let (chained, picked) = cad::svg::read(text, source, pick)?;
+    let mut curve = finish_chained(chained, source, Units::Mm)?;
+    curve.planar = true;
+    curve.picked = picked;
+    Ok(curve)
+}
+
+fn read_dxf(bytes: &[u8], source: &str, units: Option<Units>, pick: &Pick) -> Result<Curve> {
+    let (chained, units, _) = cad::dxf::read(bytes, source, units, pick)?;
+    let mut curve = finish_chained(chained, source, units)?;
+    curve.picked = pick.layer.as_ref().map(|l| format!("layer \"{l}\""));
+    Ok(curve)
+}
+
+fn read_step(text: &str, source: &str, units: Option<Units>) -> Result<Curve> {
+    let read = cad::step::read(text, source, units)?;
+    let scale = read.units.to_metres();
+    let mut curve = finish_chained(read.chained, source, read.units)?;
+    curve.wire_diameter = read.wire_diameter.map(|d| d * scale);
+    Ok(curve)
+}
+
+fn finish_chained(c: cad::Chained, source: &str, units: Units) -> Result<Curve> {
+    let planar = c.points.iter().all(|p| p.z == 0.0);
+    let raw = c.points.iter().map(|p| p.to_array()).collect();
+    finish(raw, c.lines, source, units, planar)
 }
 
 /// A curve from its text: JSON (`{"units","points"}`) when `json`, else a point list;
@@ -154,5 +251,8 @@ fn finish(
         units,
         duplicates_removed,
         planar,
+        wire_diameter: None,
+        picked: None,
+        pick: Pick::default(),
     })
 }

@@ -129,5 +129,8 @@ pub fn as_curve(name: &str, points: Vec<Vec3>) -> Curve {
         units: super::Units::Mm,
         duplicates_removed: 0,
         planar: false,
+        wire_diameter: None,
+        picked: None,
+        pick: super::Pick::default(),
     }
 }

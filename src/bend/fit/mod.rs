@@ -11,6 +11,7 @@
 pub mod compare;
 pub mod corners;
 mod minimax;
+pub mod straights;
 pub mod tolerance;
 mod work;
 
