@@ -15,17 +15,7 @@ pub fn curve(data: &[u8]) {
     let Some(t) = text(data) else { return };
     for json in [false, true] {
         if let Ok(c) = crate::shape::parse_curve(t, "fuzz", None, json) {
-            let tooling = crate::machine::Tooling::default();
-            let _ = crate::bend::bend_set_from_curve(
-                &c,
-                1e-3,
-                &tooling.bend_params(0.1, false),
-                // Fuzzing looks for panics and hangs, not the fewest bends.
-                &crate::bend::FitOptions {
-                    effort: 2_000_000,
-                    ..Default::default()
-                },
-            );
+            fit(&c);
         }
     }
 }
@@ -43,17 +33,23 @@ pub fn cad(data: &[u8]) {
         data, "fuzz", None, &pick,
     ));
     for c in curves.into_iter().flatten() {
-        let tooling = crate::machine::Tooling::default();
-        let _ = crate::bend::bend_set_from_curve(
-            &c,
-            1e-3,
-            &tooling.bend_params(0.1, false),
-            &crate::bend::FitOptions {
-                effort: 2_000_000,
-                ..Default::default()
-            },
-        );
+        fit(&c);
     }
+}
+
+/// The bend set of a curve that was read.
+fn fit(c: &crate::shape::Curve) {
+    let tooling = crate::machine::Tooling::default();
+    let _ = crate::bend::bend_set_from_curve(
+        c,
+        1e-3,
+        &tooling.bend_params(0.1, false),
+        // Fuzzing looks for panics and hangs, not the fewest bends.
+        &crate::bend::FitOptions {
+            effort: 2_000_000,
+            ..Default::default()
+        },
+    );
 }
 
 /// A plan.json, then everything `check` does with it, the viewer (with the violations

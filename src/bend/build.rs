@@ -872,6 +872,25 @@ fn drawn_arcs_fit(
         .indices
         .len()
         .saturating_sub(2);
+    let fc = measured(
+        curve,
+        work,
+        built,
+        tolerance,
+        (rdp_bends, vertices.len() - 2),
+    );
+    fc.fit.measure.within().then_some(fc)
+}
+
+/// A minimax-placed bend set measured against the curve, its fit error the measure's
+/// worst excess; `bends` are RDP's count and the vertices the search started from.
+fn measured(
+    curve: &crate::shape::Curve,
+    work: &WorkCurve,
+    built: Built,
+    tolerance: f64,
+    (rdp_bends, started_from): (usize, usize),
+) -> FromCurve {
     let fit = summary(
         curve,
         &built.bend_set,
@@ -880,9 +899,9 @@ fn drawn_arcs_fit(
         tolerance,
         0.0,
         rdp_bends,
-        vertices.len() - 2,
+        started_from,
     );
-    fit.measure.within().then(|| FromCurve {
+    FromCurve {
         fit: FitSummary {
             fit_error: fit.measure.worst(),
             ..fit
@@ -890,7 +909,7 @@ fn drawn_arcs_fit(
         built,
         resampled: None,
         size_warning: None,
-    })
+    }
 }
 
 /// The minimax fit on `work`, measured exactly, and fitted once more aiming lower when
@@ -918,27 +937,15 @@ fn minimax_attempts(
             Ok(b) => b,
             Err(f) => return Err(f.error),
         };
-        let fit = summary(
+        let candidate = measured(
             curve,
-            &built.bend_set,
-            &work.corners,
-            FitMethod::Minimax,
-            tolerance,
-            0.0,
-            fitted.rdp_bends,
-            fitted.started_from,
-        );
-        let excess = fit.measure.worst();
-        let within = fit.measure.within();
-        let candidate = FromCurve {
-            fit: FitSummary {
-                fit_error: excess,
-                ..fit
-            },
+            work,
             built,
-            resampled: None,
-            size_warning: None,
-        };
+            tolerance,
+            (fitted.rdp_bends, fitted.started_from),
+        );
+        let excess = candidate.fit.measure.worst();
+        let within = candidate.fit.measure.within();
         let better = best
             .as_ref()
             .is_none_or(|b| (within && !b.fit.measure.within()) || excess < b.fit.measure.worst());
