@@ -4,11 +4,9 @@
 //! point, and for parts drawn as straights, corners and arcs of the released radius the
 //! bend set itself.
 mod common;
-use common::{stderr, stdout, temp_file, wirebend};
+use common::{default_params, stderr, stdout, temp_file, wirebend};
 use wirebend::bend::{BendSet, FitOptions, bend_set_from_curve};
 use wirebend::geom::{PolylineDistance, Vec3};
-use wirebend::machine::Tooling;
-use wirebend::material::Material;
 use wirebend::shape::{Curve, Pick, read_curve_picked};
 
 fn data(name: &str) -> std::path::PathBuf {
@@ -21,17 +19,8 @@ fn read(name: &str, pick: &Pick) -> Curve {
     read_curve_picked(&data(name), None, pick).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
-fn tooling() -> Tooling {
-    Tooling::with_material(
-        wirebend::machine::Machine::default(),
-        Some(Material::default_for(1.6e-3).unwrap()),
-        1.6e-3,
-    )
-    .unwrap()
-}
-
 fn bends(curve: &Curve) -> BendSet {
-    let params = tooling().bend_params(0.1, false);
+    let params = default_params();
     bend_set_from_curve(curve, 1e-3, &params, &FitOptions::default())
         .unwrap_or_else(|e| panic!("{}: {e}", curve.source))
         .built
@@ -120,7 +109,7 @@ fn cad_parts_of_straights_and_arcs_plan_the_bends_of_their_dense_points() {
 fn the_step_bracket_gives_exactly_its_bends() {
     let curve = read("bracket_sweep.step", &Pick::default());
     assert!((curve.wire_diameter.unwrap() - 1.6e-3).abs() < 1e-12);
-    let params = tooling().bend_params(0.1, false);
+    let params = default_params();
     let fc = bend_set_from_curve(&curve, 1e-3, &params, &FitOptions::default()).unwrap();
     let set = &fc.built.bend_set;
     assert_eq!(set.bends.len(), 3);

@@ -1,13 +1,11 @@
 //! The minimax fit: the wire (straights and released arcs) within the tolerance, with
 //! fewer bends than RDP, re-measured independently from the LRA table it prints.
 mod common;
-use common::{stderr, stdout, temp_file, wirebend};
+use common::{default_params, stderr, stdout, temp_file, wirebend};
 use std::f64::consts::{PI, TAU};
 use wirebend::bend::fit::compare::compare;
 use wirebend::bend::{FitMethod, FitOptions, bend_set_from_curve};
 use wirebend::geom::Vec3;
-use wirebend::machine::Tooling;
-use wirebend::material::Material;
 use wirebend::shape::smooth::{as_curve, smooth_test_curves};
 
 fn csv(points: impl Iterator<Item = [f64; 3]>) -> String {
@@ -149,18 +147,9 @@ fn the_one_and_a_half_turn_helix_takes_at_most_13_bends_within_1_mm_measured_fro
     );
 }
 
-fn tooling() -> Tooling {
-    Tooling::with_material(
-        wirebend::machine::Machine::default(),
-        Some(Material::default_for(1.6e-3).unwrap()),
-        1.6e-3,
-    )
-    .unwrap()
-}
-
 #[test]
 fn on_smooth_curves_the_fit_uses_a_quarter_fewer_bends_than_rdp_with_its_wire_within() {
-    let params = tooling().bend_params(0.1, false);
+    let params = default_params();
     let (mut ours, mut theirs) = (0, 0);
     for (name, points) in smooth_test_curves(1500).into_iter().take(8) {
         let c = compare(&as_curve(&name, points), 1e-3, &params);
@@ -181,7 +170,7 @@ fn on_smooth_curves_the_fit_uses_a_quarter_fewer_bends_than_rdp_with_its_wire_wi
 
 #[test]
 fn the_fit_is_deterministic_and_rdp_stays_available() {
-    let params = tooling().bend_params(0.1, false);
+    let params = default_params();
     let (name, points) = smooth_test_curves(1500).remove(7);
     let curve = as_curve(&name, points);
     let a = bend_set_from_curve(&curve, 1e-3, &params, &FitOptions::default()).unwrap();

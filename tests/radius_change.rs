@@ -2,18 +2,10 @@
 //! bend of the drawn turning; only what the wider radius forces moves, and the part's
 //! standing-off is reported and measured here by this test's own sampling.
 mod common;
-use common::{stdout, temp_file, wirebend};
+use common::{default_params, stdout, temp_file, wirebend};
 use wirebend::bend::fit::released_radius;
-use wirebend::bend::{BendParams, FitOptions, bend_set_from_curve, forward_chain};
+use wirebend::bend::{FitOptions, bend_set_from_curve, forward_chain};
 use wirebend::geom::{Vec3, point_segment_distance};
-use wirebend::machine::Tooling;
-use wirebend::material::Material;
-
-fn params() -> BendParams {
-    let m = Material::default_for(1.6e-3).expect("bundled material");
-    let tooling = Tooling::with_material(Default::default(), Some(m), 1.6e-3).unwrap();
-    tooling.bend_params(0.1, false)
-}
 
 /// A leg along +x, a turn of `turn_deg` with radius `r`, a leg, sampled every 0.5 mm
 /// (mm, in the xy plane).
@@ -61,7 +53,7 @@ fn to_polyline(q: Vec3, poly: &[Vec3]) -> f64 {
 
 #[test]
 fn a_tight_turn_keeps_its_drawn_turning_and_reports_its_standing_off() {
-    let p = params();
+    let p = default_params();
     for turn in [90.0f64, 120.0, 150.0, 170.0] {
         let drawn = rounded_corner(turn, 4.0, 150.0, 150.0);
         let curve = curve_of(&drawn);
@@ -151,7 +143,7 @@ fn two_tight_turns_in_different_planes_keep_their_turning_and_their_rotation() {
         drawn.push([64.0, 68.0, 4.0 + i as f64 * 0.5]);
     }
     let curve = curve_of(&drawn);
-    let fc = bend_set_from_curve(&curve, 1e-3, &params(), &allowing()).unwrap();
+    let fc = bend_set_from_curve(&curve, 1e-3, &default_params(), &allowing()).unwrap();
     let bends = &fc.built.bend_set.bends;
     assert_eq!(bends.len(), 2, "{bends:?}");
     for b in bends {

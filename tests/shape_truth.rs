@@ -2,20 +2,12 @@
 //! for their setbacks named, flat parts flat, and every fit measured both ways by this
 //! test's own sampling.
 mod common;
-use common::{stdout, temp_file, wirebend};
+use common::{default_params, stdout, temp_file, wirebend};
 use rand::{Rng, SeedableRng};
 use std::collections::HashMap;
 use wirebend::bend::fit::released_radius;
 use wirebend::bend::{BendParams, FitOptions, bend_set_from_curve, forward_chain};
 use wirebend::geom::{Vec3, point_segment_distance};
-use wirebend::machine::Tooling;
-use wirebend::material::Material;
-
-fn params() -> BendParams {
-    let m = Material::default_for(1.6e-3).expect("bundled material");
-    let tooling = Tooling::with_material(Default::default(), Some(m), 1.6e-3).unwrap();
-    tooling.bend_params(0.1, false)
-}
 
 fn curve_of(points: &[[f64; 3]]) -> wirebend::shape::Curve {
     let text: String = points
@@ -151,7 +143,7 @@ fn two_sided(drawn: &[Vec3], set: &wirebend::bend::BendSet, p: &BendParams) -> f
 
 #[test]
 fn sharp_corners_of_any_bendable_angle_keep_their_angle() {
-    let p = params();
+    let p = default_params();
     for (turn, a, b) in [
         (90.0, 80.0, 60.0),
         (150.0, 80.0, 60.0),
@@ -254,7 +246,7 @@ fn sharp_corners_with_room_for_their_setbacks_plan_flat_with_their_angles_and_ch
 
 #[test]
 fn flat_parts_get_only_half_turns_and_stay_in_their_plane() {
-    let p = params();
+    let p = default_params();
     let s: Vec<[f64; 3]> = (0..100)
         .map(|k| {
             let t = std::f64::consts::PI * k as f64 / 100.0;
@@ -323,7 +315,13 @@ fn a_planar_stretch_of_a_3d_curve_gets_no_rotation() {
             10.0 * ((y - 150.0) / 150.0 * 2.0 * std::f64::consts::PI).sin(),
         ]
     }));
-    let fc = bend_set_from_curve(&curve_of(&pts), 1e-3, &params(), &FitOptions::default()).unwrap();
+    let fc = bend_set_from_curve(
+        &curve_of(&pts),
+        1e-3,
+        &default_params(),
+        &FitOptions::default(),
+    )
+    .unwrap();
     let bends = &fc.built.bend_set.bends;
     let v = &fc.built.vertices;
     // Bend i (vertex i + 1) turns from bend i − 1's plane by a rotation that vertices
@@ -364,7 +362,7 @@ fn a_planar_stretch_of_a_3d_curve_gets_no_rotation() {
 
 #[test]
 fn two_hundred_random_sparse_polylines_plan_within_or_are_refused_by_name() {
-    let p = params();
+    let p = default_params();
     let mut rng = rand_xoshiro::Xoshiro256PlusPlus::seed_from_u64(2929);
     let (mut fitted, mut refused) = (0, 0);
     for trial in 0..200 {

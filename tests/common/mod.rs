@@ -94,3 +94,16 @@ pub fn matches_snapshot(relative: &str, got: &str) -> Result<(), String> {
         "differs from {relative} (UPDATE_SNAPSHOTS=1 rewrites it and fails once):\n{diff}"
     ))
 }
+
+/// The default tooling: the built-in machine with 1.6 mm wire of the bundled material.
+pub fn default_tooling() -> wirebend::machine::Tooling {
+    let material = wirebend::material::Material::default_for(1.6e-3).expect("bundled material");
+    wirebend::machine::Tooling::with_material(Default::default(), Some(material), 1.6e-3)
+        .expect("the default tooling")
+}
+
+/// The bend-set builder's parameters of [`default_tooling`] (0.1 mm grip margin, no
+/// merging of short straights).
+pub fn default_params() -> wirebend::bend::BendParams {
+    default_tooling().bend_params(0.1, false)
+}
