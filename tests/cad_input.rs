@@ -5,7 +5,7 @@
 //! bend set itself.
 mod common;
 use common::{default_params, stderr, stdout, temp_file, wirebend};
-use wirebend::bend::{BendSet, FitOptions, bend_set_from_curve};
+use wirebend::bend::{BendSet, FitOptions, bend_set_from_curve, forward_chain};
 use wirebend::geom::{PolylineDistance, Vec3};
 use wirebend::shape::{Curve, Pick, read_curve_picked};
 
@@ -46,6 +46,12 @@ const PAIRS: [(&str, &str, Option<&str>); 8] = [
     ("curve_bspline.step", "curve_bspline.csv", None),
 ];
 
+/// How far (m) a CAD file's points may lie from the dense CSV of the same part: SVG
+/// coordinates pass through usvg's f32, a few micrometres on a 300 mm page.
+fn reading_error(cad: &str) -> f64 {
+    if cad.ends_with(".svg") { 10e-6 } else { 1e-6 }
+}
+
 #[test]
 fn every_cad_file_is_the_part_its_writer_drew() {
     for (cad, csv, layer) in PAIRS {
@@ -55,8 +61,7 @@ fn every_cad_file_is_the_part_its_writer_drew() {
         };
         let (a, b) = (read(cad, &pick), read(csv, &Pick::default()));
         let d = two_sided(&a.points, &b.points);
-        // SVG coordinates pass through usvg's f32: a few micrometres on a 300 mm page.
-        let bound = if cad.ends_with(".svg") { 10e-6 } else { 1e-6 };
+        let bound = reading_error(cad);
         assert!(d < bound, "{cad}: {:.6} mm from {csv}", d * 1e3);
         assert!(
             (a.length() - b.length()).abs() < 2.0 * bound,
@@ -67,23 +72,36 @@ fn every_cad_file_is_the_part_its_writer_drew() {
     }
 }
 
-/// Parts drawn as straights joined by corners and arcs of the released radius plan
-/// with the same bends from the CAD file as from the dense CSV.
+/// Every CAD file plans the same bends as its dense CSV (the same count, angles ±0.1°,
+/// feeds ±0.1 mm), and the part planned from each lies as close to the other file's
+/// curve as to its own.
 #[test]
-fn cad_parts_of_straights_and_arcs_plan_the_bends_of_their_dense_points() {
-    for (cad, csv, layer) in PAIRS
-        .iter()
-        .filter(|p| !["s_spline.dxf", "helix_sweep.step", "curve_bspline.step"].contains(&p.0))
-    {
+fn cad_files_plan_the_bends_of_their_dense_points() {
+    for (cad, csv, layer) in PAIRS {
         let pick = Pick {
             layer: layer.map(String::from),
             ..Pick::default()
         };
-        let (a, b) = (
-            bends(&read(cad, &pick)),
-            bends(&read(csv, &Pick::default())),
-        );
+        let (from_cad, from_csv) = (read(cad, &pick), read(csv, &Pick::default()));
+        let (a, b) = (bends(&from_cad), bends(&from_csv));
         assert_eq!(a.bends.len(), b.bends.len(), "{cad}");
+        // As close to the other file's curve as to its own (sharp corners are cut by
+        // the bend radius, so not within the tolerance everywhere).
+        for (set, own, other) in [(&a, &from_cad, &from_csv), (&b, &from_csv, &from_cad)] {
+            let (part, _) = wirebend::bend::part_of(set, &forward_chain(set), 0.05e-3);
+            let (to_own, to_other) = (
+                two_sided(&part, &own.points),
+                two_sided(&part, &other.points),
+            );
+            assert!(
+                (to_other - to_own).abs() < reading_error(cad),
+                "{cad}: the part of {} is {:.4} mm from it and {:.4} mm from {}",
+                own.source,
+                to_own * 1e3,
+                to_other * 1e3,
+                other.source
+            );
+        }
         for (i, (x, y)) in a.bends.iter().zip(&b.bends).enumerate() {
             assert!(
                 (x.angle - y.angle).abs().to_degrees() < 0.1,

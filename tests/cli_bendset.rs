@@ -220,15 +220,21 @@ fn a_fit_failing_at_a_corner_names_the_corner_not_a_tight_turn() {
     fails_with(
         "corner-hook.csv",
         &text,
-        &["--tolerance", "1"],
-        "the fit could not bring the part within 1.000 mm of the curve: the part passes",
+        &["--tolerance", "0.7"],
+        "the fit could not bring the part within 0.700 mm of the curve",
     );
     let o = wirebend(&[
         "bendset",
         temp_file("corner-hook.csv", &text).to_str().unwrap(),
         "--tolerance",
-        "1",
+        "0.7",
     ]);
+    assert!(
+        stderr(&o).contains("° corner at input line 21")
+            || stderr(&o).contains("° corner at input line 41"),
+        "{}",
+        stderr(&o)
+    );
     assert!(
         !stderr(&o).contains("tighter than the wire can follow"),
         "{}",

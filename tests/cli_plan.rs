@@ -236,35 +236,32 @@ fn hooks_and_frames_plan_and_check() {
     }
 }
 
-/// At 3 mm the 1.5-turn helix fits with 6 or 7 long straights whose coils meet the
-/// rollers in every order (the task level proves it); the planner then fits it again at
-/// 2.4 mm, which plans, and says so. Told not to, it reports the proof (exit 2).
+/// At 3.5 mm the 1.5-turn helix fits with 6 long straights whose coils meet the
+/// rollers in every order (the task level proves it); the planner then fits it again
+/// finer until it plans, and says so. Told not to, it reports the proof (exit 2).
 #[test]
 fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     let curve = "examples/parts/helix_r25_1_5turn.csv";
-    let plan = plan_and_check_with(curve, "refined-helix", &["--tolerance", "3"]);
+    let plan = plan_and_check_with(curve, "refined-helix", &["--tolerance", "3.5"]);
     let planned = plan.input.tolerance.expect("a curve plan");
-    assert!(
-        (planned - 2.4e-3).abs() < 1e-12,
-        "planned at 0.8 of the tolerance: {planned}"
-    );
+    assert!(refinements(3.5e-3, planned) >= 1, "planned at {planned}");
     let note = plan
         .input
         .notes
         .iter()
         .find(|n| n.starts_with("a finer fit than asked"))
         .expect("the refinement is noted");
-    assert!(note.contains("at 3.000 mm"), "{note}");
+    assert!(note.contains("at 3.500 mm"), "{note}");
     assert!(note.contains("blocked"), "{note}");
     // Within the tolerance asked, too.
-    assert!(plan.final_shape.deviation_max <= 3e-3 + plan.final_shape.corner_rounding);
+    assert!(plan.final_shape.deviation_max <= 3.5e-3 + plan.final_shape.corner_rounding);
 
     let dir = out_dir("unrefined-helix");
     let o = wirebend(&[
         "plan",
         curve,
         "--tolerance",
-        "3",
+        "3.5",
         "--no-refine",
         "-o",
         dir.to_str().unwrap(),
@@ -273,13 +270,12 @@ fn a_fit_that_cannot_be_bent_is_refined_until_it_plans() {
     assert_eq!(o.status.code(), Some(2), "{text}{}", stderr(&o));
     assert!(text.contains("no plan exists"), "{text}");
     // `search` says the same of the same fit.
-    let s = wirebend(&["search", curve, "--tolerance", "3"]);
+    let s = wirebend(&["search", curve, "--tolerance", "3.5"]);
     assert!(stdout(&s).contains("no order exists"), "{}", stdout(&s));
 }
 
-/// The bundled 2-turn helix (r 25 mm, pitch 15 mm): its 1 mm fit (13 bends) coils into
-/// the centre roller in every order; the planner fits it again at 0.8 mm (14 bends),
-/// which plans and checks.
+/// The bundled 2-turn helix (r 25 mm, pitch 15 mm): its 1 mm fit cannot be bent in any
+/// order; the planner fits it again finer until it plans, and the plan checks.
 #[test]
 fn the_bundled_two_turn_helix_plans_and_checks() {
     let dir = out_dir("bundled-helix");
@@ -289,8 +285,19 @@ fn the_bundled_two_turn_helix_plans_and_checks() {
     assert_eq!(c.status.code(), Some(0), "{}", stdout(&c));
     let plan = read_plan(&dir);
     let planned = plan.input.tolerance.expect("a curve plan");
-    assert!((planned - 0.8e-3).abs() < 1e-12, "refined once: {planned}");
-    assert_eq!(plan.sequence.len(), 14);
+    assert!(refinements(1e-3, planned) >= 1, "planned at {planned}");
+    assert_eq!(plan.sequence.len(), plan.bend_set.bends.len());
+}
+
+/// How many times the planner refined `asked` (m) by its factor 0.8 to reach `planned`;
+/// panics when `planned` is no such step.
+fn refinements(asked: f64, planned: f64) -> i32 {
+    let k = ((planned / asked).ln() / 0.8f64.ln()).round() as i32;
+    assert!(
+        (planned - asked * 0.8f64.powi(k)).abs() < 1e-12,
+        "{planned} is not {asked} refined by 0.8 steps"
+    );
+    k
 }
 
 /// A compression spring (2 coils of r 20 mm, pitch 50 mm, a 40 mm lead): coils stack

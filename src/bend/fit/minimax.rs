@@ -259,18 +259,20 @@ impl<'a> Fitter<'a> {
             Vec3::Z,
             Vec3::NEG_Z,
         ];
-        let flat = |lo: usize, hi: usize| {
-            let stretch = &self.work.points[self.anchors[lo]..=self.anchors[hi]];
+        let flat = |from: usize, to: usize| {
+            let stretch = &self.work.points[from..=to];
             super::work::plane_of(stretch, super::work::FLAT_STRETCH * self.work.tolerance)
         };
-        // The stretch the vertex's arc and both its neighbours' see, else the two
-        // straights beside it (the vertex's own bend plane).
+        // The stretch the vertex's arc and both its neighbours' see, else the curve
+        // around its own arc, halfway to each neighbour: a neighbour bending where the
+        // curve leaves its plane must not free this vertex from it.
         let (lo, hi) = self.neighbourhood(k);
+        let a = &self.anchors;
         let normal = self
             .work
             .plane
-            .or_else(|| flat(lo, hi))
-            .or_else(|| flat(k - 1, k + 1));
+            .or_else(|| flat(a[lo], a[hi]))
+            .or_else(|| flat(a[k - 1].midpoint(a[k]), a[k].midpoint(a[k + 1])));
         match normal {
             Some(n) => {
                 let e1 = n.any_orthonormal_vector();

@@ -11,6 +11,7 @@
 pub mod compare;
 pub mod corners;
 mod minimax;
+mod start;
 pub mod straights;
 pub mod tolerance;
 mod work;
@@ -161,7 +162,7 @@ pub fn minimax_fit(
     effort: usize,
 ) -> Fitted {
     let radius = |a: f64| released_radius(params, a);
-    let start = simplify(&work.points, tolerance).indices;
+    let start = start::start_vertices(&work.points, tolerance);
     let rdp_bends = simplify(points, tolerance).indices.len().saturating_sub(2);
     let spent = std::cell::Cell::new(0);
     let f = minimax::fit(work, &radius, &start, target, &spent, effort);

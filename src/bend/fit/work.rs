@@ -66,10 +66,13 @@ pub fn cumulative_length(points: &[Vec3]) -> Vec<f64> {
     s
 }
 
-/// Curves wider than the tolerance's fiftieth are thinned by RDP first (the thinned
-/// polyline stays within it of the input), then every segment is split to at most
-/// `spacing` so the fit's point distances see the whole input. With `flat`, a curve
-/// flat within the tolerance is fitted in its plane.
+/// The work points lie on the input evenly by arc length between its sharp corners
+/// (each corner's drawn vertices kept exactly), every stretch cut into equal pieces of
+/// at most `spacing`: two samplings of the same curve (a CAD file and a CSV of it) give
+/// the same work points within their own difference, so the fit's search starts and
+/// ends at the same bends. The corners are found on the input thinned by RDP to the
+/// tolerance's fiftieth. With `flat`, a curve flat within the tolerance is fitted in
+/// its plane.
 pub fn work_curve(
     input: &[Vec3],
     tolerance: f64,
@@ -80,23 +83,8 @@ pub fn work_curve(
     let thin = simplify(input, 0.02 * tolerance).indices;
     let length = cumulative_length(input);
     let (corners, short_straights) = sharp_corners(input, &thin, &length, rules);
-    let mut points = Vec::new();
-    let mut arc_length = Vec::new();
-    let mut source = Vec::new();
-    for w in thin.windows(2) {
-        let (a, b) = (input[w[0]], input[w[1]]);
-        let pieces = ((a.distance(b) / spacing).ceil() as usize).max(1);
-        for k in 0..pieces {
-            let f = k as f64 / pieces as f64;
-            points.push(a + (b - a) * f);
-            arc_length.push(length[w[0]] + (length[w[1]] - length[w[0]]) * f);
-            source.push(w[0]);
-        }
-    }
-    let last = input.len() - 1;
-    points.push(input[last]);
-    arc_length.push(length[last]);
-    source.push(last);
+    let anchors = corner_anchors(&thin, &corners);
+    let (mut points, arc_length, source) = even_by_length(input, &length, &anchors, spacing);
     let slack = arc_length.iter().map(|&s| slack_at(&corners, s)).collect();
     let plane = if flat {
         plane_of(&points, tolerance)
@@ -123,6 +111,60 @@ pub fn work_curve(
         corners,
         short_straights,
     }
+}
+
+/// The input indices the work curve keeps exactly: both ends and every drawn vertex
+/// of each sharp corner (a cluster's vertices, a tight turn's run).
+fn corner_anchors(thin: &[usize], corners: &[SharpCorner]) -> Vec<usize> {
+    let last = *thin.last().expect("a curve has two ends");
+    let mut anchors = vec![0];
+    anchors.extend(
+        thin.iter()
+            .copied()
+            .filter(|&i| i != 0 && i != last)
+            .filter(|&i| corners.iter().any(|c| (c.first..=c.last).contains(&i))),
+    );
+    anchors.push(last);
+    anchors
+}
+
+/// Points on the polyline `input` (arc length `length` at each point) cutting each
+/// stretch between consecutive `anchors` into equal pieces of at most `spacing`, with
+/// each point's arc length and the input point it lies on or after.
+fn even_by_length(
+    input: &[Vec3],
+    length: &[f64],
+    anchors: &[usize],
+    spacing: f64,
+) -> (Vec<Vec3>, Vec<f64>, Vec<usize>) {
+    let mut points = Vec::new();
+    let mut arc_length = Vec::new();
+    let mut source = Vec::new();
+    for w in anchors.windows(2) {
+        let (s0, s1) = (length[w[0]], length[w[1]]);
+        let pieces = (((s1 - s0) / spacing).ceil() as usize).max(1);
+        let mut j = w[0];
+        for k in 0..pieces {
+            let s = s0 + (s1 - s0) * (k as f64 / pieces as f64);
+            while j + 1 < w[1] && length[j + 1] <= s {
+                j += 1;
+            }
+            let run = length[j + 1] - length[j];
+            let f = if run > 0.0 {
+                (s - length[j]) / run
+            } else {
+                0.0
+            };
+            points.push(input[j] + (input[j + 1] - input[j]) * f.clamp(0.0, 1.0));
+            arc_length.push(s);
+            source.push(j);
+        }
+    }
+    let last = input.len() - 1;
+    points.push(input[last]);
+    arc_length.push(length[last]);
+    source.push(last);
+    (points, arc_length, source)
 }
 
 /// The allowance beyond the tolerance at arc length `s` of the input (m).
@@ -228,5 +270,45 @@ mod tests {
                 .corners
                 .is_empty()
         );
+    }
+
+    #[test]
+    fn two_samplings_of_one_curve_give_the_same_work_points() {
+        // A spiral arc with a sharp corner, sampled evenly and unevenly.
+        let point = |t: f64| {
+            if t <= 1.0 {
+                Vec3::new(40e-3 * t, 0.0, 0.0)
+            } else {
+                let a = (t - 1.0) * 2.5;
+                let r = 30e-3 + 5e-3 * a;
+                Vec3::new(40e-3 + r * a.sin(), r * (1.0 - a.cos()) + 10e-3 * a, 0.0)
+            }
+        };
+        let even: Vec<Vec3> = (0..=3000).map(|k| point(k as f64 / 1500.0)).collect();
+        let uneven: Vec<Vec3> = (0..=2100)
+            .map(|k| {
+                let t = if k <= 700 {
+                    (k as f64 / 700.0).powf(1.3)
+                } else {
+                    1.0 + ((k - 700) as f64 / 1400.0).powf(0.8)
+                };
+                point(t)
+            })
+            .collect();
+        assert!(even.contains(&point(1.0)) && uneven.contains(&point(1.0)));
+        let r = |_: f64| Some(11e-3);
+        let a = work_curve(&even, 0.5e-3, 0.5e-3, &rules(&r), true);
+        let b = work_curve(&uneven, 0.5e-3, 0.5e-3, &rules(&r), true);
+        assert_eq!(a.corners.len(), 1);
+        assert_eq!(a.points.len(), b.points.len());
+        let apart = a
+            .points
+            .iter()
+            .zip(&b.points)
+            .map(|(p, q)| p.distance(*q))
+            .fold(0.0, f64::max);
+        assert!(apart < 1e-6, "{apart}");
+        // The corner itself is a work point of both.
+        assert!(a.points.contains(&point(1.0)) && b.points.contains(&point(1.0)));
     }
 }
