@@ -35,10 +35,11 @@ fn two_sided(a: &[Vec3], b: &[Vec3]) -> f64 {
     one.max(other)
 }
 
-const PAIRS: [(&str, &str, Option<&str>); 8] = [
+const PAIRS: [(&str, &str, Option<&str>); 9] = [
     ("bracket_bulge.dxf", "bracket_bulge.csv", Some("WIRE")),
     ("chair_polyline3d.dxf", "chair_polyline3d.csv", None),
     ("s_spline.dxf", "s_spline.csv", None),
+    ("s_spline_binary.dxf", "s_spline.csv", None),
     ("hook_arc.svg", "hook_arc.csv", None),
     ("frame_polygon.svg", "frame_polygon.csv", None),
     ("bracket_sweep.step", "bracket_sweep.csv", None),

@@ -123,6 +123,14 @@ def spline_s():
     write_csv("s_spline.csv", [tuple(p) for p in spline.construction_tool().approximate(segments=4000)])
 
 
+def spline_s_binary():
+    """The same S as a binary DXF (its CSV is s_spline.csv)."""
+    doc = ezdxf.new("R2010")
+    doc.header["$INSUNITS"] = 4
+    doc.modelspace().add_open_spline(S_CONTROL, degree=3)
+    doc.saveas(out("s_spline_binary.dxf"), fmt="bin")
+
+
 BRACKET3D = [(0, 0, 0), (60, 0, 0), (60, 50, 0), (60, 50, 40), (110, 50, 40)]
 
 
@@ -226,6 +234,7 @@ if __name__ == "__main__":
     bulge_polyline()
     polyline_3d()
     spline_s()
+    spline_s_binary()
     step_bracket()
     step_helix()
     step_bspline()
