@@ -192,7 +192,7 @@ fn legs_nearest(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<Vec3> {
 
 /// The closest points of the line through `a` along `u` (ahead of `a`) and the line
 /// through `b` along `v` (behind `b`); `None` for parallel lines or points not so.
-fn closest_on_legs(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<(Vec3, Vec3)> {
+pub(super) fn closest_on_legs(a: Vec3, u: Vec3, b: Vec3, v: Vec3) -> Option<(Vec3, Vec3)> {
     let w = a - b;
     let (c, d, e) = (u.dot(v), u.dot(w), v.dot(w));
     let denom = 1.0 - c * c;

@@ -58,17 +58,10 @@ fn meeting_point(points: &[Vec3], a: Straight, b: Straight, gap: f64) -> Option<
         points[b.first],
         (points[b.last] - points[b.first]).normalize(),
     );
-    let w = p - q;
-    let (c, d, e) = (u.dot(v), u.dot(w), v.dot(w));
-    let denom = 1.0 - c * c;
-    if denom < 1e-9 {
-        return None;
-    }
-    let s = (c * e - d) / denom;
-    let t = (e - c * d) / denom;
-    let (x, y) = (p + u * s, q + v * t);
     // The meeting point lies ahead of the first straight and behind the second.
-    (x.distance(y) <= gap && s > 0.0 && t < 0.0).then(|| (x + y) * 0.5)
+    super::corners::closest_on_legs(p, u, q, v)
+        .filter(|(x, y)| x.distance(*y) <= gap)
+        .map(|(x, y)| (x + y) * 0.5)
 }
 
 /// The bend polyline of a curve that starts and ends on straights and joins them by

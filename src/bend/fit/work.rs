@@ -116,7 +116,7 @@ pub fn work_curve(
 /// The input indices the work curve keeps exactly: both ends and every drawn vertex
 /// of each sharp corner (a cluster's vertices, a tight turn's run).
 fn corner_anchors(thin: &[usize], corners: &[SharpCorner]) -> Vec<usize> {
-    let last = *thin.last().expect("a curve has two ends");
+    let last = thin.last().copied().unwrap_or(0);
     let mut anchors = vec![0];
     anchors.extend(
         thin.iter()
@@ -125,6 +125,8 @@ fn corner_anchors(thin: &[usize], corners: &[SharpCorner]) -> Vec<usize> {
             .filter(|&i| corners.iter().any(|c| (c.first..=c.last).contains(&i))),
     );
     anchors.push(last);
+    // A one-point curve is its own only anchor: no stretch to cut.
+    anchors.dedup();
     anchors
 }
 
@@ -310,5 +312,13 @@ mod tests {
         assert!(apart < 1e-6, "{apart}");
         // The corner itself is a work point of both.
         assert!(a.points.contains(&point(1.0)) && b.points.contains(&point(1.0)));
+    }
+
+    #[test]
+    fn a_one_point_curve_is_one_work_point() {
+        let r = |_: f64| Some(11e-3);
+        let w = work_curve(&[Vec3::X * 1e-3], 1e-3, 1e-3, &rules(&r), true);
+        assert_eq!(w.points, vec![Vec3::X * 1e-3]);
+        assert_eq!(w.source, vec![0]);
     }
 }
