@@ -1,10 +1,12 @@
 //! `wirebend plan`: curve → bend set → search with the simulator and the motion level
 //! composed → the `Plan` document.
 
-use super::motion_level::{Blocked, LegCache, MotionConfig, PlanChecker, PlanState, SegmentLegs};
+use super::TaskChecker;
+use super::fitting::{FitAsk, Fitted, fit_ends, fit_holding};
+use super::motion_level::{LegCache, MotionConfig, PlanChecker, PlanState, SegmentLegs};
 use super::orders::{OrderSearch, SearchSettings, Searched, task_level};
 use super::pick_and_places;
-use crate::bend::{BendParams, BendSet, bend_set_from_curve, forward_chain};
+use crate::bend::{BendParams, BendSet, forward_chain};
 use crate::geom::{MEASURE_CHORD, Vec3, deviation};
 use crate::machine::Tooling;
 use crate::motion::{CORNER, time_parameterise_smooth};
@@ -24,6 +26,17 @@ pub enum HoldChoice {
     End,
     /// The start, or the end when holding the start gives no plan.
     Auto,
+}
+
+impl HoldChoice {
+    /// The held ends tried, in order.
+    fn ends(self) -> &'static [HeldEnd] {
+        match self {
+            HoldChoice::Start => &[HeldEnd::Start],
+            HoldChoice::End => &[HeldEnd::End],
+            HoldChoice::Auto => &[HeldEnd::Start, HeldEnd::End],
+        }
+    }
 }
 
 #[derive(Clone, Debug)]
@@ -196,21 +209,13 @@ pub fn plan(
     settings: &Settings,
     progress: &dyn Fn(&str),
 ) -> crate::Result<Plan> {
-    let ends: &[HeldEnd] = match settings.hold {
-        HoldChoice::Start => &[HeldEnd::Start],
-        HoldChoice::End => &[HeldEnd::End],
-        HoldChoice::Auto => &[HeldEnd::Start, HeldEnd::End],
-    };
+    let ends = settings.hold.ends();
     // The time limit covers every end and every fit tried.
     let deadline = Instant::now() + settings.time_limit;
     let mut first: Option<Plan> = None;
     // What each finer fit tried said, for the report of the plan returned.
     let mut tried: Vec<String> = Vec::new();
-    let levels = if settings.refine_fit {
-        REFINE_LEVELS
-    } else {
-        0
-    };
+    let levels = REFINE_LEVELS * u32::from(settings.refine_fit);
     let mut fit_seconds = 0.0;
     let mut refinable = true;
     let mut fit_failure: Option<crate::Error> = None;
@@ -221,48 +226,62 @@ pub fn plan(
         let mut finer_limit: Option<Plan> = None;
         // The end whose search this fit's share ran out, for the time the others left.
         let mut limited: Option<HeldEnd> = None;
-        for (k, &end) in ends.iter().enumerate() {
+        // A finer fit takes at least as long as the coarser one did (about twice): one
+        // that cannot finish in what is left is not started, so the command keeps its
+        // time limit.
+        let left = deadline.saturating_duration_since(Instant::now());
+        if level > 0 && left.as_secs_f64() < fit_seconds * 2.0 {
+            first
+                .iter_mut()
+                .for_each(|p| p.input.notes.push(untried_note(tolerance)));
+            break;
+        }
+        let fits = fit_level(
+            curve,
+            tooling,
+            &settings.share(left, tolerance),
+            ends,
+            progress,
+        );
+        for (k, (&end, fit)) in ends.iter().zip(fits).enumerate() {
             let left = deadline.saturating_duration_since(Instant::now());
             if left.is_zero() && first.is_some() {
-                break;
-            }
-            // A finer fit takes at least as long as the coarser one did (about twice):
-            // one that cannot finish in what is left is not started, so the command
-            // keeps its time limit.
-            if level > 0 && left.as_secs_f64() < fit_seconds * if k == 0 { 2.0 } else { 1.0 } {
-                if k == 0
-                    && let Some(p) = first.as_mut()
-                {
-                    p.input.notes.push(untried_note(tolerance));
-                }
                 break;
             }
             // Each end gets its share of what is left: holding the start may never finish.
             let share = left / (ends.len() - k) as u32;
             progress(&holding_line(end, tolerance, share));
             let settings = settings.share(share, tolerance);
+            let (corners_only, seconds) = fit
+                .as_ref()
+                .map_or((false, 0.0), |f| (f.corners_only, f.seconds));
+            // Past the plan reported on, a fit's verdict is all that is needed of it.
+            let brief = first.is_some();
+            let answered =
+                fit.and_then(|f| answer_end(f, brief, tooling, cell_file, &settings, progress));
+            if answered.is_ok() {
+                // Every bend a sharp corner of the input: a finer fit bends the same.
+                refinable &= !corners_only;
+                fit_seconds = fit_seconds.max(seconds);
+            }
             // A fit that fails for one held end leaves the other end its chance.
-            let (mut p, corners_only) =
-                match plan_holding(curve, tooling, cell_file, &settings, end, progress) {
-                    Ok(planned) => planned,
-                    Err(e) => {
-                        tried.push(format!(
-                            "at {:.3} mm, holding its {end}: {e}",
-                            tolerance * 1e3
-                        ));
-                        fit_failure.get_or_insert(e);
-                        unfit += 1;
-                        continue;
-                    }
-                };
-            // Every bend a sharp corner of the input: a finer fit bends the same.
-            refinable &= !corners_only;
-            fit_seconds = p
-                .stats
-                .phase_seconds
-                .get("bend set")
-                .copied()
-                .unwrap_or(0.0);
+            let mut p = match answered {
+                Ok(Answered::Plan(p)) => *p,
+                Ok(Answered::Refused(r)) => {
+                    proofs += 1;
+                    tried.push(refused_tried(tolerance, &r, end));
+                    continue;
+                }
+                Err(e) => {
+                    tried.push(format!(
+                        "at {:.3} mm, holding its {end}: {e}",
+                        tolerance * 1e3
+                    ));
+                    fit_failure.get_or_insert(e);
+                    unfit += 1;
+                    continue;
+                }
+            };
             if p.status == Status::Planned {
                 return Ok(planned(p, level, &tried, tolerance));
             }
@@ -276,12 +295,7 @@ pub fn plan(
             if level > 0 && p.status == Status::LimitReached && finer_limit.is_none() {
                 // The coarser fits have no plan, and this one was not decided: unless
                 // the other end plans, the answer is the time limit, about this fit.
-                let coarser = tried[..tried.len() - 1].join("; ");
-                p.input.notes.push(format!(
-                    "a finer fit than asked, because the coarser ones cannot be bent: {coarser}; the fit at {:.3} mm ({} bends) was still being searched at the time limit",
-                    tolerance * 1e3,
-                    p.bend_set.bends.len()
-                ));
+                p.input.notes.push(finer_limit_note(&tried, tolerance, &p));
                 finer_limit = Some(p);
                 continue;
             }
@@ -486,6 +500,17 @@ fn search_again(
         .map(|(p, _)| p)
 }
 
+/// What a fit the task level refused said, for the notes of the plan returned.
+fn refused_tried(tolerance: f64, r: &Refused, end: HeldEnd) -> String {
+    format!(
+        "at {:.3} mm, {} bends, holding its {end}: bend {} is blocked — {}",
+        tolerance * 1e3,
+        r.bends,
+        r.bend + 1,
+        first_clause(&r.reason)
+    )
+}
+
 /// What a fit that did not plan said, for the notes of the plan returned.
 fn fit_tried(tolerance: f64, p: &Plan, end: HeldEnd) -> String {
     format!(
@@ -500,6 +525,16 @@ fn fit_tried(tolerance: f64, p: &Plan, end: HeldEnd) -> String {
                 first_clause(&b.reason)
             )
         )
+    )
+}
+
+/// The note of an undecided finer fit: the coarser fits' proofs, `tried` but its own.
+fn finer_limit_note(tried: &[String], tolerance: f64, p: &Plan) -> String {
+    format!(
+        "a finer fit than asked, because the coarser ones cannot be bent: {}; the fit at {:.3} mm ({} bends) was still being searched at the time limit",
+        tried[..tried.len() - 1].join("; "),
+        tolerance * 1e3,
+        p.bend_set.bends.len()
     )
 }
 
@@ -527,84 +562,148 @@ fn plan_holding(
     end: HeldEnd,
     progress: &dyn Fn(&str),
 ) -> crate::Result<(Plan, bool)> {
-    let mut phases = BTreeMap::new();
-    let t = Instant::now();
-    let mut oriented = curve.clone();
-    if end == HeldEnd::End {
-        oriented.points.reverse();
-        oriented.lines.reverse();
-    }
-    let params = BendParams {
-        free_end_margin: settings.free_end_margin,
-        ..tooling.bend_params(settings.grip_allowance, settings.merge_short)
-    };
     progress(&format!(
         "simplifying and building the bend set (holding the {end} end)"
     ));
-    let fc = bend_set_from_curve(&oriented, settings.tolerance, &params, &settings.fit)?;
-    let tight_turns = !fc.fit.radius_change.is_empty();
-    let corners_only = fc.fit.corners.len() >= fc.built.bend_set.bends.len();
-    let desired = thin(&oriented.points, DESIRED_POINTS);
-    let mut notes = fc.notes(&oriented.lines);
-    let set = match settings.max_lift {
-        Some(max) => {
-            let lifted = crate::bend::lift_where_possible(
-                fc.built.bend_set.clone(),
-                max,
-                &tooling.springback,
-            )
-            .0;
-            // A lift moves the wire beyond the bend sideways: keep it only while the
-            // part stays within the tolerance.
-            let chain = forward_chain(&lifted);
-            let m = shape_measure(
-                &desired,
-                settings.tolerance,
-                tooling,
-                &lifted,
-                &chain,
-                settings.merge_short,
-                tight_turns,
-            );
-            if m.within() {
-                lifted
-            } else {
-                notes.push(format!(
-                    "no rotation is made by lifting: the lifted part would not be within the tolerance ({})",
-                    m.problem(&|i| i + 1).unwrap_or_default()
-                ));
-                fc.built.bend_set.clone()
-            }
-        }
-        None => fc.built.bend_set.clone(),
-    };
-    phases.insert("bend set".into(), t.elapsed().as_secs_f64());
-    let input = Input {
-        source: curve.source.clone(),
-        units: curve.units,
-        point_count: curve.points.len(),
-        tolerance: Some(settings.tolerance),
-        fit_error: fc.fit.fit_error,
-        fit: fc.fit.method,
-        held_end: end,
-        polyline: fc.built.vertices.iter().map(|&p| arr(p)).collect(),
-        desired: desired.iter().map(|&p| arr(p)).collect(),
-        merge_short: settings.merge_short,
-        tight_turns,
-        notes,
-        svg_path: curve.pick.path.clone(),
-        dxf_layer: curve.pick.layer.clone(),
-    };
+    let fitted = fit_holding(&fit_ask(curve, tooling, settings), end)?;
+    let corners_only = fitted.corners_only;
     // The fit's time counts against the limit: the whole command keeps its promise.
     let settings = Settings {
-        time_limit: settings.time_limit.saturating_sub(t.elapsed()),
+        time_limit: settings
+            .time_limit
+            .saturating_sub(Duration::from_secs_f64(fitted.seconds)),
         ..settings.clone()
     };
-    let mut plan = plan_bend_set(&set, input, tooling, cell_file, &settings, progress)?;
-    for (k, v) in phases {
-        plan.stats.phase_seconds.insert(k, v);
-    }
+    let plan = plan_fitted(fitted, tooling, cell_file, &settings, progress)?;
     Ok((plan, corners_only))
+}
+
+/// Every end's fit at `settings.tolerance`, side by side.
+fn fit_level(
+    curve: &Curve,
+    tooling: &Tooling,
+    settings: &Settings,
+    ends: &[HeldEnd],
+    progress: &dyn Fn(&str),
+) -> Vec<crate::Result<Fitted>> {
+    for end in ends {
+        progress(&format!(
+            "simplifying and building the bend set (holding the {end} end) at {:.3} mm",
+            settings.tolerance * 1e3
+        ));
+    }
+    fit_ends(&fit_ask(curve, tooling, settings), ends)
+}
+
+/// What the fit of `curve` is asked under `settings`.
+fn fit_ask<'a>(curve: &'a Curve, tooling: &'a Tooling, settings: &'a Settings) -> FitAsk<'a> {
+    FitAsk {
+        curve,
+        tooling,
+        params: BendParams {
+            free_end_margin: settings.free_end_margin,
+            ..tooling.bend_params(settings.grip_allowance, settings.merge_short)
+        },
+        tolerance: settings.tolerance,
+        fit: &settings.fit,
+        max_lift: settings.max_lift,
+    }
+}
+
+/// Plans a fitted bend set, with the fit's time in its phases.
+fn plan_fitted(
+    fitted: Fitted,
+    tooling: &Tooling,
+    cell_file: &CellFile,
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Plan> {
+    let mut plan = plan_bend_set(
+        &fitted.set,
+        fitted.input,
+        tooling,
+        cell_file,
+        settings,
+        progress,
+    )?;
+    plan.stats
+        .phase_seconds
+        .insert("bend set".into(), fitted.seconds);
+    Ok(plan)
+}
+
+/// A fitted bend set's answer where only its verdict matters (a fit the ladder tries
+/// after the plan it reports on): the task level's proof that no order makes it, told
+/// at once, or else the plan the full search finds.
+fn answer_fitted(
+    fitted: Fitted,
+    tooling: &Tooling,
+    cell_file: &CellFile,
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Answered> {
+    if let Some(refused) = task_refusal(&fitted.set, tooling, settings) {
+        return Ok(Answered::Refused(refused));
+    }
+    plan_fitted(fitted, tooling, cell_file, settings, progress).map(|p| Answered::Plan(Box::new(p)))
+}
+
+/// A held end's answer: in full, or briefly (see [`answer_fitted`]).
+fn answer_end(
+    fitted: Fitted,
+    brief: bool,
+    tooling: &Tooling,
+    cell_file: &CellFile,
+    settings: &Settings,
+    progress: &dyn Fn(&str),
+) -> crate::Result<Answered> {
+    if brief {
+        return answer_fitted(fitted, tooling, cell_file, settings, progress);
+    }
+    plan_fitted(fitted, tooling, cell_file, settings, progress).map(|p| Answered::Plan(Box::new(p)))
+}
+
+/// A bend set's answer: its plan, or the task level's proof that it has none.
+enum Answered {
+    Plan(Box<Plan>),
+    Refused(Refused),
+}
+
+/// The task level's proof that no order makes a bend set: its bend count, and the bend
+/// the free-end-first start is blocked at, with why.
+struct Refused {
+    bends: usize,
+    bend: usize,
+    reason: String,
+}
+
+/// The task level's proof from the end that no order of `set` exists, when it finds
+/// one; `None` otherwise (an order may exist, or the proof ran out of its time).
+fn task_refusal(set: &BendSet, tooling: &Tooling, settings: &Settings) -> Option<Refused> {
+    if tooling.accepts(set).is_err() || set.bends.is_empty() {
+        return None;
+    }
+    let sim = Simulator::new(tooling.clone());
+    let directions = match settings.direction {
+        Some(d) => vec![d],
+        None => crate::sim::Direction::BOTH.to_vec(),
+    };
+    // The proof from the end, within the share the task level gives it.
+    let deadline = Instant::now() + settings.time_limit / 10;
+    let proof = super::last_bend::prove_no_order(&sim, set, &directions, deadline)?;
+    let examples = proof.examples;
+    let mut checker = TaskChecker::new(&sim, set);
+    checker.directions = directions;
+    let (_, bend, reason) = longest_start(&checker, Instant::now() + REPORT_SLACK);
+    let reason = reason
+        .or_else(|| examples.get(bend).cloned().flatten())
+        .map(|r| r.to_string())
+        .unwrap_or_else(|| "no order makes every bend".into());
+    Some(Refused {
+        bends: set.bends.len(),
+        bend,
+        reason,
+    })
 }
 
 /// Plans a bend set directly; `input` describes the curve it came from.
@@ -946,7 +1045,10 @@ fn waypoint_index(path: &[crate::robot::Joints], timed: &[[f64; 6]], i: usize) -
 
 /// Greedy: from the straight wire, keep making the first feasible bend in free-end-first
 /// order. The state reached, the first bend it cannot make next, and why.
-fn longest_start(checker: &PlanChecker, deadline: Instant) -> (PlanState, usize, Option<Blocked>) {
+fn longest_start<C: Checker>(
+    checker: &C,
+    deadline: Instant,
+) -> (C::State, usize, Option<C::Reason>) {
     let n = checker.bend_count();
     let mut state = checker.initial();
     let mut done = vec![false; n];
@@ -956,7 +1058,7 @@ fn longest_start(checker: &PlanChecker, deadline: Instant) -> (PlanState, usize,
             let next = (0..n).rev().find(|&b| !done[b]).unwrap_or(0);
             return (state, next, None);
         }
-        let mut first_failure: Option<(usize, Blocked)> = None;
+        let mut first_failure: Option<(usize, C::Reason)> = None;
         let mut advanced = false;
         for b in (0..n).rev().filter(|&b| !done[b]) {
             match checker.check(&state, b) {
@@ -1203,6 +1305,47 @@ mod tests {
         };
         assert_eq!(turn(0), 400, "a radian of the base: every 2 mm at 0.8 m");
         assert!(turn(5) < 280, "{}", turn(5));
+    }
+
+    #[test]
+    fn a_brief_answer_refuses_only_what_the_full_search_refuses() {
+        // The bundled two-turn helix: its fits at 1 and 0.8 mm have no order, the one at
+        // 0.64 mm plans. The brief answer refuses the first two at once, as the full
+        // search does, and plans the third.
+        let curve =
+            crate::shape::read_curve(std::path::Path::new("examples/helix.xyz"), None).unwrap();
+        // The planner's own defaults, as `wirebend plan` runs it.
+        let material = crate::material::Material::named(crate::material::DEFAULT_MATERIAL);
+        let machine = crate::machine::Machine::default();
+        let tooling = Tooling::with_material(machine, material, 1.6e-3).unwrap();
+        let cell = CellFile::default();
+        let ladder = [
+            (0, HeldEnd::Start, true),
+            (1, HeldEnd::End, true),
+            (2, HeldEnd::Start, false),
+        ];
+        for (level, end, refused) in ladder {
+            let tolerance = 1e-3 * REFINE_FACTOR.powi(level);
+            let settings = Settings {
+                tolerance,
+                ..Settings::default()
+            };
+            let fitted = || fit_holding(&fit_ask(&curve, &tooling, &settings), end).unwrap();
+            let full = plan_fitted(fitted(), &tooling, &cell, &settings, &|_| {}).unwrap();
+            let brief = answer_fitted(fitted(), &tooling, &cell, &settings, &|_| {}).unwrap();
+            match brief {
+                Answered::Refused(r) => {
+                    assert!(refused, "at {tolerance}: refused {}", r.reason);
+                    assert_eq!(full.status, Status::NoPlan);
+                    assert_eq!(r.bends, full.bend_set.bends.len());
+                    assert!(r.bend < r.bends && !r.reason.is_empty());
+                }
+                Answered::Plan(p) => {
+                    assert!(!refused, "at {tolerance}: {:?}", p.status);
+                    assert_eq!((p.status, full.status), (Status::Planned, Status::Planned));
+                }
+            }
+        }
     }
 
     #[test]
