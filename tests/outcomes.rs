@@ -131,9 +131,14 @@ fn a_spring_whose_turns_meet_the_rollers_is_proved_impossible() {
         text.contains("a longer --time-limit would not help"),
         "{text}"
     );
-    // Every fit tried is named with why it has no plan.
+    // Every fit tried is named with why it has no plan: the other held end at the
+    // tolerance asked too, not only the finer fits.
     assert!(
-        text.contains("finer fits were tried too, with no plan"),
+        text.contains("every other fit tried has no plan either: at 1.000 mm, 12 bends, holding its end: bend "),
+        "{text}"
+    );
+    assert!(
+        text.contains("at 0.800 mm, 14 bends, holding its start"),
         "{text}"
     );
     let plan = plan_json(&dir);

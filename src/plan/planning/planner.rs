@@ -341,28 +341,36 @@ pub fn plan(
             break;
         }
     }
-    unplanned(first, fit_failure, &tried[ends.len().min(tried.len())..])
+    unplanned(first, fit_failure, &tried)
 }
 
-/// The report of a curve with no plan: the first fit's answer, with what the other
-/// held ends and the finer fits (`finer`) said in its notes.
+/// The report of a curve with no plan: the first fit's answer, with what every other
+/// fit `tried` (the other held end, the finer fits) said in its notes.
 fn unplanned(
     first: Option<Plan>,
     fit_failure: Option<crate::Error>,
-    finer: &[String],
+    tried: &[String],
 ) -> crate::Result<Plan> {
     let Some(mut p) = first else {
         return Err(fit_failure.expect("an end is tried: it plans or its fit fails"));
     };
+    // The report is the first fit's own, and the first fit that failed has a note.
+    let own = fit_tried(p.input.tolerance.unwrap_or_default(), &p, p.input.held_end);
+    let failed = fit_failure.as_ref().map(|e| format!(": {e}"));
+    let others: Vec<&str> = tried
+        .iter()
+        .filter(|t| **t != own && failed.as_ref().is_none_or(|f| !t.ends_with(f.as_str())))
+        .map(String::as_str)
+        .collect();
     if let Some(e) = &fit_failure {
         p.input
             .notes
             .push(format!("another held end or fit could not be fitted: {e}"));
     }
-    if !finer.is_empty() {
+    if !others.is_empty() {
         p.input.notes.push(format!(
-            "finer fits were tried too, with no plan: {}",
-            finer.join("; ")
+            "every other fit tried has no plan either: {}",
+            others.join("; ")
         ));
     }
     Ok(p)
