@@ -219,6 +219,8 @@ pub fn plan(
     let mut fit_seconds = 0.0;
     let mut refinable = true;
     let mut fit_failure: Option<crate::Error> = None;
+    // The line of `tried` that `fit_failure` is, which the report notes by itself.
+    let mut failure_line: Option<String> = None;
     for level in 0..=levels {
         let tolerance = settings.tolerance * REFINE_FACTOR.powi(level as i32);
         let mut proofs = 0;
@@ -258,7 +260,7 @@ pub fn plan(
             // Past the plan reported on, a fit's verdict is all that is needed of it.
             let brief = first.is_some();
             let answered =
-                fit.and_then(|f| answer_end(f, brief, tooling, cell_file, &settings, progress));
+                fit.and_then(|f| answer_fitted(f, brief, tooling, cell_file, &settings, progress));
             if answered.is_ok() {
                 // Every bend a sharp corner of the input: a finer fit bends the same.
                 refinable &= !corners_only;
@@ -273,10 +275,9 @@ pub fn plan(
                     continue;
                 }
                 Err(e) => {
-                    tried.push(format!(
-                        "at {:.3} mm, holding its {end}: {e}",
-                        tolerance * 1e3
-                    ));
+                    let line = format!("at {:.3} mm, holding its {end}: {e}", tolerance * 1e3);
+                    failure_line.get_or_insert(line.clone());
+                    tried.push(line);
                     fit_failure.get_or_insert(e);
                     unfit += 1;
                     continue;
@@ -341,26 +342,27 @@ pub fn plan(
             break;
         }
     }
-    unplanned(first, fit_failure, &tried)
+    unplanned(first, fit_failure, &tried, failure_line.as_deref())
 }
 
 /// The report of a curve with no plan: the first fit's answer, with what every other
-/// fit `tried` (the other held end, the finer fits) said in its notes.
+/// fit `tried` (the other held end, the finer fits; not `failure_line`, the fit that
+/// failed as `fit_failure`, noted by itself) said in its notes.
 fn unplanned(
     first: Option<Plan>,
     fit_failure: Option<crate::Error>,
     tried: &[String],
+    failure_line: Option<&str>,
 ) -> crate::Result<Plan> {
     let Some(mut p) = first else {
         return Err(fit_failure.expect("an end is tried: it plans or its fit fails"));
     };
-    // The report is the first fit's own, and the first fit that failed has a note.
+    // The report is the first fit's own.
     let own = fit_tried(p.input.tolerance.unwrap_or_default(), &p, p.input.held_end);
-    let failed = fit_failure.as_ref().map(|e| format!(": {e}"));
     let others: Vec<&str> = tried
         .iter()
-        .filter(|t| **t != own && failed.as_ref().is_none_or(|f| !t.ends_with(f.as_str())))
         .map(String::as_str)
+        .filter(|t| *t != own && Some(*t) != failure_line)
         .collect();
     if let Some(e) = &fit_failure {
         p.input
@@ -450,6 +452,14 @@ const RETRY_AT_LEAST: Duration = Duration::from_secs(2);
 pub use super::orders::BEST_FINALISTS;
 
 impl Settings {
+    /// The punch directions each bend may be made in.
+    fn directions(&self) -> Vec<crate::sim::Direction> {
+        match self.direction {
+            Some(d) => vec![d],
+            None => crate::sim::Direction::BOTH.to_vec(),
+        }
+    }
+
     /// These settings for one fit at `tolerance` and held end, with `time` of the limit:
     /// the limit the user gave is still the one stated.
     fn share(&self, time: Duration, tolerance: f64) -> Settings {
@@ -510,29 +520,29 @@ fn search_again(
 
 /// What a fit the task level refused said, for the notes of the plan returned.
 fn refused_tried(tolerance: f64, r: &Refused, end: HeldEnd) -> String {
-    format!(
-        "at {:.3} mm, {} bends, holding its {end}: bend {} is blocked — {}",
-        tolerance * 1e3,
-        r.bends,
-        r.bend + 1,
-        first_clause(&r.reason)
-    )
+    tried_line(tolerance, r.bends, end, Some((r.bend, &r.reason)))
 }
 
 /// What a fit that did not plan said, for the notes of the plan returned.
 fn fit_tried(tolerance: f64, p: &Plan, end: HeldEnd) -> String {
+    let blocked = p.blocked.as_ref().map(|b| (b.bend, b.reason.as_str()));
+    tried_line(tolerance, p.bend_set.bends.len(), end, blocked)
+}
+
+/// One fit's line in the notes: its tolerance, bends, held end and the bend blocked.
+fn tried_line(
+    tolerance: f64,
+    bends: usize,
+    end: HeldEnd,
+    blocked: Option<(usize, &str)>,
+) -> String {
+    let why = blocked.map_or_else(
+        || "no plan".to_string(),
+        |(bend, reason)| format!("bend {} is blocked — {}", bend + 1, first_clause(reason)),
+    );
     format!(
-        "at {:.3} mm, {} bends, holding its {end}: {}",
-        tolerance * 1e3,
-        p.bend_set.bends.len(),
-        p.blocked.as_ref().map_or_else(
-            || "no plan".to_string(),
-            |b| format!(
-                "bend {} is blocked — {}",
-                b.bend + 1,
-                first_clause(&b.reason)
-            )
-        )
+        "at {:.3} mm, {bends} bends, holding its {end}: {why}",
+        tolerance * 1e3
     )
 }
 
@@ -640,24 +650,10 @@ fn plan_fitted(
     Ok(plan)
 }
 
-/// A fitted bend set's answer where only its verdict matters (a fit the ladder tries
-/// after the plan it reports on): the task level's proof that no order makes it, told
-/// at once, or else the plan the full search finds.
+/// A fitted bend set's answer. `brief` where only its verdict matters (a fit the
+/// ladder tries after the plan it reports on): the task level's proof that no order
+/// makes it is told at once; otherwise, or without a proof, the full search's plan.
 fn answer_fitted(
-    fitted: Fitted,
-    tooling: &Tooling,
-    cell_file: &CellFile,
-    settings: &Settings,
-    progress: &dyn Fn(&str),
-) -> crate::Result<Answered> {
-    if let Some(refused) = task_refusal(&fitted.set, tooling, settings) {
-        return Ok(Answered::Refused(refused));
-    }
-    plan_fitted(fitted, tooling, cell_file, settings, progress).map(|p| Answered::Plan(Box::new(p)))
-}
-
-/// A held end's answer: in full, or briefly (see [`answer_fitted`]).
-fn answer_end(
     fitted: Fitted,
     brief: bool,
     tooling: &Tooling,
@@ -665,8 +661,8 @@ fn answer_end(
     settings: &Settings,
     progress: &dyn Fn(&str),
 ) -> crate::Result<Answered> {
-    if brief {
-        return answer_fitted(fitted, tooling, cell_file, settings, progress);
+    if brief && let Some(refused) = task_refusal(&fitted.set, tooling, settings) {
+        return Ok(Answered::Refused(refused));
     }
     plan_fitted(fitted, tooling, cell_file, settings, progress).map(|p| Answered::Plan(Box::new(p)))
 }
@@ -692,10 +688,7 @@ fn task_refusal(set: &BendSet, tooling: &Tooling, settings: &Settings) -> Option
         return None;
     }
     let sim = Simulator::new(tooling.clone());
-    let directions = match settings.direction {
-        Some(d) => vec![d],
-        None => crate::sim::Direction::BOTH.to_vec(),
-    };
+    let directions = settings.directions();
     // The proof from the end, within the share the task level gives it.
     let deadline = Instant::now() + settings.time_limit / 10;
     let proof = super::last_bend::prove_no_order(&sim, set, &directions, deadline)?;
@@ -845,10 +838,7 @@ fn plan_bend_set_once(
         deadline: Some(deadline),
         grasp_spacing: settings.grasp_spacing,
         roll_step: settings.roll_step,
-        directions: match settings.direction {
-            Some(d) => vec![d],
-            None => crate::sim::Direction::BOTH.to_vec(),
-        },
+        directions: settings.directions(),
     };
     progress("ranking grasps");
     // The planner owns the motion level's memo: the re-search after a failed transit
@@ -1340,7 +1330,7 @@ mod tests {
             };
             let fitted = || fit_holding(&fit_ask(&curve, &tooling, &settings), end).unwrap();
             let full = plan_fitted(fitted(), &tooling, &cell, &settings, &|_| {}).unwrap();
-            let brief = answer_fitted(fitted(), &tooling, &cell, &settings, &|_| {}).unwrap();
+            let brief = answer_fitted(fitted(), true, &tooling, &cell, &settings, &|_| {}).unwrap();
             match brief {
                 Answered::Refused(r) => {
                     assert!(refused, "at {tolerance}: refused {}", r.reason);
